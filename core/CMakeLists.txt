@@ -1,0 +1,12 @@
+add_library(emotune_core
+  src/pairs.cpp
+  src/rank_svm.cpp
+  src/pca.cpp
+  src/strength_regressor.cpp
+  src/metrics.cpp
+  src/model_io.cpp
+  src/parallel.cpp
+)
+target_include_directories(emotune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(emotune_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)
+emotune_target_warnings(emotune_core)

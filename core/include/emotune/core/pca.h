@@ -1,0 +1,32 @@
+#pragma once
+// Principal component analysis: PcaTrainer (settings) -> Pca (learned value).
+#include "emotune/core/types.h"
+
+namespace emotune {
+
+// A fitted PCA basis. Cheap to copy; project / reconstruct are inverse on the kept subspace.
+struct Pca {
+  Vector mean;                 // d
+  Matrix components;           // d x k, orthonormal columns, by decreasing variance
+  Vector explained_variance;   // k, variance along each component (n - 1 normalisation)
+  double total_variance = 0.0; // sum of the variances of all d input dimensions
+
+  int input_dimension() const { return static_cast<int>(mean.size()); }
+  int output_dimension() const { return static_cast<int>(components.cols()); }
+  double kept_variance_ratio() const;
+  Matrix project(const Matrix& X) const;        // n x d -> n x k
+  Matrix reconstruct(const Matrix& Y) const;    // n x k -> n x d
+  Vector project(const Vector& x) const;
+  Vector reconstruct(const Vector& y) const;
+};
+
+// Exactly one of `components` (> 0) or `kept_variance` (in (0, 1]) chooses the dimension;
+// with `kept_variance` the smallest k reaching that share is used. k never exceeds
+// min(n - 1, d) (at least 1).
+struct PcaTrainer {
+  int components = 0;
+  double kept_variance = 0.0;
+  Pca train(const Matrix& X) const;  // throws InvalidArgument on n < 2 or bad settings
+};
+
+}  // namespace emotune

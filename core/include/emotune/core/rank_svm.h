@@ -1,0 +1,51 @@
+#pragma once
+// Relative-attribute ranker: RankSvmTrainer (settings) -> LinearRanker (learned value).
+#include <vector>
+
+#include "emotune/core/pairs.h"
+#include "emotune/core/types.h"
+
+namespace emotune {
+
+// A learned linear ranking function r(x) = w . x. Cheap to copy, score with and save.
+// score_mean / score_std are the mean and standard deviation of r over the training
+// samples, so zscore() reports strengths comparable across separately trained rankers.
+struct LinearRanker {
+  Vector weights;
+  double score_mean = 0.0;
+  double score_std = 1.0;
+
+  int dimension() const { return static_cast<int>(weights.size()); }
+  // requires x.size() == dimension()
+  double score(const Eigen::Ref<const Vector>& x) const;
+  // one score per row; requires X.cols() == dimension()
+  Vector score(const Matrix& X) const;
+  double zscore(const Eigen::Ref<const Vector>& x) const { return (score(x) - score_mean) / score_std; }
+};
+
+// What one training run did, for tests and reports.
+struct RankSvmReport {
+  int iterations = 0;
+  bool converged = false;
+  std::vector<double> objective;  // objective value after each Newton step (first = start)
+};
+
+// Solves the paper's Eq. 6 (Parikh & Grauman 2011) in the primal with Newton's method
+// (Chapelle 2007):
+//   min_w 1/2 |w|^2 + C ( sum_ordered max(0, 1 - w.(x_h - x_l))^2 + sum_similar (w.(x_i - x_j))^2 )
+// Similar pairs are penalised in both directions. The pairs x features difference matrix
+// is never formed: the Hessian is applied as X^T L X with L the n x n pair Laplacian of the
+// active pairs, and each Newton step is solved by conjugate gradients on Hessian-vector
+// products, so memory is O(n d + pairs).
+class RankSvmTrainer {
+ public:
+  double C = 0.1;              // weight of the pair losses against 1/2 |w|^2
+  int max_iterations = 50;     // Newton steps
+  double tolerance = 1e-6;     // stop when the relative objective decrease is below this
+
+  // X: n x d samples (rows); pairs index rows of X. Throws InvalidArgument on an empty
+  // pair set, an index out of range, non-finite X or C <= 0.
+  LinearRanker train(const Matrix& X, const PairSet& pairs, RankSvmReport* report = nullptr) const;
+};
+
+}  // namespace emotune

@@ -1,0 +1,8 @@
+# emotune_face: landmarks, face features, pose clusters, FaceModel, warp, FaceEditor.
+add_library(emotune_face
+)
+target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(emotune_face
+  PUBLIC emotune_core opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE dlib::dlib opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2)
+emotune_target_warnings(emotune_face)

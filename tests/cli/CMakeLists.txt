@@ -1,0 +1,1 @@
+# Tests for cli: see tests/CMakeLists.txt emotune_add_test().

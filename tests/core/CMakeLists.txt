@@ -1,0 +1,10 @@
+emotune_add_test(emotune_core_tests
+  SOURCES
+    test_pairs.cpp
+    test_rank_svm.cpp
+    test_pca.cpp
+    test_strength_regressor.cpp
+    test_metrics.cpp
+    test_model_io.cpp
+    test_parallel.cpp
+  LIBS emotune_core)

@@ -1,0 +1,1 @@
+# Tests for face: see tests/CMakeLists.txt emotune_add_test().

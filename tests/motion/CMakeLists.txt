@@ -1,0 +1,1 @@
+# Tests for motion: see tests/CMakeLists.txt emotune_add_test().
