@@ -1,0 +1,57 @@
+#pragma once
+// FaceModel: one attribute (e.g. happiness) learned per pose cluster. Per cluster a
+// LinearRanker (features -> score) and a StrengthRegressor (score -> features).
+#include <string>
+#include <vector>
+
+#include "emotune/core/rank_svm.h"
+#include "emotune/core/strength_regressor.h"
+#include "emotune/face/face_features.h"
+#include "emotune/face/pose_clusters.h"
+
+namespace emotune {
+
+struct FaceClusterModel {
+  LinearRanker ranker;           // score_mean / score_std over this cluster's training faces
+  StrengthRegressor regressor;   // ranker score -> 98 face features
+  int training_faces = 0;
+};
+
+// A face's place in the model.
+struct FaceScore {
+  int cluster = 0;
+  double score = 0.0;     // raw ranker score r_k(x)
+  double strength = 0.0;  // z-score (score - mean_k) / std_k: comparable across clusters
+};
+
+struct FaceModel {
+  std::string attribute;                 // what the strength measures, e.g. "happiness"
+  PoseClusters clusters;
+  std::vector<FaceClusterModel> models;  // one per cluster
+
+  // Requires clusters.size() == models.size() > 0 (a loaded or trained model).
+  int cluster_of(const Landmarks& landmarks) const;
+  FaceScore score(const Landmarks& landmarks) const;
+
+  // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = the cluster's
+  // training-score std, returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
+  // mapped back to image coordinates. delta = 0 returns `landmarks` unchanged; only inner
+  // points move, the jaw stays. delta is in z-score units (strength changes by delta).
+  Landmarks moved_landmarks(const Landmarks& landmarks, double delta) const;
+};
+
+inline constexpr const char* kFaceModelFormat = "emotune-face-model";
+inline constexpr int kFaceModelVersion = 1;
+
+// YAML / JSON by extension (.yml, .yml.gz, .json), written atomically via core model_io.
+void save_face_model(const std::string& path, const FaceModel& model);
+// Throws ModelFormatError naming the file and the bad field.
+FaceModel load_face_model(const std::string& path);
+
+// The shipped happiness model, looked up beside the running executable:
+// <exe dir>/../../resources/face/happiness.yml (build tree), then
+// <exe dir>/../share/emotune/face/happiness.yml (installed). $EMOTUNE_FACE_MODEL wins
+// when set. Returns the first existing path, or an empty string.
+std::string default_face_model_path();
+
+}  // namespace emotune

@@ -1,0 +1,78 @@
+#pragma once
+// Face detection and 68-point landmarks (iBUG 300-W numbering) with dlib: the frontal HOG
+// detector on a copy scaled to a working size, then the shape predictor at full resolution.
+#include <array>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace emotune {
+
+constexpr int kLandmarkCount = 68;
+// 68 points in image pixel coordinates (x right, y down), iBUG 300-W order:
+// 0-16 jaw, 17-21 / 22-26 brows, 27-35 nose, 36-41 / 42-47 eyes, 48-67 mouth.
+using Landmarks = std::array<cv::Point2f, kLandmarkCount>;
+
+struct DetectedFace {
+  cv::Rect box;                 // detector box in image pixels (may reach past the border)
+  Landmarks landmarks;
+  double detection_score = 0.0;  // HOG detector confidence; 0 for a whole-image face
+};
+
+// The landmark model file is missing or unreadable; the message says how to get it
+// (Debian package libdlib-data, or $EMOTUNE_LANDMARKS / --landmarks).
+class LandmarkModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LandmarkDetectorOptions {
+  std::string model_path;        // empty: $EMOTUNE_LANDMARKS, else kDefaultLandmarkModel
+  int working_size = 800;        // HOG runs on a copy whose longer side is at most this (<= 0: full size)
+  int upsample = 0;              // extra 2x pyramid-up steps of the working copy, for small faces
+  bool whole_image_face = false;  // skip detection: the whole image is one face box
+};
+
+inline constexpr const char* kDefaultLandmarkModel =
+    "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+// The model path the options mean: options.model_path, else $EMOTUNE_LANDMARKS, else
+// kDefaultLandmarkModel. Does not check that the file exists.
+std::string resolve_landmark_model_path(const std::string& model_path);
+
+// Thread safety: fit() is const and safe to call from many threads at once (the shape
+// predictor is read-only). detect() is not: dlib's frontal detector keeps scratch state,
+// so use one LandmarkDetector per thread. Copies are cheap clones for that purpose: they
+// share the (large, read-only) shape predictor and own a fresh detector.
+class LandmarkDetector {
+ public:
+  // Loads the shape predictor. Throws LandmarkModelError naming the path when it is
+  // missing or not a dlib 68-point shape predictor.
+  explicit LandmarkDetector(const LandmarkDetectorOptions& options = {});
+  LandmarkDetector(const LandmarkDetector& other);
+  LandmarkDetector& operator=(const LandmarkDetector& other);
+  LandmarkDetector(LandmarkDetector&&) noexcept;
+  LandmarkDetector& operator=(LandmarkDetector&&) noexcept;
+  ~LandmarkDetector();
+
+  // All faces in `image` (CV_8UC1 grey, CV_8UC3 BGR or CV_8UC4 BGRA; other types throw
+  // std::invalid_argument: convert 16-bit or float images first), largest box first.
+  // With whole_image_face: exactly one face whose box is the whole image.
+  // An empty result means no face was found.
+  std::vector<DetectedFace> detect(const cv::Mat& image);
+
+  // The shape predictor alone on a given face box, at full resolution. Same image types.
+  Landmarks fit(const cv::Mat& image, const cv::Rect& box) const;
+
+  const LandmarkDetectorOptions& options() const;
+  const std::string& model_path() const;  // the resolved path actually loaded
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace emotune
