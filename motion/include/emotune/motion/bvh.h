@@ -1,0 +1,32 @@
+#pragma once
+// BVH files: the hierarchy and the raw channel values of every frame.
+// Reading accepts any channel order and count per joint, per-joint rotation orders,
+// End Site blocks, tabs or spaces, CRLF. Every problem (truncated file, wrong number of
+// values on a frame line, non-numeric or NaN values, zero frames, unknown channel names,
+// repeated channels, duplicate joint names, unbalanced braces) is a MotionFormatError
+// with the file, the line and the problem.
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "emotune/motion/skeleton.h"
+
+namespace emotune::motion {
+
+struct BvhFile {
+  Skeleton skeleton;
+  Eigen::MatrixXd channels;   // frames x skeleton.channel_count(), angles in degrees
+  double frame_time = 1.0 / 30.0;  // seconds
+};
+
+// `name` is used in error messages only.
+BvhFile parse_bvh(const std::string& text, const std::string& name);
+BvhFile read_bvh(const std::string& path);
+
+// The file text, numbers with 10 significant digits (round trips to ~1e-6 of the
+// largest value).
+std::string format_bvh(const BvhFile& bvh);
+// Atomic write (temporary name, then rename); throws std::runtime_error naming the file.
+void write_bvh(const std::string& path, const BvhFile& bvh);
+
+}  // namespace emotune::motion

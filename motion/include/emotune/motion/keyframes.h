@@ -1,0 +1,25 @@
+#pragma once
+// Keyframe extraction by curve simplification (Lim & Thalmann 2001): start from the first
+// and last frames and greedily add the frame with the largest reconstruction error of a
+// cubic spline through the current keyframes, until there are q.
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace emotune::motion {
+
+inline constexpr int kDefaultKeyframes = 13;
+
+// positions: frames x 3J. Returns min(q, frames) increasing frame indices, first and last
+// included. The error of a frame is its mean joint distance to the reconstruction.
+// Requires q >= 2 and at least 2 frames (throws std::invalid_argument).
+std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q = kDefaultKeyframes);
+
+// The spline through the keyframe rows of `positions`, sampled at every frame.
+Eigen::MatrixXd reconstruct_from_keyframes(const Eigen::MatrixXd& positions,
+                                           const std::vector<int>& keyframes);
+
+// Mean over frames and joints of the distance between two frames x 3J matrices.
+double mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
+}  // namespace emotune::motion

@@ -1,0 +1,47 @@
+#pragma once
+// Training data: motion files whose names carry the action and the style.
+//   Bandai-Namco:  dataset-<n>_<action>_<style>_<NNN>.bvh   (style normal, happy, ...)
+//   BML:           <actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd (mapped to angry, happy,
+//                  normal, sad)
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "emotune/core/parallel.h"
+#include "emotune/motion/motion.h"
+
+namespace emotune::motion {
+
+struct TakeName {
+  std::string action, style;
+};
+// std::nullopt when the file name follows neither pattern.
+std::optional<TakeName> parse_take_name(const std::string& path);
+
+struct Take {
+  std::string path;
+  std::string action, style;
+  Motion motion;                  // normalized: metres, Y up, first frame at the origin
+  Vector rotation_statistics;     // mean and std of every BVH rotation channel (empty for PTD)
+};
+
+struct LoadFailure {
+  std::string path, message;
+};
+
+// Every .bvh / .ptd file directly in each directory, sorted by name, read on `jobs`
+// threads. Unreadable files and names that follow no pattern go to `failures` (the rest
+// still load). Takes whose skeleton differs from the first take's (names, parents,
+// channel layout) are failures too: one training set has one skeleton.
+std::vector<Take> load_takes(const std::vector<std::string>& directories, int jobs,
+                             std::vector<LoadFailure>* failures,
+                             const emotune::ProgressCallback& progress = {});
+
+// One take from a motion already read (normalizes it); used by load_takes and tests.
+Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
+               const Vector& rotation_statistics);
+
+// Mean and standard deviation over frames of every rotation channel of a BVH file.
+Vector rotation_channel_statistics(const Skeleton& skeleton, const Matrix& channels);
+
+}  // namespace emotune::motion

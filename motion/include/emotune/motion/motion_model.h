@@ -1,0 +1,85 @@
+#pragma once
+// MotionModel: one (action, emotion) pair. A ranker scores a motion's emotion strength, a
+// regressor maps a strength back to a motion vector, and synthesis turns that vector into
+// frames on the source skeleton (paper section 4). MotionModelTrainer holds the settings.
+#include <string>
+#include <vector>
+
+#include "emotune/core/pca.h"
+#include "emotune/core/rank_svm.h"
+#include "emotune/core/strength_regressor.h"
+#include "emotune/motion/emotion_scale.h"
+#include "emotune/motion/motion.h"
+#include "emotune/motion/motion_dataset.h"
+
+namespace emotune::motion {
+
+inline constexpr double kMinStrength = -0.5;
+inline constexpr double kMaxStrength = 1.5;
+
+struct MotionModel {
+  std::string action, emotion;
+  std::string ranker_scope;        // "per-action" or "pooled" (trained over all actions)
+  int keyframes = 13;
+  bool use_pca = true;
+  emotune::Pca pca;                // keyframe feature (6J) -> k, when use_pca
+  emotune::LinearRanker ranker;    // motion vector -> raw score
+  double neutral_score = 0.0;      // mean raw score of the action's neutral takes
+  double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
+  emotune::StrengthRegressor regressor;  // strength -> motion vector
+  Skeleton skeleton;               // source skeleton, offsets in source units
+  double metres_per_unit = 0.01;   // source length unit
+  double frame_rate = 30.0;
+  Vector bone_lengths;             // J, metres (median over training frames)
+  std::vector<bool> rigid;         // J, bones restored after synthesis
+  double max_joint_speed = 0.0;    // m/s, largest joint speed over the training takes
+  double min_training_strength = 0.0, max_training_strength = 1.0;
+
+  // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.
+  double strength(const Motion& normalized) const;
+  // The model's motion vector at `strength`; throws std::out_of_range outside
+  // [kMinStrength, kMaxStrength] with a message giving the allowed range.
+  Vector motion_vector_at(double strength) const;
+  // Frames at the source rate on the source skeleton, in source units, bone lengths
+  // restored, placed as normalized (root starts at the origin facing +Z).
+  Motion synthesize(double strength) const;
+  // Decoding shared by synthesize and the class-mean baseline.
+  Motion decode(const Vector& motion_vector) const;
+};
+
+// Settings. pca_components 0 = no PCA.
+struct MotionModelTrainer {
+  int keyframes = 13;
+  int pca_components = 40;
+  double ranker_C = 0.1;
+  emotune::MlpRegressorTrainer regressor;
+  int min_samples_for_mlp = 12;
+
+  // Keyframe features of every take (q x 6J each), computed once and shared by
+  // the calls below.
+  std::vector<Matrix> features(const std::vector<Take>& takes) const;
+
+  // PCA on the keyframe features of the selected takes (nothing when pca_components 0).
+  emotune::Pca fit_pca(const std::vector<Matrix>& features, const std::vector<int>& selected) const;
+  // Motion vectors (rows) of the selected takes.
+  Matrix motion_vectors(const std::vector<Matrix>& features, const std::vector<int>& selected,
+                        const emotune::Pca* pca) const;
+  // A ranker on the selected takes with class levels from `scale`; nullopt-like empty
+  // weights when the selection forms no ordered pair.
+  emotune::LinearRanker train_ranker(const Matrix& vectors, const std::vector<int>& levels,
+                                     double pair_fraction = 1.0, std::uint64_t seed = 1) const;
+
+  // The model for `action`: PCA and ranker trained on `ranker_takes` (the action's takes
+  // for a per-action ranker, all actions' for a pooled one), the regressor on the action's
+  // takes. Throws std::invalid_argument when the action lacks the neutral or the
+  // strongest class of `scale`.
+  MotionModel train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                    const EmotionScale& scale, const std::string& action,
+                    const std::vector<int>& ranker_takes, const std::string& ranker_scope) const;
+};
+
+// Model files (YAML, format "emotune-motion-model", version 1) via core's model_io.
+void save_motion_model(const std::string& path, const MotionModel& model);
+MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
+
+}  // namespace emotune::motion

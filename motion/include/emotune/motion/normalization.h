@@ -1,0 +1,22 @@
+#pragma once
+// Puts every motion in one frame of reference before features are taken: metres, Y up
+// (readers already deliver Y up), the moving root's horizontal position of the first
+// frame at the origin and the body's first-frame facing (yaw) turned to +Z.
+#include "emotune/motion/motion.h"
+
+namespace emotune::motion {
+
+// Scales positions and skeleton offsets to `metres_per_unit` (1 = metres).
+Motion rescaled(const Motion& motion, double metres_per_unit);
+
+// The facing direction is taken from the left-right joint pair nearest the root whose
+// names differ only in a left/right marker (UpperLeg_L/UpperLeg_R, LHip/RHip, ...):
+// the vector from right to left is turned onto +X, so the body faces +Z. Without such
+// a pair only the translation is removed.
+Motion normalized(const Motion& motion);
+
+// Index pairs (left, right) of joints whose names differ only in a left/right marker
+// ("_L"/"_R", "Left"/"Right", a leading "L"/"R"), nearest the root first.
+std::vector<std::pair<int, int>> left_right_pairs(const Skeleton& skeleton);
+
+}  // namespace emotune::motion

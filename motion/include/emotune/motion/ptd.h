@@ -1,0 +1,17 @@
+#pragma once
+// PTD files of the Body Movement Library (Ma, Paterson & Pollick 2006): the first line is
+// the frame count, then one line per frame of 15 points x (x y z), Z up, inches, 60 Hz.
+// Point order: Head, Neck, LShoulder, LElbow, LWrist, RShoulder, RElbow, RWrist, Pelvis,
+// LHip, LKnee, LAnkle, RHip, RKnee, RAnkle.
+#include <string>
+
+#include "emotune/motion/motion.h"
+
+namespace emotune::motion {
+
+// Returns positions converted to Y up (x, z, -y), still in inches (metres_per_unit =
+// 0.0254), on a Pelvis-rooted skeleton. MotionFormatError on a bad count line, a frame
+// line without 45 finite numbers, fewer frames than announced, or zero frames.
+Motion read_ptd(const std::string& path);
+
+}  // namespace emotune::motion
