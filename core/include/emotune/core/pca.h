@@ -18,6 +18,16 @@ struct Pca {
   Matrix reconstruct(const Matrix& Y) const;    // n x k -> n x d
   Vector project(const Vector& x) const;
   Vector reconstruct(const Vector& y) const;
+  // Other Eigen expressions: a compile-time column vector is one sample, anything else
+  // samples in rows (resolves what would otherwise be ambiguous, e.g. X.row(i).transpose()).
+  template <class Derived>
+  auto project(const Eigen::MatrixBase<Derived>& x) const {
+    if constexpr (Derived::ColsAtCompileTime == 1) return project(Vector(x)); else return project(Matrix(x));
+  }
+  template <class Derived>
+  auto reconstruct(const Eigen::MatrixBase<Derived>& y) const {
+    if constexpr (Derived::ColsAtCompileTime == 1) return reconstruct(Vector(y)); else return reconstruct(Matrix(y));
+  }
 };
 
 // Exactly one of `components` (> 0) or `kept_variance` (in (0, 1]) chooses the dimension;

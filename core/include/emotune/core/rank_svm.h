@@ -20,6 +20,16 @@ struct LinearRanker {
   double score(const Eigen::Ref<const Vector>& x) const;
   // one score per row; requires X.cols() == dimension()
   Vector score(const Matrix& X) const;
+  // Any other Eigen expression: a column vector (compile-time one column) is one
+  // sample, anything else a matrix of samples in rows. (Without this, score(v) for a
+  // Vector or e.g. X.row(i).transpose() would be ambiguous between the two above.)
+  template <class Derived>
+  auto score(const Eigen::MatrixBase<Derived>& x) const {
+    if constexpr (Derived::ColsAtCompileTime == 1)
+      return score(Eigen::Ref<const Vector>(x));
+    else
+      return score(Matrix(x));
+  }
   double zscore(const Eigen::Ref<const Vector>& x) const { return (score(x) - score_mean) / score_std; }
 };
 
