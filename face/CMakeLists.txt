@@ -1,5 +1,14 @@
 # emotune_face: landmarks, face features, pose clusters, FaceModel, warp, FaceEditor.
 add_library(emotune_face
+  src/landmark_detector.cpp
+  src/face_features.cpp
+  src/pose_clusters.cpp
+  src/face_model.cpp
+  src/lfw_dataset.cpp
+  src/landmark_cache.cpp
+  src/face_training.cpp
+  src/photo_io.cpp
+  src/flow_warp.cpp
 )
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_face

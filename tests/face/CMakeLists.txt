@@ -1,1 +1,7 @@
 # Tests for face: see tests/CMakeLists.txt emotune_add_test().
+
+# Face editing: photo I/O, the warp, FaceEditor, the batch engine (helper "face-edit").
+emotune_add_test(emotune_face_edit_tests
+  SOURCES
+    test_photo_io.cpp
+  LIBS emotune_face)

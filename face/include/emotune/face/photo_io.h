@@ -1,0 +1,86 @@
+#pragma once
+// Reading and writing photos: JPEG, PNG, TIFF, BMP and WebP, with the pixels upright
+// (EXIF orientation applied) and the EXIF, XMP and ICC metadata carried to the output.
+//
+// Pixels keep their depth and channels: 8- or 16-bit, grey (1 channel), BGR (3) or
+// BGRA (4), in OpenCV's channel order. Formats that cannot hold what the pixels are get
+// the nearest they can: JPEG, WebP and BMP store 8 bits (16-bit values are scaled by
+// 1/257), JPEG drops alpha (composited on white). PNG and TIFF keep everything.
+//
+// Thread safety: every function here may be called from several threads at once.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace emotune {
+
+// Thrown for any unreadable or unwritable photo; what() names the file and the problem.
+class PhotoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Metadata carried from an input to an output, as raw blocks. The EXIF orientation tag is
+// already 1 (the pixels are upright) and the EXIF thumbnail is dropped (it would show the
+// unedited photo).
+struct PhotoMetadata {
+  std::vector<unsigned char> exif;  // TIFF-structured EXIF block (APP1 body without "Exif\0\0")
+  std::string xmp;                  // XMP packet
+  std::vector<unsigned char> icc;   // ICC colour profile
+  bool empty() const { return exif.empty() && xmp.empty() && icc.empty(); }
+};
+
+struct Photo {
+  cv::Mat pixels;  // upright; CV_8U or CV_16U; 1, 3 or 4 channels
+  PhotoMetadata metadata;
+  int original_orientation = 1;  // the EXIF orientation (1-8) that was applied on reading
+};
+
+struct PhotoReadSettings {
+  // Photos with more pixels than this are refused from their header, before any pixel
+  // buffer is allocated (default 200 megapixels, about 0.6 GB as 8-bit BGR).
+  std::int64_t max_pixels = 200'000'000;
+};
+
+struct PhotoWriteSettings {
+  int jpeg_quality = 95;  // 1-100
+  int webp_quality = 95;  // 1-100; above 100 means lossless
+  int png_compression = 3;  // 0-9: zlib level (3 is much faster than 9 and rarely larger by >5%)
+  bool overwrite = false;  // replace an existing file; otherwise an existing file is an error
+};
+
+// True for the extensions read_photo/write_photo handle (.jpg .jpeg .png .tif .tiff .bmp
+// .webp, any letter case).
+bool is_photo_extension(const std::filesystem::path& file);
+
+// Reads and decodes `file`, applies its EXIF orientation and keeps its metadata.
+// Throws PhotoError naming the file for: missing or empty file, unknown format, a header
+// claiming more than settings.max_pixels, corrupt or truncated data.
+Photo read_photo(const std::filesystem::path& file, const PhotoReadSettings& settings = {});
+
+// As read_photo, from the bytes of a file; `name` is used in error messages only.
+Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& name,
+                   const PhotoReadSettings& settings = {});
+
+// Encodes `photo` in the format its extension `extension` (".png", ".jpg", ...) names,
+// embedding its metadata where the format allows (not BMP). Throws PhotoError.
+std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& extension,
+                                        const PhotoWriteSettings& settings = {});
+
+// Encodes `photo` for the extension of `file` and writes it to a temporary file beside
+// `file`, then renames it into place: `file` is never seen half written, and nothing is
+// left behind on failure. Throws PhotoError naming `file` for: a missing or non-folder
+// parent, an existing `file` without settings.overwrite, any write error (disk full, ...).
+void write_photo(const std::filesystem::path& file, const Photo& photo,
+                 const PhotoWriteSettings& settings = {});
+
+// Writes `bytes` to `file` through a temporary file and a rename, as write_photo does.
+void write_file_atomically(const std::filesystem::path& file,
+                           const std::vector<unsigned char>& bytes, bool overwrite);
+
+}  // namespace emotune

@@ -1,0 +1,252 @@
+#include "emotune/face/flow_warp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/shape/shape_transformer.hpp>
+#include <opencv2/ximgproc/sparse_match_interpolator.hpp>
+
+namespace emotune {
+namespace {
+
+struct CoarseGrid {
+  int cols = 0, rows = 0;
+  double step_x = 1.0, step_y = 1.0;  // region pixels per node
+  // region pixel coordinate of node i (the centre convention of cv::resize)
+  cv::Point2f node(int i, int j) const {
+    return {static_cast<float>((i + 0.5) * step_x - 0.5), static_cast<float>((j + 0.5) * step_y - 0.5)};
+  }
+  cv::Point2f to_grid(const cv::Point2f& p) const {
+    return {static_cast<float>((p.x + 0.5) / step_x - 0.5), static_cast<float>((p.y + 0.5) / step_y - 0.5)};
+  }
+};
+
+CoarseGrid make_grid(cv::Size region, int grid_size) {
+  const int longer = std::max(region.width, region.height);
+  const double step = std::max(1.0, static_cast<double>(longer) / std::max(grid_size, 4));
+  CoarseGrid grid;
+  grid.cols = std::clamp(static_cast<int>(std::lround(region.width / step)), std::min(4, region.width), region.width);
+  grid.rows = std::clamp(static_cast<int>(std::lround(region.height / step)), std::min(4, region.height), region.height);
+  grid.step_x = static_cast<double>(region.width) / grid.cols;
+  grid.step_y = static_cast<double>(region.height) / grid.rows;
+  return grid;
+}
+
+// Control points in region coordinates: where each point lands (target) and the backward
+// displacement there (source - target). Anchors on the border carry zero displacement.
+struct Controls {
+  std::vector<cv::Point2f> at, displacement;
+};
+
+Controls make_controls(const FaceWarp& warp, const cv::Rect& region, int anchors_per_side) {
+  Controls c;
+  const cv::Point2f origin(static_cast<float>(region.x), static_cast<float>(region.y));
+  for (std::size_t i = 0; i < warp.target.size(); ++i) {
+    const cv::Point2f t = warp.target[i] - origin;
+    if (t.x < 0 || t.y < 0 || t.x > region.width - 1 || t.y > region.height - 1) continue;
+    // Two controls at one spot would make the spline singular: keep the first.
+    const bool duplicate = std::any_of(c.at.begin(), c.at.end(), [&](const cv::Point2f& q) {
+      return std::abs(q.x - t.x) + std::abs(q.y - t.y) < 0.5f;
+    });
+    if (duplicate) continue;
+    c.at.push_back(t);
+    c.displacement.push_back(warp.source[i] - warp.target[i]);
+  }
+  const float w = static_cast<float>(region.width - 1), h = static_cast<float>(region.height - 1);
+  const int n = std::max(anchors_per_side, 2);
+  for (int k = 0; k < n; ++k) {
+    const float a = static_cast<float>(k) / (n - 1);
+    for (const cv::Point2f p : {cv::Point2f(a * w, 0), cv::Point2f(a * w, h),
+                                cv::Point2f(0, a * h), cv::Point2f(w, a * h)}) {
+      const bool near_control = std::any_of(c.at.begin(), c.at.end(), [&](const cv::Point2f& q) {
+        return std::abs(q.x - p.x) + std::abs(q.y - p.y) < 2.0f;
+      });
+      if (near_control) continue;
+      c.at.push_back(p);
+      c.displacement.push_back({0, 0});
+    }
+  }
+  return c;
+}
+
+cv::Mat thin_plate_flow(const Controls& c, const CoarseGrid& grid) {
+  // The spline maps each control position to its source position; evaluated at the nodes
+  // it gives where each node samples from.
+  std::vector<cv::Point2f> from = c.at, to(c.at.size());
+  for (std::size_t i = 0; i < c.at.size(); ++i) to[i] = c.at[i] + c.displacement[i];
+  std::vector<cv::DMatch> matches(c.at.size());
+  for (std::size_t i = 0; i < matches.size(); ++i) matches[i] = cv::DMatch(int(i), int(i), 0.f);
+  auto tps = cv::createThinPlateSplineShapeTransformer(0.0);
+  tps->estimateTransformation(from, to, matches);  // applyTransformation then maps from -> to
+  std::vector<cv::Point2f> nodes, sampled;
+  nodes.reserve(static_cast<std::size_t>(grid.cols) * grid.rows);
+  for (int j = 0; j < grid.rows; ++j)
+    for (int i = 0; i < grid.cols; ++i) nodes.push_back(grid.node(i, j));
+  tps->applyTransformation(nodes, sampled);
+  cv::Mat flow(grid.rows, grid.cols, CV_32FC2);
+  for (int j = 0; j < grid.rows; ++j)
+    for (int i = 0; i < grid.cols; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * grid.cols + i;
+      flow.at<cv::Vec2f>(j, i) = cv::Vec2f(sampled[k].x - nodes[k].x, sampled[k].y - nodes[k].y);
+    }
+  return flow;
+}
+
+cv::Mat edge_aware_flow(const Controls& c, const CoarseGrid& grid, const cv::Mat& region_pixels) {
+  cv::Mat guide;
+  cv::resize(region_pixels, guide, cv::Size(grid.cols, grid.rows), 0, 0, cv::INTER_AREA);
+  if (guide.depth() != CV_8U) guide.convertTo(guide, CV_8U, guide.depth() == CV_16U ? 1.0 / 257.0 : 255.0);
+  if (guide.channels() == 1) cv::cvtColor(guide, guide, cv::COLOR_GRAY2BGR);
+  if (guide.channels() == 4) cv::cvtColor(guide, guide, cv::COLOR_BGRA2BGR);
+  std::vector<cv::Point2f> from, to;
+  const cv::Point2f limit(static_cast<float>(grid.cols - 1), static_cast<float>(grid.rows - 1));
+  for (std::size_t i = 0; i < c.at.size(); ++i) {
+    cv::Point2f g = grid.to_grid(c.at[i]);
+    g.x = std::clamp(g.x, 0.f, limit.x);
+    g.y = std::clamp(g.y, 0.f, limit.y);
+    from.push_back(g);
+    to.push_back(g + cv::Point2f(static_cast<float>(c.displacement[i].x / grid.step_x),
+                                 static_cast<float>(c.displacement[i].y / grid.step_y)));
+  }
+  auto interpolator = cv::ximgproc::createEdgeAwareInterpolator();
+  interpolator->setK(std::min<int>(128, static_cast<int>(from.size())));
+  cv::Mat flow;
+  interpolator->interpolate(guide, from, guide, to, flow);
+  std::vector<cv::Mat> xy;
+  cv::split(flow, xy);
+  xy[0] *= grid.step_x;
+  xy[1] *= grid.step_y;
+  cv::merge(xy, flow);
+  return flow;
+}
+
+// The smallest Jacobian determinant of the bilinear map through the grid's nodes: the
+// determinant of a bilinear patch is affine in each coordinate, so its corners bound it.
+double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double scale) {
+  double lowest = 1.0;
+  const float s = static_cast<float>(scale);
+  auto position = [&](int i, int j) {
+    const cv::Vec2f f = flow.at<cv::Vec2f>(j, i);
+    const cv::Point2f n = grid.node(i, j);
+    return cv::Point2f(n.x + s * f[0], n.y + s * f[1]);
+  };
+  const double area = grid.step_x * grid.step_y;
+  for (int j = 0; j + 1 < flow.rows; ++j)
+    for (int i = 0; i + 1 < flow.cols; ++i) {
+      const cv::Point2f p00 = position(i, j), p10 = position(i + 1, j);
+      const cv::Point2f p01 = position(i, j + 1), p11 = position(i + 1, j + 1);
+      const cv::Point2f du0 = p10 - p00, du1 = p11 - p01, dv0 = p01 - p00, dv1 = p11 - p10;
+      for (const auto& [du, dv] : {std::pair{du0, dv0}, std::pair{du0, dv1},
+                                   std::pair{du1, dv0}, std::pair{du1, dv1}})
+        lowest = std::min(lowest, (du.x * dv.y - du.y * dv.x) / area);
+    }
+  return lowest;
+}
+
+}  // namespace
+
+cv::Rect face_warp_region(const std::vector<cv::Point2f>& points, cv::Size image_size, double margin) {
+  if (points.empty()) return {};
+  const cv::Rect box = cv::boundingRect(points);  // integer box enclosing every point
+  const int mx = static_cast<int>(std::ceil(margin * box.width));
+  const int my = static_cast<int>(std::ceil(margin * box.height));
+  const cv::Rect grown(box.x - mx, box.y - my, box.width + 2 * mx, box.height + 2 * my);
+  return grown & cv::Rect(cv::Point(0, 0), image_size);
+}
+
+cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
+                             const FlowWarpSettings& settings, const cv::Mat& image) {
+  if (warp.source.size() != warp.target.size())
+    throw std::invalid_argument("coarse_backward_flow: source and target differ in size");
+  const cv::Rect region = warp.region & cv::Rect(cv::Point(0, 0), image_size);
+  if (region.width < 2 || region.height < 2) return {};
+  const CoarseGrid grid = make_grid(region.size(), settings.grid_size);
+  const Controls controls = make_controls(warp, region, settings.anchors_per_side);
+  const bool moves = std::any_of(controls.displacement.begin(), controls.displacement.end(),
+                                 [](const cv::Point2f& d) { return d.x != 0.f || d.y != 0.f; });
+  if (!moves) return cv::Mat::zeros(grid.rows, grid.cols, CV_32FC2);
+
+  cv::Mat flow;
+  if (settings.interpolator == FlowInterpolator::kEdgeAware) {
+    if (image.empty()) throw std::invalid_argument("coarse_backward_flow: kEdgeAware needs the image");
+    flow = edge_aware_flow(controls, grid, image(region));
+  } else {
+    flow = thin_plate_flow(controls, grid);
+  }
+  // Exactly zero on the outer ring: cv::resize replicates it over the border band, so
+  // the region's edge is the identity and the edit has no seam.
+  flow.row(0).setTo(cv::Scalar::all(0));
+  flow.row(flow.rows - 1).setTo(cv::Scalar::all(0));
+  flow.col(0).setTo(cv::Scalar::all(0));
+  flow.col(flow.cols - 1).setTo(cv::Scalar::all(0));
+
+  // Never fold: scale the field down (bisection on the scale) until it keeps min_jacobian.
+  if (min_grid_jacobian(flow, grid, 1.0) < settings.min_jacobian) {
+    double good = 0.0, bad = 1.0;
+    for (int iteration = 0; iteration < 12; ++iteration) {
+      const double mid = 0.5 * (good + bad);
+      (min_grid_jacobian(flow, grid, mid) >= settings.min_jacobian ? good : bad) = mid;
+    }
+    flow *= good;
+  }
+  return flow;
+}
+
+cv::Mat dense_flow(const cv::Mat& coarse, cv::Size region_size) {
+  cv::Mat dense;
+  cv::resize(coarse, dense, region_size, 0, 0, cv::INTER_LINEAR);
+  return dense;
+}
+
+double min_flow_jacobian(const cv::Mat& flow) {
+  CV_Assert(flow.empty() || flow.type() == CV_32FC2);
+  double lowest = 1.0;
+  for (int y = 0; y + 1 < flow.rows; ++y) {
+    const cv::Vec2f* row = flow.ptr<cv::Vec2f>(y);
+    const cv::Vec2f* below = flow.ptr<cv::Vec2f>(y + 1);
+    for (int x = 0; x + 1 < flow.cols; ++x) {
+      const double dxx = 1.0 + row[x + 1][0] - row[x][0], dyx = row[x + 1][1] - row[x][1];
+      const double dxy = below[x][0] - row[x][0], dyy = 1.0 + below[x][1] - row[x][1];
+      lowest = std::min(lowest, dxx * dyy - dxy * dyx);
+    }
+  }
+  return lowest;
+}
+
+void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination) {
+  CV_Assert(flow.type() == CV_32FC2 && source.size() == flow.size());
+  CV_Assert(destination.size() == source.size() && destination.type() == source.type());
+  cv::Mat map(flow.size(), CV_32FC2);
+  for (int y = 0; y < flow.rows; ++y) {
+    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+    cv::Vec2f* m = map.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < flow.cols; ++x) m[x] = cv::Vec2f(x + f[x][0], y + f[x][1]);
+  }
+  cv::Mat fixed_xy, fixed_fraction;
+  cv::convertMaps(map, cv::noArray(), fixed_xy, fixed_fraction, CV_16SC2);
+  cv::remap(source, destination, fixed_xy, fixed_fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+}
+
+cv::Mat warp_faces(const cv::Mat& image, const std::vector<FaceWarp>& faces,
+                   const FlowWarpSettings& settings) {
+  cv::Mat output = image.clone();
+  std::vector<cv::Rect> done;
+  for (const FaceWarp& face : faces) {
+    const cv::Rect region = face.region & cv::Rect(cv::Point(0, 0), image.size());
+    if (face.source == face.target || region.empty()) continue;
+    const cv::Mat coarse = coarse_backward_flow(face, image.size(), settings, image);
+    if (coarse.empty() || cv::countNonZero(coarse.reshape(1)) == 0) continue;
+    // Where an earlier face's region overlaps, warp what that face already produced.
+    const bool overlaps = std::any_of(done.begin(), done.end(),
+                                      [&](const cv::Rect& r) { return (r & region).area() > 0; });
+    const cv::Mat source = overlaps ? output(region).clone() : image(region);
+    cv::Mat destination = output(region);
+    apply_backward_flow(source, dense_flow(coarse, region.size()), destination);
+    done.push_back(region);
+  }
+  return output;
+}
+
+}  // namespace emotune

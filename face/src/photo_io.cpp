@@ -1,0 +1,358 @@
+#include "emotune/face/photo_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+// exiv2 0.27's headers use std::auto_ptr, deprecated in C++17 but still present.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#include <exiv2/exiv2.hpp>
+#include <exiv2/webpimage.hpp>
+
+namespace emotune {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quoted(const std::string& name) { return "'" + name + "'"; }
+
+[[noreturn]] void fail(const std::string& name, const std::string& problem) {
+  throw PhotoError(quoted(name) + ": " + problem);
+}
+
+std::string lower_extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// exiv2's XMP toolkit must be initialised once before threads use it; its warnings on
+// odd metadata would only clutter the output (problems surface as exceptions).
+void init_exiv2() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Exiv2::XmpParser::initialize();
+    Exiv2::LogMsg::setLevel(Exiv2::LogMsg::mute);
+  });
+}
+
+bool is_supported_type(int type) {
+  return type == Exiv2::ImageType::jpeg || type == Exiv2::ImageType::png ||
+         type == Exiv2::ImageType::tiff || type == Exiv2::ImageType::bmp ||
+         type == Exiv2::ImageType::webp;
+}
+
+// libjpeg decodes a truncated file "successfully", filling the rest with grey: a complete
+// JPEG has its end-of-image marker (FF D9) at the end, allowing a little trailing padding.
+bool jpeg_has_end_marker(const std::vector<unsigned char>& bytes) {
+  const std::size_t tail = std::min<std::size_t>(bytes.size(), 4096);
+  for (std::size_t i = bytes.size() - 1; i + tail >= bytes.size() && i >= 1; --i)
+    if (bytes[i - 1] == 0xFF && bytes[i] == 0xD9) return true;
+  return false;
+}
+
+// Turns stored pixels upright for EXIF orientation 1-8 (as in the TIFF/EXIF standard).
+cv::Mat apply_orientation(const cv::Mat& stored, int orientation) {
+  cv::Mat upright;
+  switch (orientation) {
+    case 2: cv::flip(stored, upright, 1); break;
+    case 3: cv::rotate(stored, upright, cv::ROTATE_180); break;
+    case 4: cv::flip(stored, upright, 0); break;
+    case 5: cv::transpose(stored, upright); break;
+    case 6: cv::rotate(stored, upright, cv::ROTATE_90_CLOCKWISE); break;
+    case 7: cv::transpose(stored, upright); cv::flip(upright, upright, -1); break;
+    case 8: cv::rotate(stored, upright, cv::ROTATE_90_COUNTERCLOCKWISE); break;
+    default: upright = stored; break;
+  }
+  return upright;
+}
+
+// Tags that describe the stored pixels of the source file rather than the picture; a
+// carried copy would contradict the written file.
+void drop_stale_exif(Exiv2::ExifData& exif) {
+  static const char* const kImageStructure[] = {
+      "Exif.Image.ImageWidth",       "Exif.Image.ImageLength",     "Exif.Image.BitsPerSample",
+      "Exif.Image.Compression",      "Exif.Image.PhotometricInterpretation",
+      "Exif.Image.StripOffsets",     "Exif.Image.SamplesPerPixel", "Exif.Image.RowsPerStrip",
+      "Exif.Image.StripByteCounts",  "Exif.Image.PlanarConfiguration",
+      "Exif.Image.TileWidth",        "Exif.Image.TileLength",      "Exif.Image.TileOffsets",
+      "Exif.Image.TileByteCounts",   "Exif.Image.SampleFormat",    "Exif.Image.ExtraSamples",
+      "Exif.Image.InterColorProfile"};
+  for (const char* key : kImageStructure) {
+    auto it = exif.findKey(Exiv2::ExifKey(key));
+    if (it != exif.end()) exif.erase(it);
+  }
+  Exiv2::ExifThumb(exif).erase();
+  auto orientation = exif.findKey(Exiv2::ExifKey("Exif.Image.Orientation"));
+  if (orientation != exif.end()) exif["Exif.Image.Orientation"] = uint16_t(1);
+}
+
+PhotoMetadata carried_metadata(Exiv2::Image& image) {
+  PhotoMetadata metadata;
+  Exiv2::ExifData exif = image.exifData();
+  if (!exif.empty()) {
+    drop_stale_exif(exif);
+    Exiv2::Blob blob;
+    Exiv2::ExifParser::encode(blob, Exiv2::littleEndian, exif);
+    metadata.exif.assign(blob.begin(), blob.end());
+  }
+  Exiv2::XmpData xmp = image.xmpData();
+  if (!xmp.empty()) {
+    auto orientation = xmp.findKey(Exiv2::XmpKey("Xmp.tiff.Orientation"));
+    if (orientation != xmp.end()) xmp["Xmp.tiff.Orientation"] = "1";
+    Exiv2::XmpParser::encode(metadata.xmp, xmp, Exiv2::XmpParser::useCompactFormat);
+  }
+  if (image.iccProfileDefined()) {
+    const Exiv2::DataBuf* icc = image.iccProfile();
+    metadata.icc.assign(icc->pData_, icc->pData_ + icc->size_);
+  }
+  return metadata;
+}
+
+int exif_orientation(Exiv2::Image& image) {
+  const Exiv2::ExifData& exif = image.exifData();
+  auto it = exif.findKey(Exiv2::ExifKey("Exif.Image.Orientation"));
+  if (it == exif.end() || it->count() == 0) return 1;
+  const long value = it->toLong();
+  return value >= 1 && value <= 8 ? static_cast<int>(value) : 1;
+}
+
+// The pixels as the target format can hold them (see the header for the rules).
+cv::Mat pixels_for_format(const cv::Mat& pixels, const std::string& ext) {
+  const bool eight_bit_only = ext == ".jpg" || ext == ".jpeg" || ext == ".webp" || ext == ".bmp";
+  cv::Mat out = pixels;
+  if (eight_bit_only && out.depth() == CV_16U) out.convertTo(out, CV_8U, 1.0 / 257.0);
+  if ((ext == ".jpg" || ext == ".jpeg") && out.channels() == 4) {
+    // Composite on white: JPEG has no alpha, and black behind transparency looks broken.
+    cv::Mat bgr, alpha, blended, white(out.size(), CV_8UC3, cv::Scalar::all(255));
+    cv::cvtColor(out, bgr, cv::COLOR_BGRA2BGR);
+    cv::extractChannel(out, alpha, 3);
+    alpha.convertTo(alpha, CV_32F, 1.0 / 255.0);
+    cv::blendLinear(bgr, white, alpha, 1.0 - alpha, blended);
+    out = blended;
+  }
+  return out;
+}
+
+// exiv2 0.27 writes a WebP's ICC profile under the chunk id "VP8X" instead of "ICCP", so
+// no reader finds it: rename that chunk and set the ICC flag of the real VP8X header.
+void fix_exiv2_webp_icc(std::vector<unsigned char>& webp, std::size_t icc_size) {
+  std::size_t vp8x_flags = 0;
+  for (std::size_t i = 12; i + 8 <= webp.size();) {
+    const std::size_t length = webp[i + 4] | (webp[i + 5] << 8) | (webp[i + 6] << 16) |
+                               (static_cast<std::size_t>(webp[i + 7]) << 24);
+    if (std::equal(webp.begin() + i, webp.begin() + i + 4, "VP8X")) {
+      if (vp8x_flags == 0) {
+        vp8x_flags = i + 8;
+      } else if (length == icc_size) {
+        std::copy_n("ICCP", 4, webp.begin() + i);
+        webp[vp8x_flags] |= 0x20;
+      }
+    }
+    i += 8 + length + (length & 1);
+  }
+}
+
+void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& metadata,
+                    cv::Size size, const std::string& name) {
+  init_exiv2();
+  try {
+    auto image = Exiv2::ImageFactory::open(encoded.data(), static_cast<long>(encoded.size()));
+    image->readMetadata();
+    if (!metadata.exif.empty()) {
+      Exiv2::ExifData exif;
+      Exiv2::ExifParser::decode(exif, metadata.exif.data(),
+                                static_cast<uint32_t>(metadata.exif.size()));
+      if (exif.findKey(Exiv2::ExifKey("Exif.Photo.PixelXDimension")) != exif.end()) {
+        exif["Exif.Photo.PixelXDimension"] = static_cast<uint32_t>(size.width);
+        exif["Exif.Photo.PixelYDimension"] = static_cast<uint32_t>(size.height);
+      }
+      image->setExifData(exif);
+    }
+    if (!metadata.xmp.empty()) image->setXmpPacket(metadata.xmp);
+    if (!metadata.icc.empty()) {
+      Exiv2::DataBuf icc(metadata.icc.data(), static_cast<long>(metadata.icc.size()));
+      image->setIccProfile(icc, false);
+    }
+    image->writeMetadata();
+    Exiv2::BasicIo& io = image->io();
+    io.seek(0, Exiv2::BasicIo::beg);
+    Exiv2::DataBuf all = io.read(static_cast<long>(io.size()));
+    encoded.assign(all.pData_, all.pData_ + all.size_);
+    if (image->imageType() == Exiv2::ImageType::webp && !metadata.icc.empty())
+      fix_exiv2_webp_icc(encoded, metadata.icc.size());
+  } catch (const Exiv2::AnyError& e) {
+    fail(name, std::string("cannot embed the metadata: ") + e.what());
+  }
+}
+
+std::atomic<unsigned> temp_counter{0};
+
+}  // namespace
+
+bool is_photo_extension(const fs::path& file) {
+  const std::string ext = lower_extension(file);
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".tif" || ext == ".tiff" ||
+         ext == ".bmp" || ext == ".webp";
+}
+
+Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& name,
+                   const PhotoReadSettings& settings) {
+  if (bytes.empty()) fail(name, "empty file");
+  init_exiv2();
+  Exiv2::Image::AutoPtr image;
+  try {
+    image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
+  } catch (const Exiv2::AnyError&) {
+    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, BMP, WebP)");
+  }
+  if (!image.get() || !is_supported_type(image->imageType()))
+    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, BMP, WebP)");
+  bool metadata_ok = true;
+  try {
+    image->readMetadata();
+  } catch (const Exiv2::AnyError&) {
+    metadata_ok = false;  // unreadable metadata: the pixels may still decode
+  }
+  // Set from the header even when later metadata fails to parse (0 when unknown; then
+  // OpenCV's own limit, CV_IO_MAX_IMAGE_PIXELS, guards the allocation).
+  const std::int64_t width = image->pixelWidth(), height = image->pixelHeight();
+  if (width * height > settings.max_pixels)
+    fail(name, "image of " + std::to_string(width) + "x" + std::to_string(height) +
+                   " pixels is larger than the limit of " + std::to_string(settings.max_pixels) +
+                   " pixels; refused before decoding");
+  if (image->imageType() == Exiv2::ImageType::jpeg && !jpeg_has_end_marker(bytes))
+    fail(name, "truncated JPEG (no end-of-image marker)");
+
+  cv::Mat stored;
+  try {
+    stored = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    fail(name, std::string("corrupt image data (") + e.err + ")");
+  }
+  if (stored.empty()) fail(name, "corrupt or truncated image data");
+  if (stored.depth() != CV_8U && stored.depth() != CV_16U)
+    fail(name, "unsupported sample format (only 8- and 16-bit integer images)");
+  if (stored.channels() == 2) fail(name, "unsupported layout of 2 channels");
+
+  Photo photo;
+  photo.original_orientation = metadata_ok ? exif_orientation(*image) : 1;
+  // OpenCV's TIFF decoder applies the orientation itself, even with IMREAD_UNCHANGED.
+  photo.pixels = image->imageType() == Exiv2::ImageType::tiff
+                     ? stored
+                     : apply_orientation(stored, photo.original_orientation);
+  if (metadata_ok) {
+    try {
+      photo.metadata = carried_metadata(*image);
+    } catch (const Exiv2::AnyError&) {
+      photo.metadata = {};  // metadata that cannot be re-encoded is dropped, not fatal
+    }
+  }
+  return photo;
+}
+
+Photo read_photo(const fs::path& file, const PhotoReadSettings& settings) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) fail(name, "no such file");
+  if (fs::is_directory(file, ec)) fail(name, "is a folder, not a photo");
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) fail(name, std::string("cannot open: ") + std::strerror(errno));
+  const std::streamoff size = in.tellg();
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(std::max<std::streamoff>(size, 0)));
+  in.seekg(0);
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+    fail(name, "read error");
+  return decode_photo(bytes, name, settings);
+}
+
+std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& extension,
+                                        const PhotoWriteSettings& settings) {
+  const std::string ext = lower_extension(fs::path("x" + extension));
+  if (!is_photo_extension("x" + ext))
+    throw PhotoError("unsupported output format '" + extension +
+                     "' (use .jpg, .png, .tif, .bmp or .webp)");
+  if (photo.pixels.empty()) throw PhotoError("cannot encode an empty image");
+  std::vector<int> params;
+  if (ext == ".jpg" || ext == ".jpeg") params = {cv::IMWRITE_JPEG_QUALITY, settings.jpeg_quality};
+  if (ext == ".webp") params = {cv::IMWRITE_WEBP_QUALITY, settings.webp_quality};
+  if (ext == ".png") params = {cv::IMWRITE_PNG_COMPRESSION, settings.png_compression};
+  const cv::Mat pixels = pixels_for_format(photo.pixels, ext);
+  std::vector<unsigned char> encoded;
+  try {
+    if (!cv::imencode(ext, pixels, encoded, params) || encoded.empty())
+      throw PhotoError("cannot encode the image as " + ext);
+  } catch (const cv::Exception& e) {
+    throw PhotoError("cannot encode the image as " + ext + ": " + e.err);
+  }
+  if (ext != ".bmp" && !photo.metadata.empty())
+    embed_metadata(encoded, photo.metadata, pixels.size(), "encoded " + ext);
+  return encoded;
+}
+
+void write_file_atomically(const fs::path& file, const std::vector<unsigned char>& bytes,
+                           bool overwrite) {
+  const std::string name = file.string();
+  const fs::path parent = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::exists(parent, ec)) fail(name, "output folder '" + parent.string() + "' does not exist");
+  if (!fs::is_directory(parent, ec))
+    fail(name, "output folder '" + parent.string() + "' is not a folder");
+  if (!overwrite && fs::exists(file, ec)) fail(name, "already exists (use --overwrite to replace)");
+
+  const fs::path temp = parent / ("." + file.filename().string() + ".tmp-" +
+                                  std::to_string(::getpid()) + "-" +
+                                  std::to_string(temp_counter.fetch_add(1)));
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) fail(name, std::string("cannot create the file: ") + std::strerror(errno));
+  std::size_t written = 0;
+  int error = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error == 0) {
+    if (overwrite) {
+      if (::rename(temp.c_str(), file.c_str()) != 0) error = errno;
+    } else if (::link(temp.c_str(), file.c_str()) != 0) {
+      // link() refuses to replace a file that appeared meanwhile: no-overwrite stays true.
+      error = errno;
+    }
+  }
+  ::unlink(temp.c_str());  // after rename it is gone already; after link, the name stays
+  if (error == EEXIST) fail(name, "already exists (use --overwrite to replace)");
+  if (error != 0) fail(name, std::string("write failed: ") + std::strerror(error));
+}
+
+void write_photo(const fs::path& file, const Photo& photo, const PhotoWriteSettings& settings) {
+  if (!is_photo_extension(file))
+    fail(file.string(), "unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
+  std::vector<unsigned char> bytes;
+  try {
+    bytes = encode_photo(photo, file.extension().string(), settings);
+  } catch (const PhotoError& e) {
+    fail(file.string(), e.what());
+  }
+  write_file_atomically(file, bytes, settings.overwrite);
+}
+
+}  // namespace emotune
+
+#pragma GCC diagnostic pop
