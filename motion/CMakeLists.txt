@@ -1,7 +1,29 @@
 # emotune_motion: BVH/PTD I/O, skeleton, normalization, keyframes, features, MotionModel,
 # synthesis, export. Needs no imaging library.
 add_library(emotune_motion
+  src/motion_error.cpp
+  src/text_numbers.cpp
+  src/skeleton.cpp
+  src/bvh.cpp
+  src/kinematics.cpp
+  src/motion.cpp
+  src/ptd.cpp
+  src/motion_csv.cpp
+  src/normalization.cpp
+  src/cubic_spline.cpp
+  src/keyframes.cpp
+  src/motion_features.cpp
+  src/emotion_scale.cpp
+  src/motion_dataset.cpp
+  src/motion_model.cpp
+  src/motion_library.cpp
 )
 target_include_directories(emotune_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_motion PUBLIC emotune_core)
+target_compile_definitions(emotune_motion PRIVATE
+  EMOTUNE_MOTION_SOURCE_MODELS="${PROJECT_SOURCE_DIR}/resources/motion")
 emotune_target_warnings(emotune_motion)
+
+# The shipped default models, found by MotionLibrary::default_directory once installed.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources/motion/ DESTINATION share/emotune/motion
+        FILES_MATCHING PATTERN "*.yml" PATTERN "README.md")

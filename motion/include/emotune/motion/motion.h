@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "emotune/motion/bvh.h"
 #include "emotune/motion/skeleton.h"
 
 namespace emotune::motion {
@@ -29,8 +30,12 @@ struct Motion {
 };
 
 // Reads a .bvh (forward kinematics to world positions) or .ptd file. Throws
-// MotionFormatError naming the file, the line and the problem.
+// MotionFormatError naming the file, the line and the problem. BVH has no unit:
+// centimetres are assumed unless the first frame's body is under 5 units tall (metres).
 Motion load_motion(const std::string& path);
+
+// A BVH file's motion: forward kinematics, frame rate, and the unit guess above.
+Motion motion_from_bvh(const BvhFile& bvh);
 
 // Writes .bvh (rotations solved from the positions on motion.skeleton) or .csv
 // (positions), atomically: a temporary file renamed into place. Throws

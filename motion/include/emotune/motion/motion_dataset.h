@@ -22,6 +22,7 @@ struct Take {
   std::string path;
   std::string action, style;
   Motion motion;                  // normalized: metres, Y up, first frame at the origin
+  double source_metres_per_unit = 0.01;  // the file's length unit
   Vector rotation_statistics;     // mean and std of every BVH rotation channel (empty for PTD)
 };
 
@@ -38,6 +39,7 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
                              const emotune::ProgressCallback& progress = {});
 
 // One take from a motion already read (normalizes it); used by load_takes and tests.
+// Throws std::runtime_error for fewer than 2 frames.
 Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
                const Vector& rotation_statistics);
 

@@ -1,0 +1,132 @@
+#include "emotune/motion/motion_dataset.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "emotune/motion/bvh.h"
+#include "emotune/motion/normalization.h"
+#include "emotune/motion/ptd.h"
+
+namespace emotune::motion {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::stringstream in(s);
+  for (std::string part; std::getline(in, part, sep);) parts.push_back(part);
+  return parts;
+}
+}  // namespace
+
+std::optional<TakeName> parse_take_name(const std::string& path) {
+  const fs::path p(path);
+  const auto parts = split(p.stem().string(), '_');
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".bvh" && parts.size() == 4 && parts[0].rfind("dataset-", 0) == 0 && !parts[1].empty() &&
+      !parts[2].empty())
+    return TakeName{parts[1], parts[2]};
+  if (ext == ".ptd" && parts.size() == 5 && parts[4] == "fin") {
+    static const std::map<std::string, std::string> styles = {
+        {"an", "angry"}, {"ha", "happy"}, {"nu", "normal"}, {"sa", "sad"}};
+    const auto it = styles.find(parts[2]);
+    if (it != styles.end() && !parts[1].empty()) return TakeName{parts[1], it->second};
+  }
+  return std::nullopt;
+}
+
+Vector rotation_channel_statistics(const Skeleton& skeleton, const Matrix& channels) {
+  std::vector<int> columns;
+  int column = 0;
+  for (const auto& joint : skeleton.joints)
+    for (Channel c : joint.channels) {
+      if (is_rotation(c)) columns.push_back(column);
+      ++column;
+    }
+  Vector stats(2 * columns.size());
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const auto col = channels.col(columns[i]);
+    const double mean = col.mean();
+    stats[2 * i] = mean;
+    stats[2 * i + 1] = std::sqrt((col.array() - mean).square().mean());
+  }
+  return stats;
+}
+
+Take make_take(const std::string& path, const TakeName& name, const Motion& raw, const Vector& rotation_statistics) {
+  if (raw.frame_count() < 2) throw std::runtime_error(path + ": needs at least 2 frames to train on");
+  Take take;
+  take.path = path;
+  take.action = name.action;
+  take.style = name.style;
+  take.source_metres_per_unit = raw.metres_per_unit;
+  take.motion = normalized(raw);
+  take.rotation_statistics = rotation_statistics;
+  return take;
+}
+
+std::vector<Take> load_takes(const std::vector<std::string>& directories, int jobs,
+                             std::vector<LoadFailure>* failures, const emotune::ProgressCallback& progress) {
+  std::vector<std::string> paths;
+  for (const auto& dir : directories) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) {
+      if (failures) failures->push_back({dir, "not a directory"});
+      continue;
+    }
+    std::vector<std::string> here;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      std::string ext = entry.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (entry.is_regular_file() && (ext == ".bvh" || ext == ".ptd")) here.push_back(entry.path().string());
+    }
+    std::sort(here.begin(), here.end());
+    paths.insert(paths.end(), here.begin(), here.end());
+  }
+  std::vector<std::optional<Take>> loaded(paths.size());
+  std::vector<std::string> errors(paths.size());
+  emotune::parallel_for(
+      paths.size(), jobs,
+      [&](std::size_t i) {
+        const auto name = parse_take_name(paths[i]);
+        if (!name) {
+          errors[i] = "file name follows neither dataset-N_<action>_<style>_NNN.bvh nor "
+                      "<actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd";
+          return;
+        }
+        try {
+          if (fs::path(paths[i]).extension() == ".ptd") {
+            loaded[i] = make_take(paths[i], *name, read_ptd(paths[i]), Vector());
+          } else {
+            const BvhFile bvh = read_bvh(paths[i]);
+            loaded[i] = make_take(paths[i], *name, motion_from_bvh(bvh),
+                                  rotation_channel_statistics(bvh.skeleton, bvh.channels));
+          }
+        } catch (const std::exception& e) {
+          errors[i] = e.what();
+        }
+      },
+      progress);
+  std::vector<Take> takes;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (!loaded[i]) {
+      if (failures) failures->push_back({paths[i], errors[i]});
+      continue;
+    }
+    if (!takes.empty() && !same_hierarchy(takes.front().motion.skeleton, loaded[i]->motion.skeleton)) {
+      if (failures)
+        failures->push_back({paths[i], "skeleton differs from " + takes.front().path +
+                                           " (joint names, parents or channels): one training set needs one skeleton"});
+      continue;
+    }
+    takes.push_back(std::move(*loaded[i]));
+  }
+  return takes;
+}
+
+}  // namespace emotune::motion

@@ -1,0 +1,288 @@
+#include "emotune/motion/motion_model.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "emotune/core/model_io.h"
+#include "emotune/core/pairs.h"
+#include "emotune/core/parallel.h"
+#include "emotune/motion/keyframes.h"
+#include "emotune/motion/motion_features.h"
+
+namespace emotune::motion {
+
+namespace {
+
+constexpr const char* kModelFormat = "emotune-motion-model";
+
+// Moves every rigid bone's child onto its restored length along its synthesized
+// direction, carrying the child's subtree along (parents-first order).
+void restore_bone_lengths(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid,
+                          Matrix* positions) {
+  const int J = skeleton.joint_count();
+  for (Eigen::Index f = 0; f < positions->rows(); ++f) {
+    std::vector<Eigen::Vector3d> shift(J, Eigen::Vector3d::Zero());
+    for (int j = 0; j < J; ++j) {
+      const int parent = skeleton.joints[j].parent;
+      auto p = positions->block<1, 3>(f, 3 * j);
+      const Eigen::Vector3d original = p.transpose();
+      if (parent < 0) continue;
+      Eigen::Vector3d moved = original + shift[parent];
+      if (rigid[j]) {
+        const Eigen::Vector3d base = positions->block<1, 3>(f, 3 * parent).transpose();
+        const Eigen::Vector3d bone = moved - base;
+        if (bone.norm() > 1e-12) moved = base + bone.normalized() * lengths[j];
+      }
+      p = moved.transpose();
+      shift[j] = moved - original;
+    }
+  }
+}
+
+std::vector<int> levels_of(const std::vector<Take>& takes, const EmotionScale& scale) {
+  std::vector<int> levels;
+  for (const auto& t : takes) levels.push_back(scale.level(t.style));
+  return levels;
+}
+
+std::string channel_list(const Joint& joint) {
+  std::string s;
+  for (Channel c : joint.channels) s += (s.empty() ? "" : " ") + std::string(channel_name(c));
+  return s;
+}
+
+}  // namespace
+
+double MotionModel::strength(const Motion& normalized) const {
+  const auto keys = select_keyframes(normalized.positions, keyframes);
+  if (static_cast<int>(keys.size()) != keyframes)
+    throw std::invalid_argument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
+                                std::to_string(keyframes));
+  const Matrix features = keyframe_features(normalized.positions, keys, normalized.frame_rate);
+  const double raw = ranker.score(motion_vector(features, use_pca ? &pca : nullptr));
+  return (raw - neutral_score) / (strongest_score - neutral_score);
+}
+
+Vector MotionModel::motion_vector_at(double s) const {
+  if (!(s >= kMinStrength && s <= kMaxStrength)) {
+    std::ostringstream msg;
+    msg << "strength " << s << " is outside [" << kMinStrength << ", " << kMaxStrength
+        << "] (0 = neutral, 1 = the mean of the strongest class, '" << emotion << "')";
+    throw std::out_of_range(msg.str());
+  }
+  return regressor.predict(s);
+}
+
+Motion MotionModel::decode(const Vector& vector) const {
+  const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
+  const DecodedKeyframes keys = decode_keyframes(features, 1.0 / frame_rate);
+  Matrix positions = frames_from_keyframes(keys, frame_rate);
+  restore_bone_lengths(skeleton, bone_lengths, rigid, &positions);  // both in metres
+  Motion m;
+  m.skeleton = skeleton;
+  m.positions = positions / metres_per_unit;
+  m.frame_rate = frame_rate;
+  m.metres_per_unit = metres_per_unit;
+  return m;
+}
+
+Motion MotionModel::synthesize(double s) const { return decode(motion_vector_at(s)); }
+
+std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes) const {
+  std::vector<Matrix> out(takes.size());
+  emotune::parallel_for(takes.size(), 0, [&](std::size_t i) {
+    const Motion& m = takes[i].motion;
+    const auto keys = select_keyframes(m.positions, keyframes);
+    if (static_cast<int>(keys.size()) != keyframes)
+      throw std::invalid_argument(takes[i].path + ": " + std::to_string(m.frame_count()) + " frames, fewer than " +
+                                  std::to_string(keyframes) + " keyframes");
+    out[i] = keyframe_features(m.positions, keys, m.frame_rate);
+  });
+  return out;
+}
+
+emotune::Pca MotionModelTrainer::fit_pca(const std::vector<Matrix>& features, const std::vector<int>& selected) const {
+  if (pca_components <= 0) return {};
+  Matrix rows(static_cast<Eigen::Index>(selected.size()) * keyframes, features.at(selected.at(0)).cols());
+  for (std::size_t i = 0; i < selected.size(); ++i) rows.middleRows(i * keyframes, keyframes) = features[selected[i]];
+  emotune::PcaTrainer trainer;
+  trainer.components = pca_components;
+  return trainer.train(rows);
+}
+
+Matrix MotionModelTrainer::motion_vectors(const std::vector<Matrix>& features, const std::vector<int>& selected,
+                                          const emotune::Pca* pca) const {
+  Matrix X;
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    const Vector v = motion_vector(features[selected[i]], pca);
+    if (i == 0) X.resize(static_cast<Eigen::Index>(selected.size()), v.size());
+    X.row(static_cast<Eigen::Index>(i)) = v.transpose();
+  }
+  return X;
+}
+
+emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, const std::vector<int>& levels,
+                                                       double pair_fraction, std::uint64_t seed) const {
+  emotune::PairSampling sampling;
+  sampling.fraction = pair_fraction;
+  sampling.seed = seed;
+  const emotune::PairSet pairs = emotune::pairs_from_classes(levels, sampling);
+  if (pairs.ordered.empty()) return {};
+  emotune::RankSvmTrainer trainer;
+  trainer.C = ranker_C;
+  return trainer.train(vectors, pairs);
+}
+
+MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                      const EmotionScale& scale, const std::string& action,
+                                      const std::vector<int>& ranker_takes, const std::string& ranker_scope) const {
+  const std::vector<int> all_levels = levels_of(takes, scale);
+  std::vector<int> ranked, ranked_levels, own;
+  for (int i : ranker_takes)
+    if (all_levels[i] >= 0) ranked.push_back(i), ranked_levels.push_back(all_levels[i]);
+  for (int i = 0; i < static_cast<int>(takes.size()); ++i)
+    if (takes[i].action == action && all_levels[i] >= 0) own.push_back(i);
+  const int neutral = scale.level(scale.neutral), strongest = static_cast<int>(scale.levels.size()) - 1;
+  int neutral_count = 0, strongest_count = 0;
+  for (int i : own) neutral_count += all_levels[i] == neutral, strongest_count += all_levels[i] == strongest;
+  if (neutral_count == 0 || strongest_count == 0)
+    throw std::invalid_argument("action '" + action + "' has no '" + scale.neutral + "' or no '" + scale.strongest() +
+                                "' take: cannot train the " + scale.name + " model");
+
+  MotionModel model;
+  model.action = action;
+  model.emotion = scale.name;
+  model.ranker_scope = ranker_scope;
+  model.keyframes = keyframes;
+  model.use_pca = pca_components > 0;
+  model.pca = fit_pca(features, ranked);
+  const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
+  model.ranker = train_ranker(motion_vectors(features, ranked, pca), ranked_levels);
+  if (model.ranker.weights.size() == 0)
+    throw std::invalid_argument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
+
+  const Matrix own_vectors = motion_vectors(features, own, pca);
+  const Vector own_scores = model.ranker.score(own_vectors);
+  double neutral_sum = 0, strongest_sum = 0;
+  for (std::size_t k = 0; k < own.size(); ++k) {
+    if (all_levels[own[k]] == neutral) neutral_sum += own_scores[k];
+    if (all_levels[own[k]] == strongest) strongest_sum += own_scores[k];
+  }
+  model.neutral_score = neutral_sum / neutral_count;
+  model.strongest_score = strongest_sum / strongest_count;
+  if (!(model.strongest_score > model.neutral_score))
+    throw std::invalid_argument("action '" + action + "': the " + scale.name + " ranker scores '" + scale.strongest() +
+                                "' takes no higher than '" + scale.neutral + "' ones");
+  const Vector strengths =
+      (own_scores.array() - model.neutral_score) / (model.strongest_score - model.neutral_score);
+  model.min_training_strength = strengths.minCoeff();
+  model.max_training_strength = strengths.maxCoeff();
+  model.regressor = emotune::train_strength_regressor(strengths, own_vectors, regressor, min_samples_for_mlp);
+
+  const Take& first = takes[own.front()];
+  model.frame_rate = first.motion.frame_rate;
+  model.metres_per_unit = first.source_metres_per_unit;
+  model.skeleton = first.motion.skeleton;  // offsets in metres here; back to source units below
+  for (auto& joint : model.skeleton.joints) {
+    joint.offset /= model.metres_per_unit;
+    for (auto& e : joint.end_sites) e /= model.metres_per_unit;
+  }
+  model.rigid = rigid_bones(first.motion);
+  model.bone_lengths = Vector::Zero(first.motion.joint_count());
+  for (int i : own) {
+    model.bone_lengths += median_bone_lengths(takes[i].motion) / static_cast<double>(own.size());
+    const Matrix speeds = joint_speeds(takes[i].motion);
+    if (speeds.size() > 0) model.max_joint_speed = std::max(model.max_joint_speed, speeds.maxCoeff());
+  }
+  return model;
+}
+
+void save_motion_model(const std::string& path, const MotionModel& m) {
+  emotune::save_model_file(path, kModelFormat, 1, [&](cv::FileStorage& fs) {
+    fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
+       << "keyframes" << m.keyframes << "use_pca" << (m.use_pca ? 1 : 0);
+    if (m.use_pca) emotune::write_pca(fs, "pca", m.pca);
+    emotune::write_ranker(fs, "ranker", m.ranker);
+    fs << "neutral_score" << m.neutral_score << "strongest_score" << m.strongest_score
+       << "min_training_strength" << m.min_training_strength << "max_training_strength" << m.max_training_strength;
+    emotune::write_regressor(fs, "regressor", m.regressor);
+    fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
+       << m.max_joint_speed;
+    emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
+    Vector rigid(m.rigid.size());
+    for (std::size_t j = 0; j < m.rigid.size(); ++j) rigid[j] = m.rigid[j] ? 1.0 : 0.0;
+    emotune::write_vector(fs, "rigid", rigid);
+    fs << "joints" << "[";
+    for (const auto& joint : m.skeleton.joints) {
+      fs << "{" << "name" << joint.name << "parent" << joint.parent;
+      emotune::write_vector(fs, "offset", joint.offset);
+      fs << "channels" << channel_list(joint);
+      Vector ends(3 * joint.end_sites.size());
+      for (std::size_t e = 0; e < joint.end_sites.size(); ++e) ends.segment<3>(3 * e) = joint.end_sites[e];
+      emotune::write_vector(fs, "end_sites", ends);
+      fs << "}";
+    }
+    fs << "]";
+  });
+}
+
+MotionModel load_motion_model(const std::string& path) {
+  MotionModel m;
+  emotune::load_model_file(path, kModelFormat, 1, [&](const emotune::ModelReader& r, int) {
+    m.action = r.text("action");
+    m.emotion = r.text("emotion");
+    if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
+    m.ranker_scope = r.text("ranker_scope");
+    m.keyframes = r.integer("keyframes");
+    if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
+    m.use_pca = r.integer("use_pca") != 0;
+    if (m.use_pca) m.pca = emotune::read_pca(r.child("pca"));
+    m.ranker = emotune::read_ranker(r.child("ranker"));
+    m.neutral_score = r.real("neutral_score");
+    m.strongest_score = r.real("strongest_score");
+    if (!(m.strongest_score > m.neutral_score)) r.fail("strongest_score", "must exceed neutral_score");
+    m.min_training_strength = r.real("min_training_strength");
+    m.max_training_strength = r.real("max_training_strength");
+    m.regressor = emotune::read_regressor(r.child("regressor"), m.ranker.dimension());
+    m.frame_rate = r.real("frame_rate");
+    if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
+    m.metres_per_unit = r.real("metres_per_unit");
+    if (!(m.metres_per_unit > 0)) r.fail("metres_per_unit", "must be positive");
+    m.max_joint_speed = r.real("max_joint_speed");
+    const emotune::ModelReader joints = r.child("joints");
+    for (int j = 0; j < joints.size(); ++j) {
+      const emotune::ModelReader e = joints.element(j);
+      Joint joint;
+      joint.name = e.text("name");
+      joint.parent = e.integer("parent");
+      if (joint.parent >= j || (j > 0 && joint.parent < 0) || (j == 0 && joint.parent != -1))
+        e.fail("parent", "must name an earlier joint (the root: -1)");
+      joint.offset = e.vector("offset", 3);
+      std::istringstream names(e.text("channels"));
+      for (std::string name; names >> name;) {
+        Channel c;
+        if (!parse_channel(name, &c)) e.fail("channels", "unknown channel '" + name + "'");
+        joint.channels.push_back(c);
+      }
+      const Vector ends = e.vector("end_sites");
+      if (ends.size() % 3 != 0) e.fail("end_sites", "needs 3 values per end site");
+      for (Eigen::Index k = 0; k + 2 < ends.size(); k += 3) joint.end_sites.push_back(ends.segment<3>(k));
+      m.skeleton.joints.push_back(std::move(joint));
+    }
+    const int J = m.skeleton.joint_count();
+    if (J == 0) r.fail("joints", "no joints");
+    m.bone_lengths = r.vector("bone_lengths", J);
+    const Vector rigid = r.vector("rigid", J);
+    for (int j = 0; j < J; ++j) m.rigid.push_back(rigid[j] != 0.0);
+    const int width = m.use_pca ? m.pca.output_dimension() : 6 * J;
+    if (m.ranker.dimension() != m.keyframes * width)
+      r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match " +
+                           std::to_string(m.keyframes) + " keyframes x " + std::to_string(width));
+    if (m.use_pca && m.pca.input_dimension() != 6 * J)
+      r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+  });
+  return m;
+}
+
+}  // namespace emotune::motion

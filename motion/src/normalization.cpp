@@ -1,0 +1,85 @@
+#include "emotune/motion/normalization.h"
+
+#include <cmath>
+
+namespace emotune::motion {
+
+namespace {
+
+// The name with its left/right marker replaced by a placeholder, and which side it is
+// (+1 left, -1 right, 0 none).
+std::pair<std::string, int> side_of(const std::string& name) {
+  static const std::vector<std::pair<std::string, std::string>> markers = {
+      {"_L", "_R"}, {"_l", "_r"}, {"Left", "Right"}, {"left", "right"}, {".L", ".R"}};
+  for (const auto& [l, r] : markers) {
+    for (int side : {+1, -1}) {
+      const std::string& m = side > 0 ? l : r;
+      const std::size_t at = name.find(m);
+      if (at != std::string::npos) return {name.substr(0, at) + "#" + name.substr(at + m.size()), side};
+    }
+  }
+  if (name.size() > 1 && (name[0] == 'L' || name[0] == 'R') && std::isupper(static_cast<unsigned char>(name[1])))
+    return {"#" + name.substr(1), name[0] == 'L' ? +1 : -1};
+  return {name, 0};
+}
+
+int depth(const Skeleton& s, int j) {
+  int d = 0;
+  for (; s.joints[j].parent >= 0; j = s.joints[j].parent) ++d;
+  return d;
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> left_right_pairs(const Skeleton& skeleton) {
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < skeleton.joint_count(); ++a) {
+    const auto [key_a, side_a] = side_of(skeleton.joints[a].name);
+    if (side_a <= 0) continue;
+    for (int b = 0; b < skeleton.joint_count(); ++b) {
+      const auto [key_b, side_b] = side_of(skeleton.joints[b].name);
+      if (side_b < 0 && key_a == key_b) pairs.emplace_back(a, b);
+    }
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [&](const auto& x, const auto& y) {
+    return depth(skeleton, x.first) < depth(skeleton, y.first);
+  });
+  return pairs;
+}
+
+Motion rescaled(const Motion& motion, double metres_per_unit) {
+  Motion out = motion;
+  const double factor = motion.metres_per_unit / metres_per_unit;
+  out.positions *= factor;
+  for (auto& joint : out.skeleton.joints) {
+    joint.offset *= factor;
+    for (auto& e : joint.end_sites) e *= factor;
+  }
+  out.metres_per_unit = metres_per_unit;
+  return out;
+}
+
+Motion normalized(const Motion& motion) {
+  Motion out = rescaled(motion, 1.0);
+  if (out.frame_count() == 0) return out;
+  const Eigen::Vector3d root = out.position(0, moving_root(out));
+  double yaw = 0.0;  // rotation about +Y that turns the right->left vector onto +X
+  const auto pairs = left_right_pairs(out.skeleton);
+  if (!pairs.empty()) {
+    const Eigen::Vector3d lateral = out.position(0, pairs[0].first) - out.position(0, pairs[0].second);
+    if (std::hypot(lateral.x(), lateral.z()) > 1e-9) yaw = std::atan2(lateral.z(), lateral.x());
+  }
+  // Rotating by +yaw about Y maps (cos yaw, -, sin yaw) onto +X: x' = c x + s z, z' = -s x + c z.
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (int f = 0; f < out.frame_count(); ++f) {
+    for (int j = 0; j < out.joint_count(); ++j) {
+      const double x = out.positions(f, 3 * j) - root.x();
+      const double z = out.positions(f, 3 * j + 2) - root.z();
+      out.positions(f, 3 * j) = c * x + s * z;
+      out.positions(f, 3 * j + 2) = -s * x + c * z;
+    }
+  }
+  return out;
+}
+
+}  // namespace emotune::motion
