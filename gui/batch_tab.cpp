@@ -1,0 +1,294 @@
+#include "batch_tab.h"
+
+#include <QCheckBox>
+#include <QDesktopServices>
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPointer>
+#include <QProgressBar>
+#include <QSaveFile>
+#include <QPushButton>
+#include <QSettings>
+#include <QSpinBox>
+#include <QTableWidget>
+#include <QThread>
+#include <QUrl>
+#include <QVBoxLayout>
+#include <QtConcurrent>
+
+#include "emotune/face/batch_editor.h"
+#include "message_bar.h"
+#include "model_store.h"
+#include "strength_control.h"
+
+namespace emotune::studio {
+
+namespace {
+
+QString format_duration(double seconds) {
+  const int s = int(seconds + 0.5);
+  return s >= 3600 ? QString("%1:%2:%3").arg(s / 3600).arg(s / 60 % 60, 2, 10, QChar('0')).arg(s % 60, 2, 10, QChar('0'))
+                   : QString("%1:%2").arg(s / 60).arg(s % 60, 2, 10, QChar('0'));
+}
+
+// A folder line edit with a Browse button that remembers its folder under `key`.
+QWidget* folder_row(QLineEdit* edit, const QString& key, const QString& title, QWidget* parent) {
+  auto* row = new QWidget(parent);
+  auto* layout = new QHBoxLayout(row);
+  layout->setContentsMargins(0, 0, 0, 0);
+  auto* browse = new QPushButton(QObject::tr("Browse…"), row);
+  layout->addWidget(edit, 1);
+  layout->addWidget(browse);
+  edit->setText(QSettings().value(key).toString());
+  QObject::connect(browse, &QPushButton::clicked, row, [edit, key, title, row] {
+    const QString chosen = QFileDialog::getExistingDirectory(row, title, edit->text());
+    if (!chosen.isEmpty()) edit->setText(chosen);
+  });
+  QObject::connect(edit, &QLineEdit::textChanged, row, [key](const QString& text) { QSettings().setValue(key, text); });
+  return row;
+}
+
+// The report beside the outputs, one row per photo (CSV: opens in any spreadsheet).
+// Written atomically; returns the error, empty on success.
+QString write_report(const QString& file, const BatchReport& report) {
+  QSaveFile out(file);
+  if (!out.open(QIODevice::WriteOnly | QIODevice::Text)) return out.errorString();
+  auto quoted = [](QString text) { return '"' + text.replace('"', "\"\"") + '"'; };
+  QByteArray text = "input,output,status,faces,reason\n";
+  for (const BatchItem& item : report.items) {
+    text += (QStringList{quoted(QString::fromStdString(item.input.string())), quoted(QString::fromStdString(item.output.string())),
+                         to_string(item.status), QString::number(item.faces), quoted(QString::fromStdString(item.reason))}
+                 .join(',') + '\n').toUtf8();
+  }
+  out.write(text);
+  return out.commit() ? QString() : out.errorString();
+}
+
+}  // namespace
+
+struct BatchTab::Run {
+  std::atomic<bool> cancel{false};
+  BatchReport report;
+  QString error;  // the batch could not start (bad folders, ...)
+};
+
+BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), models_(models) {
+  message_ = new MessageBar(this);
+  input_ = new QLineEdit(this);
+  input_->setPlaceholderText(tr("Folder of photos (drop one on the window)"));
+  output_ = new QLineEdit(this);
+  output_->setPlaceholderText(tr("Folder for the edited photos"));
+  recursive_ = new QCheckBox(tr("Include subfolders (the output mirrors them)"), this);
+  overwrite_ = new QCheckBox(tr("Replace existing outputs"), this);
+  overwrite_->setToolTip(tr("Otherwise photos whose output already exists are skipped"));
+  strength_ = new StrengthControl(-3.0, 3.0, 0.05, 2, this);
+  strength_->set_value(1.0);
+  strength_->setToolTip(tr("Change of happiness for every face, in standard deviations of the training faces"));
+  jobs_ = new QSpinBox(this);
+  jobs_->setRange(1, std::max(1, QThread::idealThreadCount() * 2));
+  jobs_->setValue(std::max(1, QThread::idealThreadCount()));
+  jobs_->setToolTip(tr("Photos edited at once"));
+
+  start_ = new QPushButton(tr("Start"), this);
+  start_->setDefault(true);
+  cancel_ = new QPushButton(tr("Cancel"), this);
+  cancel_->setEnabled(false);
+  open_report_ = new QPushButton(tr("Open Report"), this);
+  open_report_->setEnabled(false);
+  open_output_ = new QPushButton(tr("Open Output Folder"), this);
+  open_output_->setEnabled(false);
+  progress_ = new QProgressBar(this);
+  progress_->setFormat(tr("%v of %m"));
+  progress_->setRange(0, 1);
+  progress_->setValue(0);
+  counts_ = new QLabel(this);
+  failures_ = new QTableWidget(0, 2, this);
+  failures_->setHorizontalHeaderLabels({tr("Photo"), tr("Why it failed")});
+  failures_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  failures_->horizontalHeader()->setStretchLastSection(true);
+  failures_->verticalHeader()->hide();
+  failures_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  failures_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  failures_->setWordWrap(true);
+
+  auto* form = new QFormLayout;
+  form->addRow(tr("Input folder"), folder_row(input_, "batch/input_folder", tr("Input folder"), this));
+  form->addRow(tr("Output folder"), folder_row(output_, "batch/output_folder", tr("Output folder"), this));
+  form->addRow(QString(), recursive_);
+  form->addRow(QString(), overwrite_);
+  form->addRow(tr("Happiness change"), strength_);
+  form->addRow(tr("Jobs"), jobs_);
+  auto* buttons = new QHBoxLayout;
+  buttons->addWidget(start_);
+  buttons->addWidget(cancel_);
+  buttons->addStretch(1);
+  buttons->addWidget(open_output_);
+  buttons->addWidget(open_report_);
+  auto* layout = new QVBoxLayout(this);
+  layout->addWidget(message_);
+  layout->addLayout(form);
+  layout->addLayout(buttons);
+  layout->addWidget(progress_);
+  layout->addWidget(counts_);
+  layout->addWidget(new QLabel(tr("Failures"), this));
+  layout->addWidget(failures_, 1);
+
+  QSettings settings;
+  recursive_->setChecked(settings.value("batch/recursive", false).toBool());
+  strength_->set_value(settings.value("batch/strength", 1.0).toDouble());
+  connect(start_, &QPushButton::clicked, this, &BatchTab::start);
+  connect(cancel_, &QPushButton::clicked, this, &BatchTab::cancel);
+  connect(open_report_, &QPushButton::clicked, this, [this] { QDesktopServices::openUrl(QUrl::fromLocalFile(report_)); });
+  connect(open_output_, &QPushButton::clicked, this,
+          [this] { QDesktopServices::openUrl(QUrl::fromLocalFile(output_->text())); });
+}
+
+BatchTab::~BatchTab() { cancel_and_wait(); }
+
+void BatchTab::set_input_folder(const QString& folder) { input_->setText(folder); }
+void BatchTab::set_output_folder(const QString& folder) { output_->setText(folder); }
+void BatchTab::set_strength(double delta) { strength_->set_value(delta); }
+void BatchTab::set_jobs(int jobs) { jobs_->setValue(jobs); }
+void BatchTab::set_recursive(bool on) { recursive_->setChecked(on); }
+QString BatchTab::message() const { return message_->shown_text(); }
+
+void BatchTab::set_running(bool on) {
+  running_ = on;
+  for (QWidget* w : std::initializer_list<QWidget*>{input_, output_, recursive_, overwrite_, strength_, jobs_, start_})
+    w->setEnabled(!on);
+  cancel_->setEnabled(on);
+  if (on) open_report_->setEnabled(false);
+}
+
+void BatchTab::on_progress(int done, int total) {
+  progress_->setRange(0, std::max(1, total));
+  progress_->setValue(done);
+  const double elapsed = clock_.elapsed() / 1000.0;
+  QString text = tr("%1 of %2 photos processed · %3 elapsed").arg(done).arg(total).arg(format_duration(elapsed));
+  if (done > 0 && done < total) text += tr(" · about %1 left").arg(format_duration(elapsed / done * (total - done)));
+  counts_->setText(text);
+  emit progressed(done, total);
+}
+
+void BatchTab::on_failure(const QString& file, const QString& reason) {
+  const int row = failures_->rowCount();
+  failures_->insertRow(row);
+  auto* name = new QTableWidgetItem(QDir(input_->text()).relativeFilePath(file));
+  name->setToolTip(file);
+  failures_->setItem(row, 0, name);
+  auto* why = new QTableWidgetItem(reason);
+  why->setToolTip(reason);
+  failures_->setItem(row, 1, why);
+}
+
+bool BatchTab::start() {
+  if (running_) return false;
+  const auto detector = models_->landmark_detector();
+  if (!models_->is_loaded() || !detector || !models_->face_model()) {
+    message_->show_error(models_->is_loaded() ? tr("Cannot edit photos: %1").arg(models_->face_error())
+                                              : tr("The models are still loading; start again in a moment."));
+    return false;
+  }
+  const QString input = input_->text().trimmed(), output = output_->text().trimmed();
+  if (input.isEmpty() || output.isEmpty()) {
+    message_->show_error(tr("Choose an input folder and an output folder."));
+    return false;
+  }
+  BatchSettings settings;
+  settings.delta = strength_->value();
+  settings.recursive = recursive_->isChecked();
+  settings.jobs = jobs_->value();
+  settings.overwrite = overwrite_->isChecked();
+  try {
+    check_batch(input.toStdString(), output.toStdString(), settings);
+  } catch (const std::exception& e) {
+    message_->show_error(QString::fromLocal8Bit(e.what()));
+    return false;
+  }
+  QSettings().setValue("batch/recursive", settings.recursive);
+  QSettings().setValue("batch/strength", settings.delta);
+
+  failures_->setRowCount(0);
+  message_->show_info(QString());
+  report_.clear();
+  counts_->setText(tr("Looking for photos…"));
+  progress_->setRange(0, 0);  // busy until the first count arrives
+  set_running(true);
+  clock_.start();
+  auto run = std::make_shared<Run>();
+  run_ = run;
+  const auto model = models_->face_model();
+  QPointer<BatchTab> self(this);
+  future_ = QtConcurrent::run([run, input, output, settings, model, detector, self] {
+    try {
+      run->report = run_batch(input.toStdString(), output.toStdString(), settings, model, *detector,
+                              [run, self](std::size_t done, std::size_t total) {
+                                // Called on the engine's workers: hand the counts to the UI thread.
+                                QMetaObject::invokeMethod(self, [self, done, total] {
+                                  if (self) self->on_progress(int(done), int(total));
+                                }, Qt::QueuedConnection);
+                              },
+                              &run->cancel);
+    } catch (const std::exception& e) {
+      run->error = QString::fromLocal8Bit(e.what());
+    }
+    QMetaObject::invokeMethod(self, [self, run] {
+      if (self) self->on_finished(run);
+    }, Qt::QueuedConnection);
+  });
+  return true;
+}
+
+void BatchTab::cancel() {
+  if (!running_ || !run_) return;
+  run_->cancel = true;
+  cancel_->setEnabled(false);
+  counts_->setText(counts_->text() + tr(" · cancelling after the photos in progress…"));
+}
+
+void BatchTab::cancel_and_wait() {
+  if (run_) run_->cancel = true;
+  future_.waitForFinished();
+}
+
+void BatchTab::on_finished(std::shared_ptr<Run> run) {
+  if (run != run_) return;
+  set_running(false);
+  if (!run->error.isEmpty()) {
+    progress_->setRange(0, 1);
+    progress_->setValue(0);
+    counts_->clear();
+    message_->show_error(run->error);
+    emit finished(0, 0, 0, false);
+    return;
+  }
+  const BatchReport& report = run->report;
+  for (const BatchItem& item : report.items)
+    if (item.status == BatchStatus::kFailed) on_failure(QString::fromStdString(item.input.string()), QString::fromStdString(item.reason));
+  const int done = int(report.count(BatchStatus::kDone)), failed = int(report.count(BatchStatus::kFailed)),
+            skipped = int(report.count(BatchStatus::kSkipped));
+  progress_->setRange(0, std::max<int>(1, int(report.items.size())));
+  progress_->setValue(int(report.items.size()));
+  const QString summary = tr("%1 edited · %2 failed · %3 skipped · %4")
+                              .arg(done).arg(failed).arg(skipped).arg(format_duration(clock_.elapsed() / 1000.0));
+  counts_->setText(report.cancelled ? tr("Cancelled: ") + summary : summary);
+  const QString report_file = QDir(output_->text().trimmed()).filePath("emotune-batch-report.csv");
+  const QString error = write_report(report_file, report);
+  if (error.isEmpty()) {
+    report_ = report_file;
+    open_report_->setEnabled(true);
+  } else {
+    message_->show_error(tr("Could not write the report %1: %2").arg(report_file, error));
+  }
+  open_output_->setEnabled(true);
+  if (report.items.empty()) message_->show_info(tr("No photos found in %1.").arg(input_->text()));
+  emit finished(done, failed, skipped, report.cancelled);
+}
+
+}  // namespace emotune::studio

@@ -1,0 +1,77 @@
+#pragma once
+// The Batch tab: edit every photo of a folder (optionally its subfolders) at one strength,
+// on a worker thread, with progress, time left, cancel, and a table of failures.
+#include <QElapsedTimer>
+#include <QFuture>
+#include <QString>
+#include <QWidget>
+#include <atomic>
+#include <memory>
+
+class QCheckBox;
+class QLabel;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+class QSpinBox;
+class QTableWidget;
+
+namespace emotune::studio {
+
+class MessageBar;
+class ModelStore;
+class StrengthControl;
+
+class BatchTab : public QWidget {
+  Q_OBJECT
+ public:
+  explicit BatchTab(ModelStore* models, QWidget* parent = nullptr);
+  ~BatchTab() override;  // cancels and waits for a running batch
+
+  void set_input_folder(const QString& folder);
+  void set_output_folder(const QString& folder);
+  void set_strength(double delta);
+  void set_jobs(int jobs);
+  void set_recursive(bool on);
+  // Starts the batch with the settings shown; false (with a message) when they are not
+  // valid or the models are not loaded.
+  bool start();
+  // Asks the running batch to stop after the photos in progress; finished() follows.
+  void cancel();
+  void cancel_and_wait();
+  bool running() const { return running_; }
+
+  QProgressBar* progress_bar() const { return progress_; }
+  QTableWidget* failures() const { return failures_; }
+  QString message() const;
+  QString report_file() const { return report_; }
+
+ signals:
+  void progressed(int done, int total);
+  void finished(int succeeded, int failed, int skipped, bool cancelled);
+
+ private:
+  struct Run;
+  void on_progress(int done, int total);
+  void on_failure(const QString& file, const QString& reason);
+  void on_finished(std::shared_ptr<Run> run);
+  void set_running(bool on);
+
+  ModelStore* models_;
+  QLineEdit *input_, *output_;
+  QCheckBox *recursive_, *overwrite_;
+  StrengthControl* strength_;
+  QSpinBox* jobs_;
+  QPushButton *start_, *cancel_, *open_report_, *open_output_;
+  QProgressBar* progress_;
+  QLabel* counts_;
+  QTableWidget* failures_;
+  MessageBar* message_;
+  QFuture<void> future_;
+  std::shared_ptr<Run> run_;
+  QElapsedTimer clock_;
+  bool running_ = false;
+  QString report_;
+};
+
+}  // namespace emotune::studio

@@ -1,0 +1,355 @@
+#include "motion_tab.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QCoreApplication>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QVBoxLayout>
+#include <QtConcurrent>
+#include <cmath>
+
+#include "emotune/motion/motion_library.h"
+#include "latest_only_runner.h"
+#include "message_bar.h"
+#include "skeleton_view.h"
+#include "strength_control.h"
+
+namespace emotune::studio {
+
+namespace {
+
+// Index of the left or right hand (or wrist) joint by name, -1 if none looks like one.
+int find_hand(const std::vector<std::string>& names, bool left) {
+  for (const char* part : {"hand", "wrist"}) {
+    for (size_t j = 0; j < names.size(); ++j) {
+      const QString n = QString::fromStdString(names[j]).toLower();
+      if (!n.contains(QLatin1String(part))) continue;
+      const bool is_left = n.startsWith('l') || n.contains("left") || n.endsWith("_l") || n.endsWith(".l");
+      const bool is_right = n.startsWith('r') || n.contains("right") || n.endsWith("_r") || n.endsWith(".r");
+      if (left ? (is_left && !is_right) : (is_right && !is_left)) return int(j);
+    }
+  }
+  return -1;
+}
+
+double clip_fps(const std::vector<SkeletonClip>& clips) { return clips.empty() ? 30.0 : clips.front().fps; }
+
+}  // namespace
+
+SkeletonClip skeleton_clip(const motion::Motion& motion, const QString& label) {
+  SkeletonClip clip;
+  clip.label = label;
+  clip.fps = motion.frame_rate;
+  clip.parents = motion.skeleton.parents();
+  const auto names = motion.skeleton.names();
+  clip.left_hand = find_hand(names, true);
+  clip.right_hand = find_hand(names, false);
+  clip.frames.resize(motion.frame_count());
+  for (int f = 0; f < motion.frame_count(); ++f) {
+    clip.frames[f].resize(motion.joint_count());
+    for (int j = 0; j < motion.joint_count(); ++j) {
+      const Eigen::Vector3d p = motion.position(f, j) * motion.metres_per_unit;
+      clip.frames[f][j] = QVector3D(float(p.x()), float(p.y()), float(p.z()));
+    }
+  }
+  return clip;
+}
+
+struct MotionTab::Loaded {
+  std::shared_ptr<const motion::MotionLibrary> library;
+  QString directory, error;
+};
+
+MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
+  synthesizer_ = new LatestOnlyRunner(this);
+  view_ = new SkeletonView(this);
+  message_ = new MessageBar(this);
+
+  action_ = new QComboBox(this);
+  emotion_ = new QComboBox(this);
+  strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
+  strength_->set_value(1.0);
+  strength_->setToolTip(tr("0 = the neutral takes, 1 = the strongest style the model was trained on"));
+  compare_ = new QCheckBox(tr("Compare with"), this);
+  compare_strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
+  compare_strength_->set_value(0.0);
+  compare_strength_->setEnabled(false);
+  trajectories_ = new QCheckBox(tr("Hand trajectories"), this);
+  trajectories_->setChecked(true);
+  trajectories_->setToolTip(tr("Left and right hand paths as spheres coloured by speed (blue slow, red fast)"));
+  export_ = new QPushButton(tr("Export…"), this);
+  export_->setToolTip(tr("Write the motion at the first strength as BVH (rotations) or CSV (joint positions)"));
+
+  play_ = new QPushButton(tr("Play"), this);
+  play_->setCheckable(true);
+  auto* back = new QPushButton(QStringLiteral("◀"), this);
+  auto* forward = new QPushButton(QStringLiteral("▶"), this);
+  back->setToolTip(tr("Previous frame (Left)"));
+  forward->setToolTip(tr("Next frame (Right)"));
+  back->setShortcut(Qt::Key_Left);
+  forward->setShortcut(Qt::Key_Right);
+  play_->setShortcut(Qt::Key_P);
+  play_->setToolTip(tr("Play / pause (P)"));
+  for (QPushButton* b : {back, forward}) b->setFixedWidth(36);
+  scrubber_ = new QSlider(Qt::Horizontal, this);
+  frame_label_ = new QLabel(this);
+  frame_label_->setMinimumWidth(110);
+  loop_ = new QCheckBox(tr("Loop"), this);
+  loop_->setChecked(true);
+  speed_ = new QComboBox(this);
+  for (double s : {0.25, 0.5, 1.0, 1.5, 2.0}) speed_->addItem(tr("%1×").arg(s), s);
+  speed_->setCurrentIndex(2);
+
+  auto* form = new QFormLayout;
+  form->addRow(tr("Action"), action_);
+  form->addRow(tr("Emotion"), emotion_);
+  form->addRow(tr("Strength"), strength_);
+  form->addRow(compare_, compare_strength_);
+  auto* side = new QVBoxLayout;
+  side->addLayout(form);
+  side->addWidget(trajectories_);
+  side->addWidget(export_);
+  side->addStretch(1);
+  auto* side_widget = new QWidget(this);
+  side_widget->setLayout(side);
+  side_widget->setFixedWidth(340);
+
+  auto* transport = new QHBoxLayout;
+  transport->addWidget(play_);
+  transport->addWidget(back);
+  transport->addWidget(forward);
+  transport->addWidget(scrubber_, 1);
+  transport->addWidget(frame_label_);
+  transport->addWidget(loop_);
+  transport->addWidget(new QLabel(tr("Speed"), this));
+  transport->addWidget(speed_);
+  auto* centre = new QVBoxLayout;
+  centre->addWidget(view_, 1);
+  centre->addLayout(transport);
+  auto* body = new QHBoxLayout;
+  body->addWidget(side_widget);
+  body->addLayout(centre, 1);
+  auto* layout = new QVBoxLayout(this);
+  layout->addWidget(message_);
+  layout->addLayout(body, 1);
+
+  for (QWidget* w : std::initializer_list<QWidget*>{action_, emotion_, strength_, compare_, export_, play_, scrubber_})
+    w->setEnabled(false);
+  connect(action_, &QComboBox::currentTextChanged, this, [this] { fill_emotions(); });
+  connect(emotion_, &QComboBox::currentTextChanged, this, &MotionTab::resynthesize);
+  connect(strength_, &StrengthControl::changed, this, &MotionTab::resynthesize);
+  connect(compare_strength_, &StrengthControl::changed, this, &MotionTab::resynthesize);
+  connect(compare_, &QCheckBox::toggled, this, [this](bool on) {
+    compare_strength_->setEnabled(on);
+    resynthesize();
+  });
+  connect(trajectories_, &QCheckBox::toggled, view_, &SkeletonView::set_trajectories_visible);
+  connect(play_, &QPushButton::toggled, this, &MotionTab::play);
+  connect(back, &QPushButton::clicked, this, [this] { step(-1); });
+  connect(forward, &QPushButton::clicked, this, [this] { step(1); });
+  connect(scrubber_, &QSlider::valueChanged, this, &MotionTab::set_frame);
+  connect(export_, &QPushButton::clicked, this, [this] {
+    QSettings settings;
+    const QString folder = settings.value("motion/export_folder").toString();
+    const QString name = QString("%1_%2_%3.bvh").arg(action_->currentText(), emotion_->currentText()).arg(strength_->value(), 0, 'f', 2);
+    const QString chosen = QFileDialog::getSaveFileName(this, tr("Export motion"), folder.isEmpty() ? name : folder + "/" + name,
+                                                        tr("BVH motion (*.bvh);;CSV joint positions (*.csv)"));
+    if (chosen.isEmpty()) return;
+    settings.setValue("motion/export_folder", QFileInfo(chosen).absolutePath());
+    export_to(chosen);
+  });
+
+  timer_.setInterval(16);
+  connect(&timer_, &QTimer::timeout, this, &MotionTab::tick);
+  connect(&loader_, &QFutureWatcher<std::shared_ptr<Loaded>>::finished, this, [this] {
+    const auto loaded = loader_.result();
+    if (!loaded->library) {
+      message_->show_error(tr("No motion models: %1").arg(loaded->error));
+      emit library_loaded();
+      return;
+    }
+    library_ = loaded->library;
+    {
+      const QSignalBlocker block(action_);
+      for (const std::string& a : library_->actions()) action_->addItem(QString::fromStdString(a));
+    }
+    for (QWidget* w : std::initializer_list<QWidget*>{action_, emotion_, strength_, compare_, export_, play_, scrubber_})
+      w->setEnabled(true);
+    const int walk = action_->findText("walk");
+    action_->setCurrentIndex(walk >= 0 ? walk : 0);
+    fill_emotions();
+    emit library_loaded();
+  });
+}
+
+MotionTab::~MotionTab() { loader_.waitForFinished(); }
+
+void MotionTab::start_loading() {
+  const std::string exe = QCoreApplication::applicationFilePath().toStdString();
+  loader_.setFuture(QtConcurrent::run([exe] {
+    auto loaded = std::make_shared<Loaded>();
+    loaded->directory = QString::fromStdString(motion::MotionLibrary::default_directory(exe));
+    try {
+      loaded->library = std::make_shared<const motion::MotionLibrary>(motion::MotionLibrary::load(loaded->directory.toStdString()));
+    } catch (const std::exception& e) {
+      loaded->error = QString::fromLocal8Bit(e.what());
+    }
+    return loaded;
+  }));
+}
+
+void MotionTab::fill_emotions() {
+  if (!library_) return;
+  const QString previous = emotion_->currentText();
+  {
+    const QSignalBlocker block(emotion_);
+    emotion_->clear();
+    for (const std::string& e : library_->emotions(action_->currentText().toStdString()))
+      emotion_->addItem(QString::fromStdString(e));
+    const int keep = emotion_->findText(previous);
+    emotion_->setCurrentIndex(keep >= 0 ? keep : 0);
+  }
+  resynthesize();
+}
+
+void MotionTab::set_action(const QString& action) { action_->setCurrentText(action); }
+void MotionTab::set_emotion(const QString& emotion) { emotion_->setCurrentText(emotion); }
+void MotionTab::set_strength(double strength) {
+  strength_->set_value(strength);
+  resynthesize();
+}
+void MotionTab::set_compare(bool on, double strength) {
+  compare_strength_->set_value(strength);
+  if (compare_->isChecked() == on)
+    resynthesize();
+  else
+    compare_->setChecked(on);
+}
+
+void MotionTab::resynthesize() {
+  if (!library_ || action_->currentText().isEmpty() || emotion_->currentText().isEmpty()) return;
+  const std::string action = action_->currentText().toStdString(), emotion = emotion_->currentText().toStdString();
+  std::vector<double> strengths = {strength_->value()};
+  if (compare_->isChecked()) strengths.push_back(compare_strength_->value());
+  auto library = library_;
+  synthesizer_->request([this, library, action, emotion, strengths]() -> std::function<void()> {
+    std::vector<motion::Motion> motions;
+    std::vector<SkeletonClip> clips;
+    QString error;
+    try {
+      for (double s : strengths) {
+        motions.push_back(library->synthesize(action, emotion, s));
+        clips.push_back(skeleton_clip(motions.back(), tr("%1 %2").arg(QString::fromStdString(emotion)).arg(s, 0, 'f', 2)));
+      }
+    } catch (const std::exception& e) {
+      error = QString::fromLocal8Bit(e.what());
+    }
+    return [this, motions = std::move(motions), clips = std::move(clips), error]() mutable {
+      if (!error.isEmpty()) {
+        message_->show_error(tr("Could not synthesize: %1").arg(error));
+        return;
+      }
+      show_motions(std::move(motions), std::move(clips));
+    };
+  });
+}
+
+void MotionTab::show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips) {
+  message_->show_info(QString());
+  const bool first = motions_.empty();
+  const int old_count = view_->clips().size();
+  motions_ = std::move(motions);
+  const int count = int(clips.size());
+  view_->set_clips(std::move(clips));
+  if (first || old_count != count) view_->reset_camera();
+  {
+    const QSignalBlocker block(scrubber_);
+    scrubber_->setRange(0, std::max(0, frame_count() - 1));
+  }
+  set_frame(std::min(frame(), frame_count() - 1));
+  emit motions_updated();
+}
+
+int MotionTab::frame_count() const {
+  int count = 0;
+  for (const SkeletonClip& c : view_->clips()) count = std::max(count, c.frame_count());
+  return count;
+}
+
+int MotionTab::frame() const { return int(std::lround(time_ * clip_fps(view_->clips()))); }
+
+void MotionTab::set_frame(int frame) {
+  const int last = std::max(0, frame_count() - 1);
+  frame = std::clamp(frame, 0, last);
+  time_ = frame / clip_fps(view_->clips());
+  view_->set_time(time_);
+  {
+    const QSignalBlocker block(scrubber_);
+    scrubber_->setValue(frame);
+  }
+  frame_label_->setText(tr("%1 / %2").arg(frame + 1).arg(last + 1));
+}
+
+void MotionTab::step(int frames) {
+  play(false);
+  set_frame(frame() + frames);
+}
+
+void MotionTab::play(bool on) {
+  {
+    const QSignalBlocker block(play_);
+    play_->setChecked(on);
+    play_->setText(on ? tr("Pause") : tr("Play"));
+  }
+  if (on && frame_count() > 1) {
+    if (frame() >= frame_count() - 1) set_frame(0);
+    clock_.start();
+    timer_.start();
+  } else {
+    timer_.stop();
+  }
+}
+
+void MotionTab::tick() {
+  const double fps = clip_fps(view_->clips());
+  const double duration = (frame_count() - 1) / fps;
+  time_ += clock_.restart() / 1000.0 * speed_->currentData().toDouble();
+  if (time_ > duration) {
+    if (loop_->isChecked()) {
+      time_ = std::fmod(time_, duration);
+    } else {
+      time_ = duration;
+      play(false);
+    }
+  }
+  view_->set_time(time_);
+  const QSignalBlocker block(scrubber_);
+  scrubber_->setValue(frame());
+  frame_label_->setText(tr("%1 / %2").arg(frame() + 1).arg(frame_count()));
+}
+
+bool MotionTab::export_to(const QString& file) {
+  if (motions_.empty()) return false;
+  try {
+    motion::save_motion(file.toStdString(), motions_.front());
+  } catch (const std::exception& e) {
+    message_->show_error(tr("Not exported: %1").arg(QString::fromLocal8Bit(e.what())));
+    return false;
+  }
+  message_->show_info(tr("Exported %1").arg(file));
+  return true;
+}
+
+QString MotionTab::message() const { return message_->shown_text(); }
+bool MotionTab::synthesis_busy() const { return synthesizer_->busy(); }
+
+
+}  // namespace emotune::studio

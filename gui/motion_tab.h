@@ -1,0 +1,90 @@
+#pragma once
+// The Motion tab: pick an action and an emotion model, set a strength (and optionally a
+// second one to compare side by side), play the synthesized motion in 3D, export it.
+#include <QElapsedTimer>
+#include <QFutureWatcher>
+#include <QTimer>
+#include <QWidget>
+#include <memory>
+
+#include "emotune/motion/motion.h"
+#include "skeleton_clip.h"
+
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QPushButton;
+class QSlider;
+
+namespace emotune::motion {
+class MotionLibrary;
+}
+
+namespace emotune::studio {
+
+class LatestOnlyRunner;
+class MessageBar;
+class SkeletonView;
+class StrengthControl;
+
+// The clip Studio draws for a motion: positions in metres, hands found by joint name.
+SkeletonClip skeleton_clip(const motion::Motion& motion, const QString& label);
+
+class MotionTab : public QWidget {
+  Q_OBJECT
+ public:
+  explicit MotionTab(QWidget* parent = nullptr);
+  ~MotionTab() override;
+
+  // Loads the shipped motion models off the UI thread; library_loaded() follows.
+  void start_loading();
+  bool is_loaded() const { return library_ != nullptr; }
+
+  void set_action(const QString& action);
+  void set_emotion(const QString& emotion);
+  void set_strength(double strength);
+  void set_compare(bool on, double strength);
+  // Playback: frame index of the (first) motion shown.
+  void play(bool on);
+  bool playing() const { return timer_.isActive(); }
+  void step(int frames);
+  int frame() const;
+  int frame_count() const;
+  // Writes the (first) motion shown: .bvh or .csv by extension. False with a message on failure.
+  bool export_to(const QString& file);
+
+  SkeletonView* view() const { return view_; }
+  QString message() const;
+  bool synthesis_busy() const;
+
+ signals:
+  void library_loaded();
+  void motions_updated();  // new motions are on screen
+
+ private:
+  void fill_emotions();
+  void resynthesize();
+  void show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips);
+  void set_frame(int frame);
+  void tick();
+
+  struct Loaded;
+  QFutureWatcher<std::shared_ptr<Loaded>> loader_;
+  std::shared_ptr<const motion::MotionLibrary> library_;
+  LatestOnlyRunner* synthesizer_;
+  std::vector<motion::Motion> motions_;
+
+  QComboBox *action_, *emotion_, *speed_;
+  QSlider* scrubber_;
+  StrengthControl *strength_, *compare_strength_;
+  QCheckBox *compare_, *loop_, *trajectories_;
+  QPushButton *play_, *export_;
+  MessageBar* message_;
+  QLabel* frame_label_;
+  SkeletonView* view_;
+  QTimer timer_;
+  QElapsedTimer clock_;
+  double time_ = 0.0;
+};
+
+}  // namespace emotune::studio

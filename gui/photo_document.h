@@ -1,0 +1,51 @@
+#pragma once
+// One open photo in Studio: the decoded pixels, the faces found, and renders of an edit
+// (a change of happiness per face). Wraps the face library's editor for the Qt side.
+#include <QImage>
+#include <QString>
+#include <QVector>
+#include <memory>
+#include <vector>
+
+#include "image_view.h"
+
+namespace emotune {
+class LandmarkDetector;
+struct FaceModel;
+}  // namespace emotune
+
+namespace emotune::studio {
+
+class PhotoDocument {
+ public:
+  // Reads `file` (EXIF orientation applied, metadata kept) and finds its faces with a copy
+  // of `detector`. `model` may be null: the photo and its faces show, editing is off.
+  // Throws std::exception whose what() names the file and the problem. Slow: call off the
+  // UI thread.
+  static std::shared_ptr<PhotoDocument> open(const QString& file, const LandmarkDetector& detector,
+                                             std::shared_ptr<const FaceModel> model);
+  ~PhotoDocument();
+
+  QString file() const;
+  // The photo as shown (8-bit, upright).
+  const QImage& original() const;
+  int face_count() const;
+  bool can_edit() const;  // a face model is loaded and there is at least one face
+  QVector<FaceOverlay> faces() const;
+  // The happiness each face shows now (z-score over its pose cluster's training faces).
+  double strength(int face) const;
+
+  // The photo with face i's happiness changed by deltas[i] (deltas.size() == face_count()).
+  // Like every const member, safe to call from several threads at once (FaceEditor's).
+  QImage render(const std::vector<double>& deltas) const;
+  // Renders at the photo's full depth and writes `file` with the original metadata,
+  // atomically (replacing an existing `file`). Throws std::exception naming the file.
+  void save(const QString& file, const std::vector<double>& deltas) const;
+
+ private:
+  PhotoDocument();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace emotune::studio

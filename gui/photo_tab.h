@@ -1,0 +1,97 @@
+#pragma once
+// The Photo tab: one photo, a happiness slider per face with a live preview, compare,
+// overlay, undo/redo, save with metadata.
+#include <QFutureWatcher>
+#include <QString>
+#include <QWidget>
+#include <memory>
+#include <vector>
+
+class QComboBox;
+class QLabel;
+class QPushButton;
+class QUndoStack;
+
+namespace emotune::studio {
+
+class ImageView;
+class ModelStore;
+class PhotoDocument;
+class StrengthControl;
+class LatestOnlyRunner;
+class MessageBar;
+
+class PhotoTab : public QWidget {
+  Q_OBJECT
+ public:
+  // Slider and spin box range of the happiness change, in z-score units.
+  static constexpr double kMaxDelta = 3.0;
+
+  explicit PhotoTab(ModelStore* models, QWidget* parent = nullptr);
+  ~PhotoTab() override;
+
+  // Opens `file` off the UI thread (after the models are loaded); photo_opened() or a
+  // message in the tab follows.
+  void open(const QString& file);
+  bool has_photo() const { return document_ != nullptr; }
+  bool has_faces() const;
+  QString file() const;
+  // Save: to the last Save As target, else asks (as Save As). Never over the opened photo.
+  bool save();
+  bool save_as();
+  // Saves to `file` without asking (overwrites an existing file other than the input).
+  bool save_to(const QString& file);
+  // All faces back to their detected happiness (one undoable step).
+  void reset();
+  // Asks to save unsaved edits; false when the user cancels.
+  bool confirm_discard();
+
+  QUndoStack* undo_stack() const { return undo_; }
+  ImageView* view() const { return view_; }
+  StrengthControl* strength_control() const { return strength_; }
+  QComboBox* face_picker() const { return face_picker_; }
+  QString message() const;  // the tab's current message line (errors, no face)
+  const std::vector<double>& deltas() const { return deltas_; }
+  bool preview_busy() const;
+  void select_face(int face);
+  // Sets face `face`'s change as an undoable step (what the slider does on release).
+  void set_delta(int face, double delta);
+
+ signals:
+  void photo_opened(const QString& file);
+  void photo_changed();  // opened, edited, saved, failed
+  void preview_updated();  // a new render is on screen
+  void preview_idle();     // and no render is pending
+  void status_message(const QString& text);
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+ private:
+  void start_open(const QString& file);
+  void show_document(std::shared_ptr<PhotoDocument> document);
+  void preview(const std::vector<double>& deltas);
+  void on_strength_changed(double delta);
+  void show_strength();
+  void commit();
+  void apply(const std::vector<double>& deltas);  // from undo/redo: deltas and UI
+  void sync_controls();
+
+  ModelStore* models_;
+  ImageView* view_;
+  StrengthControl* strength_;
+  QComboBox* face_picker_;
+  MessageBar* message_;
+  QLabel* strength_label_;
+  QPushButton* reset_button_;
+  QUndoStack* undo_;
+  LatestOnlyRunner* renderer_;
+  struct Opened;
+  QFutureWatcher<std::shared_ptr<Opened>> opener_;
+  QString opening_, waiting_for_models_, save_target_;
+  std::shared_ptr<PhotoDocument> document_;
+  std::vector<double> deltas_, committed_;
+  int face_ = 0;
+};
+
+}  // namespace emotune::studio

@@ -1,0 +1,222 @@
+#include "skeleton_view.h"
+
+#include <QMouseEvent>
+#include <QPainter>
+#include <QWheelEvent>
+#include <algorithm>
+#include <cmath>
+
+namespace emotune::studio {
+
+namespace {
+
+constexpr double kClipSpacing = 1.5;  // metres between side-by-side skeletons
+constexpr int kTrajectorySpheres = 90;
+
+// Blue (slow) -> cyan -> yellow -> red (fast), as the paper's speed colouring.
+QColor speed_colour(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  const QColor stops[] = {QColor(40, 60, 220), QColor(30, 200, 230), QColor(250, 220, 40), QColor(230, 40, 30)};
+  const double x = t * 3.0;
+  const int i = std::min(2, int(x));
+  const double f = x - i;
+  auto mix = [f](int a, int b) { return int(a + (b - a) * f); };
+  return QColor(mix(stops[i].red(), stops[i + 1].red()), mix(stops[i].green(), stops[i + 1].green()),
+                mix(stops[i].blue(), stops[i + 1].blue()));
+}
+
+// One thing to draw, sorted far to near.
+struct Primitive {
+  double depth;
+  bool sphere;
+  QPointF a, b;
+  double radius;
+  QColor colour;
+};
+
+}  // namespace
+
+SkeletonView::SkeletonView(QWidget* parent) : QOpenGLWidget(parent) {
+  QSurfaceFormat format = QSurfaceFormat::defaultFormat();
+  format.setSamples(4);
+  setFormat(format);
+  setMinimumSize(320, 240);
+  setFocusPolicy(Qt::StrongFocus);
+}
+
+void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
+  const bool was_empty = clips_.empty();
+  clips_ = std::move(clips);
+  hand_speeds_.clear();
+  max_speed_ = 1e-6;
+  for (const SkeletonClip& clip : clips_) {
+    for (int joint : {clip.left_hand, clip.right_hand}) {
+      hand_speeds_.push_back(joint_speeds(clip, joint));
+      for (double s : hand_speeds_.back()) max_speed_ = std::max(max_speed_, s);
+    }
+  }
+  if (was_empty) reset_camera();
+  update();
+}
+
+void SkeletonView::set_time(double seconds) {
+  time_ = std::max(0.0, seconds);
+  update();
+}
+
+void SkeletonView::set_trajectories_visible(bool visible) {
+  trajectories_ = visible;
+  update();
+}
+
+void SkeletonView::set_camera(double yaw, double pitch, double distance) {
+  yaw_ = yaw;
+  pitch_ = std::clamp(pitch, -5.0, 89.0);
+  distance_ = std::clamp(distance, 0.5, 60.0);
+  update();
+}
+
+void SkeletonView::reset_camera() {
+  // Frame the bounding box of every clip's root path and first pose.
+  QVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
+  for (size_t c = 0; c < clips_.size(); ++c) {
+    for (const auto& frame : clips_[c].frames) {
+      for (const QVector3D& p : frame) {
+        const QVector3D q = p + clip_offset(c);
+        lo = QVector3D(std::min(lo.x(), q.x()), std::min(lo.y(), q.y()), std::min(lo.z(), q.z()));
+        hi = QVector3D(std::max(hi.x(), q.x()), std::max(hi.y(), q.y()), std::max(hi.z(), q.z()));
+      }
+    }
+  }
+  if (lo.x() > hi.x()) lo = hi = QVector3D(0, 1, 0);
+  target_ = (lo + hi) / 2;
+  const double extent = std::max(1.8, double((hi - lo).length()));
+  set_camera(30, 15, extent * 1.3);
+}
+
+QVector3D SkeletonView::clip_offset(size_t clip) const {
+  // Side by side along X, centred on the origin.
+  const double shift = (double(clip) - (double(clips_.size()) - 1) / 2) * kClipSpacing;
+  return QVector3D(float(shift), 0, 0);
+}
+
+QMatrix4x4 SkeletonView::view_projection() const {
+  const double yaw = yaw_ * M_PI / 180, pitch = pitch_ * M_PI / 180;
+  const QVector3D eye = target_ + float(distance_) * QVector3D(float(std::cos(pitch) * std::sin(yaw)), float(std::sin(pitch)),
+                                                               float(std::cos(pitch) * std::cos(yaw)));
+  QMatrix4x4 projection, view;
+  projection.perspective(40.0f, float(width()) / std::max(1, height()), 0.05f, 200.0f);
+  view.lookAt(eye, target_, QVector3D(0, 1, 0));
+  return projection * view;
+}
+
+void SkeletonView::paintGL() {
+  QPainter painter(this);
+  painter.setRenderHint(QPainter::Antialiasing);
+  painter.fillRect(rect(), QColor(28, 30, 36));
+  const QMatrix4x4 mvp = view_projection();
+  const double half_w = width() / 2.0, half_h = height() / 2.0;
+  const double focal = half_h / std::tan(20.0 * M_PI / 180);
+  // World point -> screen point and depth (clip w); false when behind the camera.
+  auto project = [&](const QVector3D& p, QPointF* screen, double* depth) {
+    const QVector4D c = mvp * QVector4D(p, 1);
+    if (c.w() <= 0.05f) return false;
+    *screen = QPointF(half_w * (1 + c.x() / c.w()), half_h * (1 - c.y() / c.w()));
+    *depth = c.w();
+    return true;
+  };
+
+  // Floor grid, 0.5 m squares, always behind the figures.
+  painter.setPen(QPen(QColor(70, 74, 86), 1));
+  const float extent = 6.0f;
+  for (float v = -extent; v <= extent + 1e-3f; v += 0.5f) {
+    for (const auto& [a, b] : {std::pair{QVector3D(v, 0, -extent), QVector3D(v, 0, extent)},
+                               std::pair{QVector3D(-extent, 0, v), QVector3D(extent, 0, v)}}) {
+      QPointF sa, sb;
+      double da, db;
+      const QVector3D ca = a + QVector3D(target_.x(), 0, target_.z()), cb = b + QVector3D(target_.x(), 0, target_.z());
+      if (project(ca, &sa, &da) && project(cb, &sb, &db)) painter.drawLine(sa, sb);
+    }
+  }
+
+  std::vector<Primitive> primitives;
+  auto add_sphere = [&](const QVector3D& p, double radius, const QColor& colour) {
+    QPointF s;
+    double d;
+    if (project(p, &s, &d)) primitives.push_back({d, true, s, s, radius * focal / d, colour});
+  };
+  for (size_t c = 0; c < clips_.size(); ++c) {
+    const SkeletonClip& clip = clips_[c];
+    if (clip.frames.empty()) continue;
+    const QVector3D offset = clip_offset(c);
+    const int frame = std::clamp(int(std::lround(time_ * clip.fps)), 0, clip.frame_count() - 1);
+    const auto& pose = clip.frames[frame];
+    for (size_t j = 0; j < pose.size() && j < clip.parents.size(); ++j) {
+      add_sphere(pose[j] + offset, 0.025, QColor(230, 230, 235));
+      if (clip.parents[j] < 0) continue;
+      QPointF sa, sb;
+      double da, db;
+      if (project(pose[j] + offset, &sa, &da) && project(pose[clip.parents[j]] + offset, &sb, &db))
+        primitives.push_back({(da + db) / 2, false, sa, sb, 0.03 * focal / ((da + db) / 2), QColor(200, 205, 215)});
+    }
+    if (!trajectories_) continue;
+    const int step = std::max(1, clip.frame_count() / kTrajectorySpheres);
+    for (int side = 0; side < 2; ++side) {
+      const int joint = side == 0 ? clip.left_hand : clip.right_hand;
+      const auto& speeds = hand_speeds_[2 * c + side];
+      if (joint < 0 || speeds.empty()) continue;
+      for (int f = 0; f < clip.frame_count(); f += step)
+        add_sphere(clip.frames[f][joint] + offset, 0.022, speed_colour(speeds[f] / max_speed_));
+    }
+  }
+  std::sort(primitives.begin(), primitives.end(), [](const Primitive& x, const Primitive& y) { return x.depth > y.depth; });
+  for (const Primitive& p : primitives) {
+    if (p.sphere) {
+      // Shaded disc: a radial gradient lit from the upper left reads as a sphere.
+      QRadialGradient shade(p.a - QPointF(p.radius / 3, p.radius / 3), p.radius * 1.3);
+      shade.setColorAt(0, p.colour.lighter(160));
+      shade.setColorAt(1, p.colour.darker(170));
+      painter.setPen(Qt::NoPen);
+      painter.setBrush(shade);
+      painter.drawEllipse(p.a, p.radius, p.radius);
+    } else {
+      painter.setPen(QPen(p.colour, std::max(1.5, p.radius), Qt::SolidLine, Qt::RoundCap));
+      painter.drawLine(p.a, p.b);
+    }
+  }
+
+  // Labels over each skeleton and the speed legend.
+  painter.setPen(Qt::white);
+  for (size_t c = 0; c < clips_.size(); ++c) {
+    if (clips_[c].frames.empty()) continue;
+    QPointF s;
+    double d;
+    const QVector3D top = QVector3D(clip_offset(c).x(), 2.1f, clips_[c].frames.front()[0].z());
+    if (project(top, &s, &d)) painter.drawText(QRectF(s.x() - 100, s.y() - 20, 200, 20), Qt::AlignCenter, clips_[c].label);
+  }
+  if (trajectories_ && !clips_.empty()) {
+    const QRectF bar(width() - 190, height() - 30, 150, 10);
+    QLinearGradient legend(bar.topLeft(), bar.topRight());
+    for (int i = 0; i <= 10; ++i) legend.setColorAt(i / 10.0, speed_colour(i / 10.0));
+    painter.fillRect(bar, legend);
+    painter.drawText(QRectF(bar.left() - 60, bar.top() - 4, 56, 18), Qt::AlignRight, tr("hand speed"));
+    painter.drawText(QRectF(bar.left(), bar.bottom() + 1, 40, 16), Qt::AlignLeft, QStringLiteral("0"));
+    painter.drawText(QRectF(bar.right() - 80, bar.bottom() + 1, 80, 16), Qt::AlignRight,
+                     tr("%1 m/s").arg(max_speed_, 0, 'f', 1));
+  }
+}
+
+void SkeletonView::mousePressEvent(QMouseEvent* event) { last_mouse_ = event->position().toPoint(); }
+
+void SkeletonView::mouseMoveEvent(QMouseEvent* event) {
+  const QPoint delta = event->position().toPoint() - last_mouse_;
+  last_mouse_ = event->position().toPoint();
+  if (event->buttons() & Qt::LeftButton) set_camera(yaw_ - delta.x() * 0.4, pitch_ + delta.y() * 0.3, distance_);
+}
+
+void SkeletonView::wheelEvent(QWheelEvent* event) {
+  set_camera(yaw_, pitch_, distance_ * std::pow(0.9, event->angleDelta().y() / 120.0));
+  event->accept();
+}
+
+}  // namespace emotune::studio
