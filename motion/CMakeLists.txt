@@ -17,6 +17,9 @@ add_library(emotune_motion
   src/motion_dataset.cpp
   src/motion_model.cpp
   src/motion_library.cpp
+  src/dynamic_time_warping.cpp
+  src/motion_evaluation.cpp
+  src/motion_training.cpp
 )
 target_include_directories(emotune_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_motion PUBLIC emotune_core)

@@ -90,23 +90,28 @@ Vector median_bone_lengths(const Motion& motion) {
   return median;
 }
 
+int moving_root(const Motion& motion) {
+  for (int j = 0; j < motion.joint_count(); ++j) {
+    const auto p = motion.positions.middleCols<3>(3 * j);
+    if ((p.colwise().maxCoeff() - p.colwise().minCoeff()).maxCoeff() > 1e-6) return j;
+  }
+  return 0;
+}
+
 std::vector<bool> rigid_bones(const Motion& motion, double tolerance) {
   const Matrix lengths = bone_lengths(motion);
+  const int root = moving_root(motion);
   std::vector<bool> rigid(motion.joint_count(), false);
   for (int j = 0; j < motion.joint_count(); ++j) {
-    if (motion.skeleton.joints[j].parent < 0) continue;
+    bool below_root = false;  // a strict descendant of the moving root?
+    for (int a = motion.skeleton.joints[j].parent; a >= 0 && !below_root; a = motion.skeleton.joints[a].parent)
+      below_root = a == root;
+    if (!below_root) continue;
     const double mean = lengths.col(j).mean();
     const double spread = lengths.col(j).maxCoeff() - lengths.col(j).minCoeff();
     rigid[j] = spread <= tolerance * std::max(mean, 1e-12);
   }
   return rigid;
-}
-
-int moving_root(const Motion& motion) {
-  const std::vector<bool> rigid = rigid_bones(motion);
-  for (int j = 0; j < motion.joint_count(); ++j)
-    if (motion.skeleton.joints[j].parent >= 0 && !rigid[j]) return j;
-  return 0;
 }
 
 }  // namespace emotune::motion

@@ -8,16 +8,39 @@
 
 namespace emotune::motion {
 
-Matrix keyframe_features(const Matrix& positions, const std::vector<int>& keyframes, double frame_rate) {
+Matrix keyframe_features(const Matrix& positions, const std::vector<int>& keyframes, double frame_rate, int root) {
   const Eigen::Index D = positions.cols();
   Matrix features = Matrix::Zero(static_cast<Eigen::Index>(keyframes.size()), 2 * D);
   for (std::size_t k = 0; k < keyframes.size(); ++k) {
-    features.row(k).head(D) = positions.row(keyframes[k]);
+    const double root_x = positions(keyframes[k], 3 * root), root_z = positions(keyframes[k], 3 * root + 2);
+    for (Eigen::Index j = 0; j < D / 3; ++j) {
+      features(k, 3 * j) = positions(keyframes[k], 3 * j) - root_x;
+      features(k, 3 * j + 1) = positions(keyframes[k], 3 * j + 1);
+      features(k, 3 * j + 2) = positions(keyframes[k], 3 * j + 2) - root_z;
+    }
     if (k == 0) continue;
     const double dt = (keyframes[k] - keyframes[k - 1]) / frame_rate;
     features.row(k).tail(D) = (positions.row(keyframes[k]) - positions.row(keyframes[k - 1])) / dt;
   }
   return features;
+}
+
+Vector motion_statistics(const Matrix& positions, double frame_rate, int root) {
+  const Eigen::Index n = positions.rows(), J = positions.cols() / 3;
+  Matrix relative = positions;
+  for (Eigen::Index j = 0; j < J; ++j) {
+    relative.col(3 * j) -= positions.col(3 * root);
+    relative.col(3 * j + 2) -= positions.col(3 * root + 2);
+  }
+  Vector stats(7 * J);
+  for (Eigen::Index j = 0; j < J; ++j) {
+    const auto p = positions.middleCols<3>(3 * j);
+    stats[j] = n > 1 ? (p.bottomRows(n - 1) - p.topRows(n - 1)).rowwise().norm().mean() * frame_rate : 0.0;
+  }
+  const Vector mean = relative.colwise().mean().transpose();
+  stats.segment(J, 3 * J) = mean;
+  stats.tail(3 * J) = ((relative.rowwise() - mean.transpose()).colwise().squaredNorm() / n).cwiseSqrt().transpose();
+  return stats;
 }
 
 Vector motion_vector(const Matrix& features, const emotune::Pca* pca) {
@@ -35,18 +58,25 @@ Matrix keyframe_features_from_vector(const Vector& vector, int q, const emotune:
   return pca ? pca->reconstruct(rows) : rows;
 }
 
-DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration) {
+DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root) {
   const Eigen::Index q = features.rows();
   const Eigen::Index D = features.cols() / 2;
+  const Matrix relative = features.leftCols(D);
   DecodedKeyframes keys;
-  keys.poses = features.leftCols(D);
+  keys.poses = relative;
   keys.times = Vector::Zero(q);
+  double root_x = 0.0, root_z = 0.0;  // the root's horizontal path, starting at the origin
   for (Eigen::Index k = 1; k < q; ++k) {
-    const Vector step = (keys.poses.row(k) - keys.poses.row(k - 1)).transpose();
-    const Vector velocity = features.row(k).tail(D).transpose();
+    const Vector step = (relative.row(k) - relative.row(k - 1)).transpose();
+    Vector velocity = features.row(k).tail(D).transpose();
+    const double vx = velocity[3 * root], vz = velocity[3 * root + 2];
+    for (Eigen::Index j = 0; j < D / 3; ++j) velocity[3 * j] -= vx, velocity[3 * j + 2] -= vz;
     const double vv = velocity.squaredNorm();
-    const double duration = vv > 1e-12 ? velocity.dot(step) / vv : min_duration;
-    keys.times[k] = keys.times[k - 1] + std::max(duration, min_duration);
+    const double duration = std::max(vv > 1e-12 ? velocity.dot(step) / vv : min_duration, min_duration);
+    keys.times[k] = keys.times[k - 1] + duration;
+    root_x += vx * duration;
+    root_z += vz * duration;
+    for (Eigen::Index j = 0; j < D / 3; ++j) keys.poses(k, 3 * j) += root_x, keys.poses(k, 3 * j + 2) += root_z;
   }
   return keys;
 }

@@ -59,8 +59,14 @@ double MotionModel::strength(const Motion& normalized) const {
   if (static_cast<int>(keys.size()) != keyframes)
     throw std::invalid_argument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
                                 std::to_string(keyframes));
-  const Matrix features = keyframe_features(normalized.positions, keys, normalized.frame_rate);
-  const double raw = ranker.score(motion_vector(features, use_pca ? &pca : nullptr));
+  const Matrix features = keyframe_features(normalized.positions, keys, normalized.frame_rate, root_joint);
+  Vector input = motion_vector(features, use_pca ? &pca : nullptr);
+  if (use_statistics) {
+    const Vector stats = motion_statistics(normalized.positions, normalized.frame_rate, root_joint);
+    input.conservativeResize(input.size() + stats.size());
+    input.tail(stats.size()) = stats;
+  }
+  const double raw = ranker.score(input);
   return (raw - neutral_score) / (strongest_score - neutral_score);
 }
 
@@ -76,7 +82,7 @@ Vector MotionModel::motion_vector_at(double s) const {
 
 Motion MotionModel::decode(const Vector& vector) const {
   const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
-  const DecodedKeyframes keys = decode_keyframes(features, 1.0 / frame_rate);
+  const DecodedKeyframes keys = decode_keyframes(features, 1.0 / frame_rate, root_joint);
   Matrix positions = frames_from_keyframes(keys, frame_rate);
   restore_bone_lengths(skeleton, bone_lengths, rigid, &positions);  // both in metres
   Motion m;
@@ -97,7 +103,7 @@ std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes)
     if (static_cast<int>(keys.size()) != keyframes)
       throw std::invalid_argument(takes[i].path + ": " + std::to_string(m.frame_count()) + " frames, fewer than " +
                                   std::to_string(keyframes) + " keyframes");
-    out[i] = keyframe_features(m.positions, keys, m.frame_rate);
+    out[i] = keyframe_features(m.positions, keys, m.frame_rate, moving_root(m));
   });
   return out;
 }
@@ -122,6 +128,20 @@ Matrix MotionModelTrainer::motion_vectors(const std::vector<Matrix>& features, c
   return X;
 }
 
+Matrix MotionModelTrainer::ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                           const std::vector<int>& selected, const emotune::Pca* pca) const {
+  const Matrix vectors = motion_vectors(features, selected, pca);
+  if (!ranker_statistics) return vectors;
+  Matrix out;
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    const Motion& m = takes[selected[i]].motion;
+    const Vector stats = motion_statistics(m.positions, m.frame_rate, moving_root(m));
+    if (i == 0) out.resize(vectors.rows(), vectors.cols() + stats.size());
+    out.row(i) << vectors.row(i), stats.transpose();
+  }
+  return out;
+}
+
 emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, const std::vector<int>& levels,
                                                        double pair_fraction, std::uint64_t seed) const {
   emotune::PairSampling sampling;
@@ -131,7 +151,17 @@ emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, co
   if (pairs.ordered.empty()) return {};
   emotune::RankSvmTrainer trainer;
   trainer.C = ranker_C;
-  return trainer.train(vectors, pairs);
+  // Standardized columns, so the margin weighs every component alike; the scaling is
+  // folded back into the weights.
+  const Vector mean = vectors.colwise().mean().transpose();
+  Vector scale = ((vectors.rowwise() - mean.transpose()).colwise().squaredNorm() / vectors.rows()).cwiseSqrt().transpose();
+  scale = scale.unaryExpr([](double x) { return x > 1e-12 ? x : 1.0; });
+  const Matrix Z = (vectors.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array();
+  emotune::LinearRanker ranker = trainer.train(Z, pairs);
+  ranker.weights = ranker.weights.cwiseQuotient(scale);
+  const Vector scores = ranker.score(vectors);
+  ranker.score_mean = scores.mean();
+  return ranker;
 }
 
 MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
@@ -156,14 +186,15 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.ranker_scope = ranker_scope;
   model.keyframes = keyframes;
   model.use_pca = pca_components > 0;
+  model.use_statistics = ranker_statistics;
   model.pca = fit_pca(features, ranked);
   const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
-  model.ranker = train_ranker(motion_vectors(features, ranked, pca), ranked_levels);
+  model.ranker = train_ranker(ranking_vectors(takes, features, ranked, pca), ranked_levels);
   if (model.ranker.weights.size() == 0)
     throw std::invalid_argument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
 
   const Matrix own_vectors = motion_vectors(features, own, pca);
-  const Vector own_scores = model.ranker.score(own_vectors);
+  const Vector own_scores = model.ranker.score(ranking_vectors(takes, features, own, pca));
   double neutral_sum = 0, strongest_sum = 0;
   for (std::size_t k = 0; k < own.size(); ++k) {
     if (all_levels[own[k]] == neutral) neutral_sum += own_scores[k];
@@ -189,6 +220,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
     for (auto& e : joint.end_sites) e /= model.metres_per_unit;
   }
   model.rigid = rigid_bones(first.motion);
+  model.root_joint = moving_root(first.motion);
   model.bone_lengths = Vector::Zero(first.motion.joint_count());
   for (int i : own) {
     model.bone_lengths += median_bone_lengths(takes[i].motion) / static_cast<double>(own.size());
@@ -201,7 +233,8 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
 void save_motion_model(const std::string& path, const MotionModel& m) {
   emotune::save_model_file(path, kModelFormat, 1, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
-       << "keyframes" << m.keyframes << "use_pca" << (m.use_pca ? 1 : 0);
+       << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
+       << "use_statistics" << (m.use_statistics ? 1 : 0);
     if (m.use_pca) emotune::write_pca(fs, "pca", m.pca);
     emotune::write_ranker(fs, "ranker", m.ranker);
     fs << "neutral_score" << m.neutral_score << "strongest_score" << m.strongest_score
@@ -236,7 +269,9 @@ MotionModel load_motion_model(const std::string& path) {
     m.ranker_scope = r.text("ranker_scope");
     m.keyframes = r.integer("keyframes");
     if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
+    m.root_joint = r.integer("root_joint");
     m.use_pca = r.integer("use_pca") != 0;
+    m.use_statistics = r.integer("use_statistics") != 0;
     if (m.use_pca) m.pca = emotune::read_pca(r.child("pca"));
     m.ranker = emotune::read_ranker(r.child("ranker"));
     m.neutral_score = r.real("neutral_score");
@@ -244,7 +279,7 @@ MotionModel load_motion_model(const std::string& path) {
     if (!(m.strongest_score > m.neutral_score)) r.fail("strongest_score", "must exceed neutral_score");
     m.min_training_strength = r.real("min_training_strength");
     m.max_training_strength = r.real("max_training_strength");
-    m.regressor = emotune::read_regressor(r.child("regressor"), m.ranker.dimension());
+    m.regressor = emotune::read_regressor(r.child("regressor"));
     m.frame_rate = r.real("frame_rate");
     if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
     m.metres_per_unit = r.real("metres_per_unit");
@@ -273,12 +308,17 @@ MotionModel load_motion_model(const std::string& path) {
     const int J = m.skeleton.joint_count();
     if (J == 0) r.fail("joints", "no joints");
     m.bone_lengths = r.vector("bone_lengths", J);
+    if (m.root_joint < 0 || m.root_joint >= J) r.fail("root_joint", "not a joint index");
     const Vector rigid = r.vector("rigid", J);
     for (int j = 0; j < J; ++j) m.rigid.push_back(rigid[j] != 0.0);
     const int width = m.use_pca ? m.pca.output_dimension() : 6 * J;
-    if (m.ranker.dimension() != m.keyframes * width)
+    const int expected = m.keyframes * width + (m.use_statistics ? 7 * J : 0);
+    if (m.ranker.dimension() != expected)
       r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match " +
-                           std::to_string(m.keyframes) + " keyframes x " + std::to_string(width));
+                           std::to_string(m.keyframes) + " keyframes x " + std::to_string(width) +
+                           (m.use_statistics ? " + 7 x " + std::to_string(J) + " statistics" : ""));
+    if (m.regressor.output_dimension() != m.keyframes * width)
+      r.fail("regressor", "output dimension does not match the motion vector");
     if (m.use_pca && m.pca.input_dimension() != 6 * J)
       r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
   });

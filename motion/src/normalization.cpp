@@ -1,5 +1,6 @@
 #include "emotune/motion/normalization.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace emotune::motion {
@@ -66,7 +67,10 @@ Motion normalized(const Motion& motion) {
   double yaw = 0.0;  // rotation about +Y that turns the right->left vector onto +X
   const auto pairs = left_right_pairs(out.skeleton);
   if (!pairs.empty()) {
-    const Eigen::Vector3d lateral = out.position(0, pairs[0].first) - out.position(0, pairs[0].second);
+    // Averaged over the first second: the hips sway by several degrees within a gait cycle.
+    Eigen::Vector3d lateral = Eigen::Vector3d::Zero();
+    const int frames = std::max(1, std::min(out.frame_count(), static_cast<int>(std::lround(out.frame_rate))));
+    for (int f = 0; f < frames; ++f) lateral += out.position(f, pairs[0].first) - out.position(f, pairs[0].second);
     if (std::hypot(lateral.x(), lateral.z()) > 1e-9) yaw = std::atan2(lateral.z(), lateral.x());
   }
   // Rotating by +yaw about Y maps (cos yaw, -, sin yaw) onto +X: x' = c x + s z, z' = -s x + c z.

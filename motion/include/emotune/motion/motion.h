@@ -49,16 +49,17 @@ Matrix bone_lengths(const Motion& motion);
 // (frames - 1) x J. Empty for a single frame.
 Matrix joint_speeds(const Motion& motion);
 
-// Bones whose length is constant (relative spread below `tolerance` of the mean length):
-// true for rigid bones, false for the root and for free translations such as a BVH
-// "reference" root joint that stays at the origin while the hips move.
+// Bones below the moving root whose length is constant (relative spread below
+// `tolerance` of the mean length). False for the moving root and the joints above it
+// (a BVH "reference" root that stays at the origin while the hips move) and for free
+// translations.
 std::vector<bool> rigid_bones(const Motion& motion, double tolerance = 0.01);
 
 // Median length of every bone over the frames (J; root 0).
 Vector median_bone_lengths(const Motion& motion);
 
 // The joint that carries the body's global translation: the first joint (parents-first
-// order) whose bone to its parent is not rigid, or the root.
+// order) that moves at all during the motion, or joint 0 for a still motion.
 int moving_root(const Motion& motion);
 
 }  // namespace emotune::motion

@@ -1,10 +1,12 @@
 #pragma once
 // Per-keyframe features (paper Eq. 1): the pose (3J positions) and the velocity from the
 // previous keyframe, (p_k - p_{k-1}) / (t_k - t_{k-1}) (zero for the first keyframe):
-// a q x 6J matrix for a normalized motion. A motion vector is the concatenation over
-// keyframes of each keyframe's feature projected by a PCA fitted on keyframe features.
-// The inverse, decode_keyframes, recovers keyframe times from poses and velocities with
-// Eq. 2 (least squares over joints).
+// a q x 6J matrix for a normalized motion. The pose is taken relative to the moving
+// root's horizontal (x, z) position, so where a walk has got to does not drown how it
+// walks; the velocities stay world velocities and carry the travel. A motion vector is
+// the concatenation over keyframes of each keyframe's feature projected by a PCA fitted
+// on keyframe features. The inverse, decode_keyframes, recovers keyframe times with
+// Eq. 2 (least squares over joints) and the root's path by integrating its velocity.
 #include <vector>
 
 #include "emotune/core/pca.h"
@@ -12,9 +14,16 @@
 
 namespace emotune::motion {
 
-// positions: frames x 3J; keyframes: increasing frame indices; frame_rate in Hz.
+// positions: frames x 3J; keyframes: increasing frame indices; frame_rate in Hz;
+// root: the joint whose horizontal position the poses are relative to.
 Matrix keyframe_features(const Matrix& positions, const std::vector<int>& keyframes,
-                         double frame_rate);
+                         double frame_rate, int root);
+
+// Phase-free summary of a normalized motion for the ranker (7J values): every joint's
+// mean speed, and the mean and standard deviation of its root-relative position (x, z
+// relative to the root's horizontal position, y as is). Keyframe k of one take and of
+// another need not be the same phase of the action; these statistics do not depend on it.
+Vector motion_statistics(const Matrix& positions, double frame_rate, int root);
 
 // q x 6J features -> 1 x (q k) vector of PCA projections. pca == nullptr: no PCA, the
 // features themselves, row after row.
@@ -23,13 +32,15 @@ Vector motion_vector(const Matrix& features, const emotune::Pca* pca);
 Matrix keyframe_features_from_vector(const Vector& motion_vector, int q, const emotune::Pca* pca);
 
 struct DecodedKeyframes {
-  Matrix poses;   // q x 3J
+  Matrix poses;   // q x 3J, world positions (the root's path integrated)
   Vector times;   // q seconds, times(0) = 0, strictly increasing
 };
 
-// Eq. 2: duration of segment k = argmin_d sum_j |v_kj d - (p_kj - p_(k-1)j)|^2
-// = sum_j v.dp / sum_j v.v, clamped to at least `min_duration` seconds.
-DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration);
+// Eq. 2 on root-relative poses: with u_kj = v_kj - (horizontal root velocity v_k,root),
+// duration of segment k = argmin_d sum_j |u_kj d - (r_kj - r_(k-1)j)|^2
+// = sum_j u.dr / sum_j u.u, clamped to at least `min_duration` seconds; then the root
+// moves by its horizontal velocity times the duration.
+DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root);
 
 // Frames at `frame_rate` from 0 to the last keyframe time along the cubic spline.
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate);

@@ -23,7 +23,8 @@ struct MotionModel {
   int keyframes = 13;
   bool use_pca = true;
   emotune::Pca pca;                // keyframe feature (6J) -> k, when use_pca
-  emotune::LinearRanker ranker;    // motion vector -> raw score
+  bool use_statistics = true;      // ranker input = [motion vector, motion_statistics]
+  emotune::LinearRanker ranker;    // ranker input -> raw score
   double neutral_score = 0.0;      // mean raw score of the action's neutral takes
   double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
   emotune::StrengthRegressor regressor;  // strength -> motion vector
@@ -32,6 +33,7 @@ struct MotionModel {
   double frame_rate = 30.0;
   Vector bone_lengths;             // J, metres (median over training frames)
   std::vector<bool> rigid;         // J, bones restored after synthesis
+  int root_joint = 0;              // the moving root: poses are relative to its (x, z)
   double max_joint_speed = 0.0;    // m/s, largest joint speed over the training takes
   double min_training_strength = 0.0, max_training_strength = 1.0;
 
@@ -51,9 +53,20 @@ struct MotionModel {
 struct MotionModelTrainer {
   int keyframes = 13;
   int pca_components = 40;
+  // The ranker also sees motion_statistics (phase-free); false = the paper's motion
+  // vector alone.
+  bool ranker_statistics = true;
   double ranker_C = 0.1;
-  emotune::MlpRegressorTrainer regressor;
+  // The paper's MLP (10 tanh units, Levenberg-Marquardt) with weight decay 1 on the
+  // standardized data: nearly unregularized, it overfits between the ~30 takes of an
+  // action and synthesized motions fly off (measured: held-out DTW error 2-10x worse).
+  emotune::MlpRegressorTrainer regressor = regularized_mlp();
   int min_samples_for_mlp = 12;
+  static emotune::MlpRegressorTrainer regularized_mlp() {
+    emotune::MlpRegressorTrainer t;
+    t.weight_decay = 1.0;
+    return t;
+  }
 
   // Keyframe features of every take (q x 6J each), computed once and shared by
   // the calls below.
@@ -64,8 +77,13 @@ struct MotionModelTrainer {
   // Motion vectors (rows) of the selected takes.
   Matrix motion_vectors(const std::vector<Matrix>& features, const std::vector<int>& selected,
                         const emotune::Pca* pca) const;
-  // A ranker on the selected takes with class levels from `scale`; nullopt-like empty
-  // weights when the selection forms no ordered pair.
+  // Ranker inputs (rows) of the selected takes: motion vectors, then motion_statistics
+  // when ranker_statistics.
+  Matrix ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                         const std::vector<int>& selected, const emotune::Pca* pca) const;
+  // A RankSVM on standardized columns (the scaling folded back into the weights) with
+  // class levels per row and `pair_fraction` of the pairs; empty weights when the rows
+  // form no ordered pair.
   emotune::LinearRanker train_ranker(const Matrix& vectors, const std::vector<int>& levels,
                                      double pair_fraction = 1.0, std::uint64_t seed = 1) const;
 

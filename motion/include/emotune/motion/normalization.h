@@ -1,7 +1,7 @@
 #pragma once
 // Puts every motion in one frame of reference before features are taken: metres, Y up
 // (readers already deliver Y up), the moving root's horizontal position of the first
-// frame at the origin and the body's first-frame facing (yaw) turned to +Z.
+// frame at the origin and the body's initial facing (yaw) turned to +Z.
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {
@@ -11,7 +11,8 @@ Motion rescaled(const Motion& motion, double metres_per_unit);
 
 // The facing direction is taken from the left-right joint pair nearest the root whose
 // names differ only in a left/right marker (UpperLeg_L/UpperLeg_R, LHip/RHip, ...):
-// the vector from right to left is turned onto +X, so the body faces +Z. Without such
+// the vector from right to left, averaged over the first second, is turned onto +X, so
+// the body faces +Z. Without such
 // a pair only the translation is removed.
 Motion normalized(const Motion& motion);
 

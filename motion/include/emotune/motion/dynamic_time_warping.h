@@ -1,0 +1,13 @@
+#pragma once
+// Dynamic time warping of two motions (frames x 3J each, same joints), hand-written since
+// none of the project's libraries offers it: the classic O(n m) recursion with steps
+// (1,0), (0,1), (1,1) and the mean joint distance of two frames as the local cost.
+#include <Eigen/Dense>
+
+namespace emotune::motion {
+
+// Mean local cost along the optimal warping path (same units as the positions).
+// Throws std::invalid_argument for empty inputs or different column counts.
+double dtw_mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
+}  // namespace emotune::motion

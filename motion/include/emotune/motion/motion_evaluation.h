@@ -1,0 +1,93 @@
+#pragma once
+// The motion evaluation protocols behind `emotune eval-motion` and docs/EVALUATION.md:
+// held-out pairwise ranking (the paper's Tables 1-2), leave-one-action-out ranking, the
+// crude baseline (ridge regression on raw rotation-channel statistics), keyframe
+// reconstruction error, held-out synthesis error with DTW against the class-mean motion,
+// and how synthesized motions respond to strength.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "emotune/motion/emotion_scale.h"
+#include "emotune/motion/motion_dataset.h"
+#include "emotune/motion/motion_model.h"
+
+namespace emotune::motion {
+
+// Take indices of one train/test split.
+struct TakeSplit {
+  std::vector<int> train, test;
+};
+
+// Stratified half split of the takes on `scale`: every (action, style) group with at
+// least 2 takes is shuffled with `seed` and halved (the extra take of an odd group
+// trains); single-take groups train. Takes off the scale are in neither part.
+TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed);
+
+// Scores of test rows from a ridge regression of class level on standardized features
+// (the crude baseline; features are Take::rotation_statistics).
+Vector ridge_scores(const Matrix& train, const std::vector<int>& train_levels, const Matrix& test, double ridge = 1.0);
+
+struct RankingResult {
+  std::string action, emotion;
+  std::string method;          // "ranker per-action", "ranker pooled", "baseline ridge"
+  std::string features;        // "PCA 40", "PCA 80", "no PCA", "rotation statistics"
+  double pair_fraction = 1.0;  // share of training pairs used
+  double accuracy = 0.0;       // mean over repeats of the held-out pairwise accuracy
+  double worst = 0.0;          // lowest accuracy of the repeats
+  int test_pairs = 0;          // ordered test pairs of one repeat
+  double train_seconds = 0.0;  // mean ranker training time (PCA included)
+};
+
+struct RankingProtocol {
+  int repeats = 3;
+  std::vector<double> pair_fractions = {0.1, 0.3, 0.5, 0.7, 0.9};
+  std::vector<int> pca_components = {40, 80, 0};  // 0 = no PCA
+};
+
+// Tables 1-2 per action on the actions that split (>= 2 takes in every class): per-action
+// rankers for every PCA setting and pair fraction, the pooled ranker (PCA 40, all pairs)
+// and the baseline on the same splits.
+std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                           const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                           const RankingProtocol& protocol = {});
+
+// Train on every other action, test on this action's ordered pairs; one row per action for
+// the pooled ranker and the baseline, and a row with action "all" over all pairs.
+std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                                const EmotionScale& scale, const MotionModelTrainer& trainer);
+
+// Mean joint error (metres) of the spline through q keyframes, over all takes.
+double keyframe_reconstruction_error(const std::vector<Take>& takes, int q);
+
+struct SynthesisError {
+  std::string action;
+  double model = 0.0;       // mean DTW joint error (metres) of synthesis at the take's strength
+  double class_mean = 0.0;  // same for the mean motion vector of the take's class
+  int takes = 0;            // test takes
+};
+
+// Per action with a split: model trained on the training half (per-action ranker), each
+// test take synthesized at the strength its ranker gives it (unclamped) and compared
+// with the take after DTW; the baseline decodes the training mean of the take's class.
+std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                                    std::uint64_t seed = 1);
+
+struct StrengthResponse {
+  std::vector<double> strengths;     // kMinStrength .. kMaxStrength in steps of 0.1
+  std::vector<double> wrist_speed;   // mean speed of the wrist/hand joints, m/s
+  std::vector<double> duration;      // seconds
+  double rho_wrist_speed = 0.0, rho_duration = 0.0;  // Spearman rho against strength
+  double worst_bone_error = 0.0;     // largest relative deviation of a rigid bone
+  double peak_joint_speed = 0.0;     // m/s over all strengths
+  double speed_limit = 0.0;          // 1.2 x the training maximum
+  bool finite = true;                // no NaN or infinity anywhere
+};
+
+// Joints named like a wrist or hand ("Hand", "Wrist", case-insensitive).
+std::vector<int> wrist_joints(const Skeleton& skeleton);
+
+StrengthResponse strength_response(const MotionModel& model);
+
+}  // namespace emotune::motion

@@ -1,0 +1,31 @@
+#pragma once
+// Training every model a data set supports (what `emotune train-motion` does): for each
+// emotion scale, every action with a neutral and a strongest-class take gets a model.
+// The ranker is per action or pooled over actions, whichever orders more held-out pairs
+// on half splits (mean over 3 seeds, the trainer's PCA and settings); per action needs
+// every action to have two takes in every class (else it cannot be measured, and a
+// ranker on one take per class is no ranker): otherwise, and on ties, pooled.
+#include <string>
+#include <vector>
+
+#include "emotune/motion/motion_model.h"
+
+namespace emotune::motion {
+
+struct ScopeChoice {
+  std::string emotion;
+  std::string scope;                // "per-action" or "pooled"
+  double per_action_accuracy = -1;  // -1 when not measurable
+  double pooled_accuracy = -1;
+  std::vector<std::string> actions;  // the models trained
+};
+
+struct TrainingResult {
+  std::vector<MotionModel> models;
+  std::vector<ScopeChoice> choices;
+  std::vector<std::string> skipped;  // "<emotion>/<action>: why"
+};
+
+TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionModelTrainer& trainer);
+
+}  // namespace emotune::motion

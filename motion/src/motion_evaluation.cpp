@@ -1,0 +1,317 @@
+#include "emotune/motion/motion_evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "emotune/core/metrics.h"
+#include "emotune/core/pairs.h"
+#include "emotune/motion/dynamic_time_warping.h"
+#include "emotune/motion/keyframes.h"
+#include "emotune/motion/motion_features.h"
+
+namespace emotune::motion {
+
+namespace {
+
+std::vector<int> levels_of(const std::vector<Take>& takes, const std::vector<int>& idx, const EmotionScale& scale) {
+  std::vector<int> levels;
+  for (int i : idx) levels.push_back(scale.level(takes[i].style));
+  return levels;
+}
+
+std::vector<emotune::RankPair> ordered_pairs(const std::vector<int>& levels) {
+  emotune::PairSampling all;
+  all.include_similar = false;
+  return emotune::pairs_from_classes(levels, all).ordered;
+}
+
+std::vector<std::string> actions_of(const std::vector<Take>& takes, const EmotionScale& scale) {
+  std::set<std::string> actions;
+  for (const auto& t : takes)
+    if (scale.level(t.style) >= 0) actions.insert(t.action);
+  return {actions.begin(), actions.end()};
+}
+
+std::vector<int> of_action(const std::vector<Take>& takes, const std::vector<int>& idx, const std::string& action) {
+  std::vector<int> out;
+  for (int i : idx)
+    if (takes[i].action == action) out.push_back(i);
+  return out;
+}
+
+// True when every class of `scale` present for the action has at least 2 takes and
+// there are at least two classes: the action can be split for held-out pairs.
+bool splits(const std::vector<Take>& takes, const EmotionScale& scale, const std::string& action) {
+  std::map<int, int> count;
+  for (const auto& t : takes)
+    if (t.action == action && scale.level(t.style) >= 0) ++count[scale.level(t.style)];
+  if (count.size() < 2) return false;
+  for (const auto& [level, n] : count)
+    if (n < 2) return false;
+  return true;
+}
+
+struct Trial {
+  double accuracy = NAN;
+  int pairs = 0;
+  double seconds = 0.0;
+};
+
+Trial ranker_trial(const std::vector<Take>& takes, const std::vector<Matrix>& features, const EmotionScale& scale,
+                   const MotionModelTrainer& trainer, const std::vector<int>& train, const std::vector<int>& test,
+                   double fraction, std::uint64_t seed) {
+  Trial t;
+  const auto test_pairs = ordered_pairs(levels_of(takes, test, scale));
+  t.pairs = static_cast<int>(test_pairs.size());
+  if (test_pairs.empty()) return t;
+  const auto start = std::chrono::steady_clock::now();
+  const emotune::Pca pca = trainer.fit_pca(features, train);
+  const emotune::Pca* p = trainer.pca_components > 0 ? &pca : nullptr;
+  const emotune::LinearRanker ranker =
+      trainer.train_ranker(trainer.ranking_vectors(takes, features, train, p), levels_of(takes, train, scale), fraction, seed);
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (ranker.weights.size() == 0) return t;
+  t.accuracy = emotune::pairwise_accuracy(ranker.score(trainer.ranking_vectors(takes, features, test, p)), test_pairs);
+  return t;
+}
+
+Matrix statistics_rows(const std::vector<Take>& takes, const std::vector<int>& idx) {
+  Matrix X(static_cast<Eigen::Index>(idx.size()), takes[idx.at(0)].rotation_statistics.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) X.row(k) = takes[idx[k]].rotation_statistics.transpose();
+  return X;
+}
+
+Trial baseline_trial(const std::vector<Take>& takes, const EmotionScale& scale, const std::vector<int>& train,
+                     const std::vector<int>& test) {
+  Trial t;
+  const auto test_pairs = ordered_pairs(levels_of(takes, test, scale));
+  t.pairs = static_cast<int>(test_pairs.size());
+  if (test_pairs.empty() || train.empty() || takes[train[0]].rotation_statistics.size() == 0) return t;
+  const Vector scores =
+      ridge_scores(statistics_rows(takes, train), levels_of(takes, train, scale), statistics_rows(takes, test));
+  t.accuracy = emotune::pairwise_accuracy(scores, test_pairs);
+  return t;
+}
+
+RankingResult summarize(const std::string& action, const EmotionScale& scale, const std::string& method,
+                        const std::string& features, double fraction, const std::vector<Trial>& trials) {
+  RankingResult r{action, scale.name, method, features, fraction, 0.0, 1.0, 0, 0.0};
+  int n = 0;
+  for (const auto& t : trials) {
+    if (std::isnan(t.accuracy)) continue;
+    r.accuracy += t.accuracy;
+    r.worst = std::min(r.worst, t.accuracy);
+    r.train_seconds += t.seconds;
+    r.test_pairs = t.pairs;
+    ++n;
+  }
+  if (n == 0) return r.accuracy = NAN, r.worst = NAN, r;
+  r.accuracy /= n;
+  r.train_seconds /= n;
+  return r;
+}
+
+std::string features_label(int components) {
+  return components > 0 ? "PCA " + std::to_string(components) : "no PCA";
+}
+
+}  // namespace
+
+TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed) {
+  std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
+  for (int i = 0; i < static_cast<int>(takes.size()); ++i)
+    if (scale.level(takes[i].style) >= 0) groups[{takes[i].action, takes[i].style}].push_back(i);
+  TakeSplit split;
+  std::mt19937_64 random(seed);
+  for (auto& [key, members] : groups) {
+    std::shuffle(members.begin(), members.end(), random);
+    const std::size_t train_count = members.size() < 2 ? members.size() : (members.size() + 1) / 2;
+    split.train.insert(split.train.end(), members.begin(), members.begin() + train_count);
+    split.test.insert(split.test.end(), members.begin() + train_count, members.end());
+  }
+  std::sort(split.train.begin(), split.train.end());
+  std::sort(split.test.begin(), split.test.end());
+  return split;
+}
+
+Vector ridge_scores(const Matrix& train, const std::vector<int>& train_levels, const Matrix& test, double ridge) {
+  const Vector mean = train.colwise().mean().transpose();
+  Vector scale = ((train.rowwise() - mean.transpose()).colwise().squaredNorm() / std::max<Eigen::Index>(train.rows(), 1))
+                     .cwiseSqrt()
+                     .transpose();
+  scale = scale.unaryExpr([](double s) { return s > 1e-12 ? s : 1.0; });
+  const Matrix Z = (train.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array();
+  Vector y(train_levels.size());
+  for (std::size_t i = 0; i < train_levels.size(); ++i) y[i] = train_levels[i];
+  y.array() -= y.mean();
+  // Dual form (n samples << d features): w = Z^T (Z Z^T + ridge I)^-1 y.
+  const Matrix gram = Z * Z.transpose() + ridge * Matrix::Identity(Z.rows(), Z.rows());
+  const Vector w = Z.transpose() * gram.ldlt().solve(y);
+  const Matrix Zt = (test.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array();
+  return Zt * w;
+}
+
+std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                           const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                           const RankingProtocol& protocol) {
+  std::vector<RankingResult> results;
+  std::vector<TakeSplit> splits_by_repeat;
+  for (int r = 0; r < protocol.repeats; ++r) splits_by_repeat.push_back(split_half(takes, scale, 1000 + r));
+  for (const auto& action : actions_of(takes, scale)) {
+    if (!splits(takes, scale, action)) continue;
+    for (int components : protocol.pca_components) {
+      MotionModelTrainer t = trainer;
+      t.pca_components = components;
+      for (double fraction : protocol.pair_fractions) {
+        std::vector<Trial> trials;
+        for (int r = 0; r < protocol.repeats; ++r) {
+          const auto& s = splits_by_repeat[r];
+          trials.push_back(ranker_trial(takes, features, scale, t, of_action(takes, s.train, action),
+                                        of_action(takes, s.test, action), fraction, 1 + r));
+        }
+        results.push_back(summarize(action, scale, "ranker per-action", features_label(components), fraction, trials));
+      }
+    }
+    std::vector<Trial> pooled, baseline;
+    for (int r = 0; r < protocol.repeats; ++r) {
+      const auto& s = splits_by_repeat[r];
+      pooled.push_back(ranker_trial(takes, features, scale, trainer, s.train, of_action(takes, s.test, action), 1.0, 1 + r));
+      baseline.push_back(baseline_trial(takes, scale, of_action(takes, s.train, action), of_action(takes, s.test, action)));
+    }
+    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer.pca_components), 1.0, pooled));
+    results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, baseline));
+  }
+  return results;
+}
+
+std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                                const EmotionScale& scale, const MotionModelTrainer& trainer) {
+  std::vector<RankingResult> results;
+  std::vector<int> on_scale;
+  for (int i = 0; i < static_cast<int>(takes.size()); ++i)
+    if (scale.level(takes[i].style) >= 0) on_scale.push_back(i);
+  double model_hits = 0, baseline_hits = 0;
+  int total_pairs = 0;
+  for (const auto& action : actions_of(takes, scale)) {
+    std::vector<int> train, test;
+    for (int i : on_scale) (takes[i].action == action ? test : train).push_back(i);
+    const Trial model = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
+    if (model.pairs == 0) continue;
+    const Trial baseline = baseline_trial(takes, scale, train, test);
+    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer.pca_components), 1.0, {model}));
+    results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, {baseline}));
+    model_hits += model.accuracy * model.pairs;
+    baseline_hits += baseline.accuracy * baseline.pairs;
+    total_pairs += model.pairs;
+  }
+  if (total_pairs > 0) {
+    Trial m{model_hits / total_pairs, total_pairs, 0.0}, b{baseline_hits / total_pairs, total_pairs, 0.0};
+    results.push_back(summarize("all", scale, "ranker pooled", features_label(trainer.pca_components), 1.0, {m}));
+    results.push_back(summarize("all", scale, "baseline ridge", "rotation statistics", 1.0, {b}));
+  }
+  return results;
+}
+
+double keyframe_reconstruction_error(const std::vector<Take>& takes, int q) {
+  double sum = 0.0;
+  for (const auto& t : takes) {
+    const Matrix& p = t.motion.positions;
+    sum += mean_joint_error(p, reconstruct_from_keyframes(p, select_keyframes(p, q)));
+  }
+  return takes.empty() ? NAN : sum / takes.size();
+}
+
+std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                                    std::uint64_t seed) {
+  std::vector<SynthesisError> results;
+  const TakeSplit split = split_half(takes, scale, seed);
+  for (const auto& action : actions_of(takes, scale)) {
+    if (!splits(takes, scale, action)) continue;
+    const std::vector<int> train = of_action(takes, split.train, action), test = of_action(takes, split.test, action);
+    // The model sees the training half only (its regressor too).
+    std::vector<Take> train_takes;
+    std::vector<Matrix> train_features;
+    for (int i : train) train_takes.push_back(takes[i]), train_features.push_back(features[i]);
+    std::vector<int> all(train.size());
+    std::iota(all.begin(), all.end(), 0);
+    MotionModel model;
+    try {
+      model = trainer.train(train_takes, train_features, scale, action, all, "per-action");
+    } catch (const std::invalid_argument&) {
+      continue;  // the training half lacks a class
+    }
+    const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
+    std::map<int, std::pair<Vector, int>> class_sum;  // level -> (sum of motion vectors, count)
+    for (std::size_t k = 0; k < train_takes.size(); ++k) {
+      const int level = scale.level(train_takes[k].style);
+      const Vector v = motion_vector(train_features[k], pca);
+      auto& [sum, count] = class_sum[level];
+      sum = count == 0 ? v : Vector(sum + v);
+      ++count;
+    }
+    SynthesisError e;
+    e.action = action;
+    for (int i : test) {
+      const Take& t = takes[i];
+      const double s = model.strength(t.motion);
+      const Matrix target = t.motion.positions;
+      const Matrix synthesized = model.decode(model.regressor.predict(s)).positions * model.metres_per_unit;
+      const auto& [sum, count] = class_sum.at(scale.level(t.style));
+      const Matrix mean_motion = model.decode(sum / count).positions * model.metres_per_unit;
+      e.model += dtw_mean_joint_error(synthesized, target);
+      e.class_mean += dtw_mean_joint_error(mean_motion, target);
+      ++e.takes;
+    }
+    if (e.takes == 0) continue;
+    e.model /= e.takes;
+    e.class_mean /= e.takes;
+    results.push_back(e);
+  }
+  return results;
+}
+
+std::vector<int> wrist_joints(const Skeleton& skeleton) {
+  std::vector<int> out;
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    std::string n = skeleton.joints[j].name;
+    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (n.find("hand") != std::string::npos || n.find("wrist") != std::string::npos) out.push_back(j);
+  }
+  return out;
+}
+
+StrengthResponse strength_response(const MotionModel& model) {
+  StrengthResponse r;
+  r.speed_limit = 1.2 * model.max_joint_speed;
+  const std::vector<int> wrists = wrist_joints(model.skeleton);
+  for (int step = 0; step <= 20; ++step) {
+    const double s = kMinStrength + step * 0.1;
+    Motion m = model.synthesize(s);
+    m.positions *= model.metres_per_unit;  // metres from here on
+    r.finite = r.finite && m.positions.allFinite();
+    const Matrix speeds = joint_speeds(m);
+    double wrist = 0.0;
+    for (int j : wrists) wrist += speeds.col(j).mean() / wrists.size();
+    r.strengths.push_back(s);
+    r.wrist_speed.push_back(wrist);
+    r.duration.push_back(m.duration());
+    if (speeds.size() > 0) r.peak_joint_speed = std::max(r.peak_joint_speed, speeds.maxCoeff());
+    const Matrix lengths = bone_lengths(m);
+    for (int j = 0; j < m.joint_count(); ++j) {
+      if (!model.rigid[j] || model.bone_lengths[j] <= 0) continue;
+      const double error = ((lengths.col(j).array() - model.bone_lengths[j]).abs().maxCoeff()) / model.bone_lengths[j];
+      r.worst_bone_error = std::max(r.worst_bone_error, error);
+    }
+  }
+  r.rho_wrist_speed = emotune::spearman_rho(r.strengths, r.wrist_speed);
+  r.rho_duration = emotune::spearman_rho(r.strengths, r.duration);
+  return r;
+}
+
+}  // namespace emotune::motion

@@ -1,0 +1,58 @@
+#include "emotune/motion/motion_training.h"
+
+#include <cmath>
+#include <set>
+
+#include "emotune/motion/motion_evaluation.h"
+
+namespace emotune::motion {
+
+TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionModelTrainer& trainer) {
+  TrainingResult result;
+  const std::vector<Matrix> features = trainer.features(takes);
+  for (const auto& scale : emotion_scales()) {
+    std::set<std::string> actions;
+    std::vector<int> on_scale;
+    for (int i = 0; i < static_cast<int>(takes.size()); ++i) {
+      if (scale.level(takes[i].style) < 0) continue;
+      actions.insert(takes[i].action);
+      on_scale.push_back(i);
+    }
+    if (actions.empty()) continue;
+    ScopeChoice choice;
+    choice.emotion = scale.name;
+    // Held-out comparison on half splits, PCA and pair settings of the trainer.
+    RankingProtocol protocol;
+    protocol.pair_fractions = {1.0};
+    protocol.pca_components = {trainer.pca_components};
+    double per_action = 0, pooled = 0;
+    int n = 0;
+    for (const auto& r : heldout_ranking(takes, features, scale, trainer, protocol)) {
+      if (std::isnan(r.accuracy)) continue;
+      if (r.method == "ranker per-action") per_action += r.accuracy, ++n;
+      if (r.method == "ranker pooled") pooled += r.accuracy;
+    }
+    if (n > 0) {
+      choice.per_action_accuracy = per_action / n;
+      choice.pooled_accuracy = pooled / n;
+    }
+    // Per action only when it was measured on every action and ordered more pairs.
+    const bool every_action = n == static_cast<int>(actions.size());
+    choice.scope = every_action && choice.per_action_accuracy > choice.pooled_accuracy ? "per-action" : "pooled";
+    for (const auto& action : actions) {
+      std::vector<int> ranker_takes;
+      for (int i : on_scale)
+        if (choice.scope == "pooled" || takes[i].action == action) ranker_takes.push_back(i);
+      try {
+        result.models.push_back(trainer.train(takes, features, scale, action, ranker_takes, choice.scope));
+        choice.actions.push_back(action);
+      } catch (const std::invalid_argument& e) {
+        result.skipped.push_back(scale.name + "/" + action + ": " + e.what());
+      }
+    }
+    result.choices.push_back(choice);
+  }
+  return result;
+}
+
+}  // namespace emotune::motion
