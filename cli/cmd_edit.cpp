@@ -1,6 +1,420 @@
-// Placeholder registration until the edit subcommands land (being written now).
+// edit, batch, eval-edit: changing how happy faces look, on the command line.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <set>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "commands.h"
+#include "emotune/face/batch_editor.h"
+#include "emotune/face/detector_pool.h"
+#include "emotune/face/face_editor.h"
+#include "emotune/face/face_training.h"
+#include "emotune/face/lfw_dataset.h"
+#include "face_json.h"
+#include "progress_bar.h"
 
 namespace emotune::cli {
-void add_edit_commands(CLI::App&, int&) {}
+namespace fs = std::filesystem;
+
+namespace {
+
+std::shared_ptr<const FaceModel> load_model(const std::string& option) {
+  const std::string path = option.empty() ? default_face_model_path() : option;
+  if (path.empty())
+    throw std::runtime_error(
+        "no face model given and the shipped one (resources/face/happiness.yml) was not found beside "
+        "the executable: pass --model FILE or set EMOTUNE_FACE_MODEL");
+  return std::make_shared<const FaceModel>(load_face_model(path));
+}
+
+LandmarkDetector make_detector(const std::string& landmarks) {
+  LandmarkDetectorOptions options;
+  options.model_path = landmarks;
+  return LandmarkDetector(options);
+}
+
+double rounded(double v, double unit) { return std::round(v / unit) * unit; }
+
+// --- edit ----------------------------------------------------------------------------
+
+struct EditOptions {
+  std::string input, output, model, landmarks;
+  double happiness = 1.0;
+  int face = -1;
+  bool json = false, overwrite = false;
+};
+
+int run_edit(const EditOptions& o) {
+  nlohmann::json result = {{"file", o.input}, {"output", o.output}, {"faces", nlohmann::json::array()}, {"error", nullptr}};
+  std::string error;
+  try {
+    std::error_code ec;
+    if (fs::absolute(o.input).lexically_normal() == fs::absolute(o.output).lexically_normal() ||
+        (fs::exists(o.output, ec) && fs::equivalent(o.input, o.output, ec)))
+      throw std::runtime_error("'" + o.output + "': output is the input file; inputs are never modified");
+    if (!is_photo_extension(o.output))
+      throw std::runtime_error("'" + o.output + "': unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
+    if (!o.overwrite && fs::exists(o.output, ec))
+      throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
+    const auto model = load_model(o.model);
+    LandmarkDetector detector = make_detector(o.landmarks);
+    const FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    if (editor.face_count() == 0) throw std::runtime_error("'" + o.input + "': no face found");
+    if (o.face >= editor.face_count())
+      throw std::runtime_error("'" + o.input + "': --face " + std::to_string(o.face) + " but only " +
+                               std::to_string(editor.face_count()) + " face(s) found (numbered from 0)");
+    std::vector<double> deltas(editor.face_count(), o.happiness);
+    if (o.face >= 0)
+      for (int i = 0; i < editor.face_count(); ++i) deltas[i] = i == o.face ? o.happiness : 0.0;
+    PhotoWriteSettings write;
+    write.overwrite = o.overwrite;
+    write_photo(o.output, editor.edited_photo(deltas), write);
+    for (int i = 0; i < editor.face_count(); ++i) {
+      const EditorFace& face = editor.faces()[i];
+      result["faces"].push_back({{"box", box_json(face.detected.box)},
+                                 {"cluster", face.score.cluster},
+                                 {"happiness_before", rounded(face.score.strength, 1e-3)},
+                                 {"happiness_requested", rounded(face.score.strength + deltas[i], 1e-3)},
+                                 {"moved_landmarks", landmarks_json(editor.moved_landmarks(i, deltas[i]))}});
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+    result["error"] = error;
+  }
+  if (o.json) std::cout << result.dump() << "\n";
+  if (!error.empty()) {
+    if (!o.json) std::cerr << "emotune edit: " << error << "\n";
+    return kExitSomeFailed;
+  }
+  if (!o.json)
+    for (const auto& f : result["faces"])
+      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f\n", o.input.c_str(), o.output.c_str(),
+                  f["box"][0].get<int>(), f["box"][1].get<int>(), f["box"][2].get<int>(), f["box"][3].get<int>(),
+                  f["happiness_before"].get<double>(), f["happiness_requested"].get<double>());
+  return kExitOk;
+}
+
+// --- batch ---------------------------------------------------------------------------
+
+struct BatchOptions {
+  std::string input_dir, output_dir, model, landmarks, report, shard = "0/1";
+  double happiness = 1.0;
+  bool recursive = false, overwrite = false;
+  int jobs = 1;
+};
+
+void parse_shard(const std::string& text, BatchSettings& settings) {
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    std::size_t used = 0;
+    settings.shard_index = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument(text);
+    settings.shard_count = std::stoi(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument(text);
+  } catch (const std::logic_error&) {
+    throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
+  }
+}
+
+int run_batch_command(const BatchOptions& o) {
+  BatchSettings settings;
+  settings.delta = o.happiness;
+  settings.recursive = o.recursive;
+  settings.jobs = o.jobs;
+  settings.overwrite = o.overwrite;
+  parse_shard(o.shard, settings);
+  check_batch(o.input_dir, o.output_dir, settings);
+  const auto model = load_model(o.model);
+  const LandmarkDetector detector = make_detector(o.landmarks);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  ProgressBar bar("batch");
+  const BatchReport report = run_batch(o.input_dir, o.output_dir, settings, model, detector,
+                                       [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  bar.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  for (const BatchItem& item : report.items)
+    if (item.status == BatchStatus::kFailed) std::fprintf(stderr, "emotune batch: failed: %s\n", item.reason.c_str());
+  std::fprintf(stderr, "%zu photos: %zu done, %zu skipped, %zu failed in %.1f s (%.1f photos/s)\n",
+               report.items.size(), report.count(BatchStatus::kDone), report.count(BatchStatus::kSkipped),
+               report.count(BatchStatus::kFailed), seconds, seconds > 0 ? report.items.size() / seconds : 0.0);
+  if (!o.report.empty()) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const BatchItem& item : report.items)
+      files.push_back({{"input", item.input.string()},
+                       {"output", item.output.string()},
+                       {"status", to_string(item.status)},
+                       {"faces", item.faces},
+                       {"reason", item.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(item.reason)}});
+    const nlohmann::json doc = {{"input_dir", o.input_dir}, {"output_dir", o.output_dir},
+                                {"happiness", o.happiness},  {"shard", o.shard},
+                                {"done", report.count(BatchStatus::kDone)},
+                                {"skipped", report.count(BatchStatus::kSkipped)},
+                                {"failed", report.count(BatchStatus::kFailed)},
+                                {"seconds", rounded(seconds, 1e-3)}, {"files", files}};
+    const std::string text = doc.dump(2) + "\n";
+    write_file_atomically(o.report, std::vector<unsigned char>(text.begin(), text.end()), true);
+  }
+  return report.count(BatchStatus::kFailed) ? kExitSomeFailed : kExitOk;
+}
+
+
+// --- eval-edit -------------------------------------------------------------------------
+
+struct EvalEditOptions {
+  std::string lfw, cache, landmarks, sheet;
+  int limit = 400, jobs = 0;
+  std::uint64_t seed = 1;
+  bool json = false;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Inner points that the edit moves (as landmark_warp): iBUG 17-67 without 60 and 64.
+bool is_moved_point(int i) { return i >= 17 && i != 60 && i != 64; }
+
+double eye_distance(const Landmarks& l) {
+  cv::Point2f left(0, 0), right(0, 0);
+  for (int i = 36; i < 42; ++i) left += l[i] * (1.0f / 6);
+  for (int i = 42; i < 48; ++i) right += l[i] * (1.0f / 6);
+  return std::hypot(right.x - left.x, right.y - left.y);
+}
+
+// The re-detected face that overlaps `box` most (none: nullptr).
+const DetectedFace* same_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
+  const DetectedFace* best = nullptr;
+  double best_overlap = 0.3;  // intersection over union needed to call it the same face
+  for (const DetectedFace& f : faces) {
+    const double inter = (f.box & box).area();
+    const double iou = inter / (f.box.area() + box.area() - inter);
+    if (iou > best_overlap) best_overlap = iou, best = &f;
+  }
+  return best;
+}
+
+constexpr double kEvalDeltas[] = {-2.0, -1.0, 1.0, 2.0};
+
+struct FaceFidelity {
+  bool measured = false;                 // all four edits re-detected
+  double before = 0;                     // strength of the unedited face
+  double achieved[4] = {0, 0, 0, 0};     // re-detected strength - before, per kEvalDeltas
+  double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - intended| / eye distance
+};
+
+cv::Mat sheet_cell(const cv::Mat& image, const cv::Rect& box, int size) {
+  const int side = static_cast<int>(std::max(box.width, box.height) * 1.5);
+  const cv::Point centre = (box.tl() + box.br()) / 2;
+  cv::Rect crop(centre.x - side / 2, centre.y - side / 2, side, side);
+  crop &= cv::Rect(cv::Point(0, 0), image.size());
+  cv::Mat cell;
+  cv::resize(image(crop), cell, cv::Size(size, size), 0, 0, cv::INTER_AREA);
+  if (cell.channels() == 1) cv::cvtColor(cell, cell, cv::COLOR_GRAY2BGR);
+  return cell;
+}
+
+int run_eval_edit(const EvalEditOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string images = (fs::path(o.lfw) / "images").string();
+  const std::vector<std::string> files = list_lfw_images(o.lfw);
+  const auto smiling = read_kumar_attribute((fs::path(o.lfw) / "kumar_attributes_subset.tsv").string(), "Smiling");
+  const auto expressions = read_expressions((fs::path(o.lfw) / "expressions.csv").string());
+  const LandmarkDetector detector = make_detector(o.landmarks);
+  ProgressBar landmark_bar("landmarks");
+  const LandmarkCache cache =
+      cached_landmarks(images, files, o.cache.empty() ? default_landmark_cache_path(images) : o.cache, detector,
+                       o.jobs, [&](std::size_t d, std::size_t t) { landmark_bar.update(d, t); });
+  landmark_bar.finish();
+  const FaceDataset data = make_face_dataset(cache, smiling, expressions);
+
+  // Identity-disjoint halves: a seeded shuffle of the people, the first half trains.
+  std::vector<std::string> people(data.persons.begin(), data.persons.end());
+  std::sort(people.begin(), people.end());
+  people.erase(std::unique(people.begin(), people.end()), people.end());
+  std::shuffle(people.begin(), people.end(), std::mt19937_64(o.seed));
+  const std::set<std::string> training_people(people.begin(), people.begin() + people.size() / 2);
+  std::vector<int> train_rows, test_rows;
+  for (int i = 0; i < data.size(); ++i)
+    (training_people.count(data.persons[i]) ? train_rows : test_rows).push_back(i);
+  std::fprintf(stderr, "training on %zu faces of %zu people; testing edits on the other %zu people's faces\n",
+               train_rows.size(), training_people.size(), people.size() - training_people.size());
+  const auto model = std::make_shared<const FaceModel>(FaceModelTrainer{}.train(data, train_rows));
+
+  // An evenly spaced sample of the test half, at most `limit` faces.
+  std::vector<int> sample;
+  const std::size_t n = std::min<std::size_t>(test_rows.size(), static_cast<std::size_t>(std::max(o.limit, 1)));
+  for (std::size_t k = 0; k < n; ++k) sample.push_back(test_rows[k * test_rows.size() / n]);
+  std::unordered_map<std::string, const LandmarkRecord*> records;
+  for (std::size_t i = 0; i < cache.files.size(); ++i) records[cache.files[i]] = &cache.records[i];
+
+  std::vector<FaceFidelity> results(sample.size());
+  const int jobs = resolve_jobs(o.jobs);
+  DetectorPool pool(detector, jobs);
+  ProgressBar bar("edits");
+  parallel_for(
+      sample.size(), jobs,
+      [&](std::size_t k) {
+        const std::string& file = data.files[sample[k]];
+        const LandmarkRecord& record = *records.at(file);
+        DetectedFace face;
+        face.box = record.box;
+        face.landmarks = record.landmarks;
+        const FaceEditor editor(read_photo(fs::path(images) / file), model, {face});
+        FaceFidelity& r = results[k];
+        r.before = editor.faces()[0].score.strength;
+        const double eyes = eye_distance(face.landmarks);
+        DetectorPool::Lease lease(pool);
+        for (int d = 0; d < 4; ++d) {
+          const Landmarks intended = editor.moved_landmarks(0, kEvalDeltas[d]);
+          const cv::Mat edited = editor.render({kEvalDeltas[d]});
+          const DetectedFace* again = same_face(lease.detector().detect(detection_image(edited)), face.box);
+          if (!again) return;  // lost: the face is left out of the figures (counted below)
+          r.achieved[d] = model->score(again->landmarks).strength - r.before;
+          std::vector<double> errors;
+          for (int i = 0; i < kLandmarkCount; ++i)
+            if (is_moved_point(i)) errors.push_back(cv::norm(again->landmarks[i] - intended[i]) / eyes);
+          r.landmark_error[d] = median(errors);
+        }
+        r.measured = true;
+      },
+      [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  bar.finish();
+
+  std::size_t measured = 0, monotonic = 0, sign_ok = 0;
+  std::vector<double> ratio[4], error[4], all_ratio, all_error;
+  for (const FaceFidelity& r : results) {
+    if (!r.measured) continue;
+    ++measured;
+    const double s[5] = {r.achieved[0], r.achieved[1], 0.0, r.achieved[2], r.achieved[3]};
+    monotonic += s[0] < s[1] && s[1] < s[2] && s[2] < s[3] && s[3] < s[4];
+    for (int d = 0; d < 4; ++d) {
+      sign_ok += r.achieved[d] * kEvalDeltas[d] > 0;
+      ratio[d].push_back(r.achieved[d] / kEvalDeltas[d]);
+      error[d].push_back(r.landmark_error[d]);
+      all_ratio.push_back(ratio[d].back());
+      all_error.push_back(error[d].back());
+    }
+  }
+  nlohmann::json per_delta = nlohmann::json::array();
+  for (int d = 0; d < 4; ++d)
+    per_delta.push_back({{"delta", kEvalDeltas[d]},
+                         {"median_achieved_over_requested", rounded(median(ratio[d]), 1e-3)},
+                         {"median_landmark_error", rounded(median(error[d]), 1e-4)}});
+  const nlohmann::json summary = {
+      {"test_faces", sample.size()},
+      {"measured", measured},
+      {"lost", sample.size() - measured},
+      {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 1e-4) : 0.0},
+      {"median_achieved_over_requested", rounded(median(all_ratio), 1e-3)},
+      {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 1e-4) : 0.0},
+      {"median_landmark_error", rounded(median(all_error), 1e-4)},
+      {"per_delta", per_delta},
+      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.1)}};
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    std::printf("Edit fidelity on %zu identity-disjoint test faces (%zu re-detected after all four edits)\n",
+                sample.size(), measured);
+    std::printf("  sign of achieved change = sign of D: %.1f %%\n", 100.0 * summary["sign_agreement"].get<double>());
+    std::printf("  median achieved / requested:         %.3f\n", median(all_ratio));
+    std::printf("  monotonic in D (-2 < -1 < 0 < 1 < 2): %.1f %%\n", 100.0 * summary["monotonic"].get<double>());
+    std::printf("  median landmark error / eye distance: %.4f\n", median(all_error));
+    for (const auto& row : per_delta)
+      std::printf("  D = %+.0f: median ratio %.3f, landmark error %.4f\n", row["delta"].get<double>(),
+                  row["median_achieved_over_requested"].get<double>(), row["median_landmark_error"].get<double>());
+  }
+
+  if (!o.sheet.empty()) {
+    // 20 test faces, each as the triple D = -2, 0, +2, five triples per row.
+    const int cell = 128, per_row = 5, count = std::min<int>(20, static_cast<int>(sample.size()));
+    cv::Mat sheet(((count + per_row - 1) / per_row) * cell, per_row * 3 * cell + (per_row - 1) * 8, CV_8UC3,
+                  cv::Scalar::all(255));
+    for (int k = 0; k < count; ++k) {
+      const std::string& file = data.files[sample[k]];
+      const LandmarkRecord& record = *records.at(file);
+      const FaceEditor editor(read_photo(fs::path(images) / file), model, {DetectedFace{record.box, record.landmarks, 0.0}});
+      const double deltas[3] = {-2.0, 0.0, 2.0};
+      for (int j = 0; j < 3; ++j) {
+        const int x = (k % per_row) * (3 * cell + 8) + j * cell, y = (k / per_row) * cell;
+        sheet_cell(editor.render({deltas[j]}), record.box, cell).copyTo(sheet(cv::Rect(x, y, cell, cell)));
+      }
+    }
+    write_photo(o.sheet, Photo{sheet, {}, 1}, PhotoWriteSettings{95, 95, 9, true});
+    std::fprintf(stderr, "wrote %s (each triple: D = -2, 0, +2)\n", o.sheet.c_str());
+  }
+  return kExitOk;
+}
+
+void add_eval_edit_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EvalEditOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval-edit", "Measure edit fidelity on LFW: train on half of the people, edit the other half's faces "
+                   "by D = -2, -1, +1, +2, re-detect and re-score them");
+  cmd->add_option("--lfw", o->lfw, "LFW folder (images/, kumar_attributes_subset.tsv, expressions.csv)")->required();
+  cmd->add_option("--limit", o->limit, "test faces to edit (evenly spaced over the test half)")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the identity split")->capture_default_str();
+  cmd->add_option("--cache", o->cache, "landmark cache file (default: as train-face)");
+  cmd->add_option("--landmarks", o->landmarks, "dlib 68-point landmark model");
+  cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--sheet", o->sheet, "also write a before/after sheet of 20 test faces (PNG)");
+  cmd->add_flag("--json", o->json, "machine-readable results");
+  cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });
+}
+
+}  // namespace
+
+void add_edit_commands(CLI::App& app, int& exit_code) {
+  auto edit_options = std::make_shared<EditOptions>();
+  CLI::App* edit = app.add_subcommand("edit", "Change how happy the faces in one photo look");
+  edit->add_option("input", edit_options->input, "photo to edit (JPEG, PNG, TIFF, BMP, WebP)")->required();
+  edit->add_option("-o,--output", edit_options->output, "edited photo to write (format from its extension)")
+      ->required();
+  edit->add_option("--happiness", edit_options->happiness,
+                   "change of strength in cluster standard deviations (+1 = one step happier)")
+      ->capture_default_str();
+  edit->add_option("--face", edit_options->face, "edit only face N (0 = first in the JSON 'faces' list)")
+      ->check(CLI::NonNegativeNumber);
+  edit->add_option("--model", edit_options->model, "face model (default: the shipped happiness model)");
+  edit->add_option("--landmarks", edit_options->landmarks, "dlib 68-point landmark model");
+  edit->add_flag("--json", edit_options->json, "print the result as one JSON object");
+  edit->add_flag("--overwrite", edit_options->overwrite, "replace an existing output");
+  edit->callback([edit_options, &exit_code] { exit_code = run_edit(*edit_options); });
+
+  auto batch_options = std::make_shared<BatchOptions>();
+  CLI::App* batch = app.add_subcommand("batch", "Change how happy the faces look in every photo of a folder");
+  batch->add_option("input_dir", batch_options->input_dir, "folder of photos")->required();
+  batch->add_option("output_dir", batch_options->output_dir, "folder for the edited photos (same structure)")
+      ->required();
+  batch->add_option("--happiness", batch_options->happiness, "change of strength for every face")
+      ->capture_default_str();
+  batch->add_flag("--recursive", batch_options->recursive, "include subfolders (mirrored in OUT_DIR)");
+  batch->add_option("--jobs", batch_options->jobs, "photos edited at once (0: one per core)")->capture_default_str();
+  batch->add_option("--shard", batch_options->shard,
+                    "edit only part I of N (0 <= I < N) of the sorted photo list, for spreading a batch "
+                    "over machines")
+      ->capture_default_str();
+  batch->add_option("--report", batch_options->report, "write a JSON report of every photo to FILE");
+  batch->add_option("--model", batch_options->model, "face model (default: the shipped happiness model)");
+  batch->add_option("--landmarks", batch_options->landmarks, "dlib 68-point landmark model");
+  batch->add_flag("--overwrite", batch_options->overwrite, "replace existing outputs (default: skip them)");
+  batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
+
+  add_eval_edit_command(app, exit_code);
+}
+
 }  // namespace emotune::cli

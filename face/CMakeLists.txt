@@ -9,6 +9,8 @@ add_library(emotune_face
   src/face_training.cpp
   src/photo_io.cpp
   src/flow_warp.cpp
+  src/face_editor.cpp
+  src/batch_editor.cpp
 )
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_face

@@ -4,4 +4,5 @@
 emotune_add_test(emotune_face_edit_tests
   SOURCES
     test_photo_io.cpp
+    test_flow_warp.cpp
   LIBS emotune_face)

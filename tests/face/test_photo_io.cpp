@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/photo_io.h"
-#include "test_support.h"
+#include "../test_support.h"
 
 namespace fs = std::filesystem;
 using emotune::Photo;

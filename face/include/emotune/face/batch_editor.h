@@ -1,0 +1,79 @@
+#pragma once
+// The batch engine behind `emotune batch` and the studio's Batch tab: every photo of a
+// folder (optionally its subfolders) edited by the same strength change, written to a
+// mirrored folder structure.
+//
+// Guarantees: inputs are never modified; each output is written to a temporary name and
+// renamed (an interrupted batch leaves no half-written photo); an existing output is
+// skipped unless `overwrite`, so a rerun continues where the last run stopped; an output
+// folder inside the input folder is never read as input; a failing photo is reported with
+// its reason and the batch goes on.
+//
+// Thread safety: run_batch may run on any thread (a GUI worker); it calls `progress` from
+// its worker threads, never concurrently with itself. The model is shared read-only.
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "emotune/core/parallel.h"
+#include "emotune/face/face_model.h"
+#include "emotune/face/landmark_detector.h"
+#include "emotune/face/photo_io.h"
+
+namespace emotune {
+
+struct BatchSettings {
+  double delta = 1.0;        // strength change for every face (cluster standard deviations)
+  bool recursive = false;    // also the subfolders, mirrored under the output folder
+  int jobs = 1;              // worker threads (<= 0: one per core)
+  int shard_index = 0;       // this run edits the photos whose sorted position p has
+  int shard_count = 1;       //   p % shard_count == shard_index (0 <= index < count)
+  bool overwrite = false;    // replace existing outputs instead of skipping them
+  PhotoReadSettings read;
+  PhotoWriteSettings write;  // its `overwrite` is replaced by the one above
+};
+
+enum class BatchStatus { kDone, kSkipped, kFailed };
+
+struct BatchItem {
+  std::filesystem::path input, output;
+  BatchStatus status = BatchStatus::kFailed;
+  std::string reason;  // why skipped or failed; empty when done
+  int faces = 0;       // faces edited (done items)
+};
+
+struct BatchReport {
+  std::vector<BatchItem> items;  // this shard's photos, in sorted input order
+  bool cancelled = false;        // stopped by `cancel`: unstarted items are skipped ("cancelled")
+  std::size_t count(BatchStatus status) const;
+};
+
+// The photos a batch reads: files with a photo extension (is_photo_extension) directly in
+// `input_dir`, or anywhere below it with `recursive`, sorted; hidden files (temporaries)
+// and everything under `output_dir` are left out. Throws std::runtime_error naming the
+// folder when `input_dir` is not a readable folder.
+std::vector<std::filesystem::path> list_batch_inputs(const std::filesystem::path& input_dir,
+                                                     const std::filesystem::path& output_dir,
+                                                     bool recursive);
+
+// Checks the folders and settings before any work: input_dir must be a folder, output_dir
+// must differ from it (outputs would replace inputs) and must be creatable (a path through
+// a regular file is not), shard_index in [0, shard_count). Throws std::invalid_argument
+// with a message that names the folder or setting.
+void check_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
+                 const BatchSettings& settings);
+
+// Runs the batch (check_batch first): creates the output folders, edits this shard's photos
+// on settings.jobs threads with copies of `detector`, and reports every photo. `progress`
+// is called with (items finished, items in this shard). `cancel`, when set, stops new
+// photos from starting; photos in flight finish.
+BatchReport run_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
+                      const BatchSettings& settings, std::shared_ptr<const FaceModel> model,
+                      const LandmarkDetector& detector, const ProgressCallback& progress = {},
+                      const std::atomic<bool>* cancel = nullptr);
+
+const char* to_string(BatchStatus status);  // "done", "skipped", "failed"
+
+}  // namespace emotune

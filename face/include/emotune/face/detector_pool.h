@@ -1,0 +1,48 @@
+#pragma once
+// Landmark detectors for worker threads: LandmarkDetector::detect is not thread safe
+// (dlib's detector keeps scratch state), so each worker borrows its own clone.
+#include <mutex>
+#include <vector>
+
+#include "emotune/face/landmark_detector.h"
+
+namespace emotune {
+
+class DetectorPool {
+ public:
+  // `size` clones of `prototype` (cheap: they share the shape predictor).
+  DetectorPool(const LandmarkDetector& prototype, int size)
+      : free_(static_cast<std::size_t>(size > 0 ? size : 1), prototype) {}
+
+  // Borrows a detector for its lifetime and returns it however the scope ends. At most
+  // `size` leases may exist at once (one per worker thread).
+  class Lease {
+   public:
+    explicit Lease(DetectorPool& pool) : pool_(pool), detector_(pool.take()) {}
+    ~Lease() { pool_.give_back(std::move(detector_)); }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    LandmarkDetector& detector() { return detector_; }
+
+   private:
+    DetectorPool& pool_;
+    LandmarkDetector detector_;
+  };
+
+ private:
+  LandmarkDetector take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    LandmarkDetector d = std::move(free_.back());
+    free_.pop_back();
+    return d;
+  }
+  void give_back(LandmarkDetector d) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(d));
+  }
+
+  std::mutex mutex_;
+  std::vector<LandmarkDetector> free_;
+};
+
+}  // namespace emotune

@@ -1,0 +1,159 @@
+#include "emotune/face/batch_editor.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "emotune/face/detector_pool.h"
+#include "emotune/face/face_editor.h"
+
+namespace emotune {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path canonical_or_absolute(const fs::path& p) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? fs::absolute(p) : c;
+}
+
+bool is_hidden(const fs::path& p) { return !p.filename().empty() && p.filename().string()[0] == '.'; }
+
+void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_ptr<const FaceModel>& model,
+              DetectorPool& pool) {
+  std::error_code ec;
+  if (fs::exists(item.output, ec) && fs::equivalent(item.input, item.output, ec)) {
+    item.status = BatchStatus::kFailed;
+    item.reason = "output '" + item.output.string() + "' is the input file";
+    return;
+  }
+  if (!settings.overwrite && fs::exists(item.output, ec)) {
+    item.status = BatchStatus::kSkipped;
+    item.reason = "output exists (use --overwrite to replace)";
+    return;
+  }
+  fs::create_directories(item.output.parent_path(), ec);
+  if (ec) {
+    item.status = BatchStatus::kFailed;
+    item.reason = "cannot create folder '" + item.output.parent_path().string() + "': " + ec.message();
+    return;
+  }
+  try {
+    DetectorPool::Lease lease(pool);
+    FaceEditor editor = FaceEditor::open(item.input, model, lease.detector(), settings.read);
+    if (editor.face_count() == 0) {
+      item.status = BatchStatus::kFailed;
+      item.reason = "'" + item.input.string() + "': no face found";
+      return;
+    }
+    PhotoWriteSettings write = settings.write;
+    write.overwrite = settings.overwrite;
+    write_photo(item.output, editor.edited_photo(std::vector<double>(editor.face_count(), settings.delta)), write);
+    item.status = BatchStatus::kDone;
+    item.faces = editor.face_count();
+  } catch (const std::exception& e) {
+    item.status = BatchStatus::kFailed;
+    item.reason = e.what();
+  }
+}
+
+}  // namespace
+
+std::size_t BatchReport::count(BatchStatus status) const {
+  return static_cast<std::size_t>(std::count_if(items.begin(), items.end(),
+                                                [&](const BatchItem& i) { return i.status == status; }));
+}
+
+const char* to_string(BatchStatus status) {
+  switch (status) {
+    case BatchStatus::kDone: return "done";
+    case BatchStatus::kSkipped: return "skipped";
+    case BatchStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+std::vector<fs::path> list_batch_inputs(const fs::path& input_dir, const fs::path& output_dir, bool recursive) {
+  std::error_code ec;
+  if (!fs::is_directory(input_dir, ec))
+    throw std::runtime_error("'" + input_dir.string() + "' is not a folder");
+  const fs::path output = canonical_or_absolute(output_dir);
+  std::vector<fs::path> inputs;
+  auto consider = [&](const fs::directory_entry& entry) {
+    if (!is_hidden(entry.path()) && entry.is_regular_file(ec) && is_photo_extension(entry.path()))
+      inputs.push_back(entry.path());
+  };
+  if (recursive) {
+    fs::recursive_directory_iterator it(input_dir, fs::directory_options::skip_permission_denied, ec), end;
+    if (ec) throw std::runtime_error("cannot read folder '" + input_dir.string() + "': " + ec.message());
+    for (; it != end; it.increment(ec)) {
+      if (ec) throw std::runtime_error("cannot read folder '" + input_dir.string() + "': " + ec.message());
+      if (it->is_directory(ec)) {
+        // Never descend into the outputs (OUT_DIR inside IN_DIR) or hidden folders.
+        if (is_hidden(it->path()) || canonical_or_absolute(it->path()) == output) it.disable_recursion_pending();
+        continue;
+      }
+      consider(*it);
+    }
+  } else {
+    fs::directory_iterator it(input_dir, ec), end;
+    if (ec) throw std::runtime_error("cannot read folder '" + input_dir.string() + "': " + ec.message());
+    for (; it != end; it.increment(ec)) {
+      if (ec) throw std::runtime_error("cannot read folder '" + input_dir.string() + "': " + ec.message());
+      consider(*it);
+    }
+  }
+  std::sort(inputs.begin(), inputs.end());
+  return inputs;
+}
+
+void check_batch(const fs::path& input_dir, const fs::path& output_dir, const BatchSettings& settings) {
+  std::error_code ec;
+  if (!fs::is_directory(input_dir, ec))
+    throw std::invalid_argument("input folder '" + input_dir.string() + "' does not exist or is not a folder");
+  if (canonical_or_absolute(input_dir) == canonical_or_absolute(output_dir))
+    throw std::invalid_argument("output folder '" + output_dir.string() +
+                                "' is the input folder: outputs would replace the inputs");
+  // The nearest existing ancestor of the output folder must be a folder.
+  fs::path existing = canonical_or_absolute(output_dir);
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec))
+    throw std::invalid_argument("output folder '" + output_dir.string() + "' cannot be created: '" +
+                                existing.string() + "' is not a folder");
+  if (settings.shard_count < 1 || settings.shard_index < 0 || settings.shard_index >= settings.shard_count)
+    throw std::invalid_argument("shard " + std::to_string(settings.shard_index) + "/" +
+                                std::to_string(settings.shard_count) + ": need 0 <= I < N");
+}
+
+BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, const BatchSettings& settings,
+                      std::shared_ptr<const FaceModel> model, const LandmarkDetector& detector,
+                      const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+  check_batch(input_dir, output_dir, settings);
+  if (!model) throw std::invalid_argument("run_batch: no face model");
+  BatchReport report;
+  const std::vector<fs::path> inputs = list_batch_inputs(input_dir, output_dir, settings.recursive);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (static_cast<int>(i % static_cast<std::size_t>(settings.shard_count)) != settings.shard_index) continue;
+    BatchItem item;
+    item.input = inputs[i];
+    item.output = output_dir / fs::relative(inputs[i], input_dir);
+    item.reason = "cancelled";
+    item.status = BatchStatus::kSkipped;
+    report.items.push_back(std::move(item));
+  }
+  const int jobs = std::max(1, std::min<int>(resolve_jobs(settings.jobs), static_cast<int>(report.items.size())));
+  DetectorPool pool(detector, jobs);
+  parallel_for(
+      report.items.size(), jobs,
+      [&](std::size_t i) {
+        BatchItem& item = report.items[i];
+        item.reason.clear();
+        edit_one(item, settings, model, pool);
+      },
+      progress, cancel);
+  report.cancelled = cancel && cancel->load();
+  return report;
+}
+
+}  // namespace emotune

@@ -1,0 +1,58 @@
+#pragma once
+// Shared by the face-editing tests: the sample photo, its landmarks (a fixture), and a
+// synthetic smile displacement for testing the warp and FaceEditor without a trained model.
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "emotune/face/landmark_detector.h"
+#include "../test_support.h"
+
+namespace emotune::test {
+
+inline cv::Mat astronaut_image() {
+  return cv::imread(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png", cv::IMREAD_UNCHANGED);
+}
+
+// dlib's 68 landmarks of astronaut.png, stored in tests/data/face_edit.
+inline Landmarks astronaut_landmarks() {
+  std::ifstream in(fixture("face_edit/astronaut_landmarks.txt"));
+  Landmarks landmarks{};
+  std::string line;
+  std::size_t i = 0;
+  while (std::getline(in, line) && i < landmarks.size()) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream(line) >> landmarks[i].x >> landmarks[i].y;
+    ++i;
+  }
+  return landmarks;
+}
+
+inline double eye_distance(const Landmarks& l) {
+  cv::Point2f left(0, 0), right(0, 0);
+  for (int i = 36; i < 42; ++i) left += l[i] * (1.0f / 6);
+  for (int i = 42; i < 48; ++i) right += l[i] * (1.0f / 6);
+  return std::hypot(right.x - left.x, right.y - left.y);
+}
+
+// A smile-like change of `amount` (about 0.1 eye distances at the mouth corners per unit):
+// corners out and up, lips part, lower lids rise. Negative amounts frown.
+inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
+  Landmarks moved = detected;
+  const float e = static_cast<float>(eye_distance(detected) * amount);
+  auto move = [&](int i, float dx, float dy) { moved[i] += cv::Point2f(dx * e, dy * e); };
+  move(48, -0.06f, -0.08f);
+  move(54, 0.06f, -0.08f);
+  move(49, -0.03f, -0.04f);
+  move(53, 0.03f, -0.04f);
+  move(59, -0.03f, -0.02f);
+  move(55, 0.03f, -0.02f);
+  for (int i : {56, 57, 58, 65, 66, 67}) move(i, 0, 0.03f);
+  for (int i : {40, 41, 46, 47}) move(i, 0, -0.02f);
+  return moved;
+}
+
+}  // namespace emotune::test
