@@ -164,6 +164,38 @@ void fix_exiv2_webp_icc(std::vector<unsigned char>& webp, std::size_t icc_size) 
   }
 }
 
+// exiv2 0.27 writes a PNG's iCCP chunk with an empty profile name, which the PNG standard
+// forbids (libpng and ImageMagick reject it): give it the name "ICC profile".
+void fix_exiv2_png_icc(std::vector<unsigned char>& png) {
+  // CRC-32 of the PNG standard (bitwise; OpenCV and exiv2 do not expose theirs).
+  auto crc32 = [](const unsigned char* data, std::size_t size) {
+    std::uint32_t crc = 0xFFFFFFFFu;
+    for (std::size_t i = 0; i < size; ++i) {
+      crc ^= data[i];
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return crc ^ 0xFFFFFFFFu;
+  };
+  auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(png[at]) << 24) | (std::uint32_t(png[at + 1]) << 16) | (std::uint32_t(png[at + 2]) << 8) |
+           std::uint32_t(png[at + 3]);
+  };
+  auto put_be32 = [&](std::size_t at, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) png[at + k] = static_cast<unsigned char>(v >> (24 - 8 * k));
+  };
+  for (std::size_t i = 8; i + 12 <= png.size();) {
+    const std::uint32_t length = be32(i);
+    if (std::equal(png.begin() + i + 4, png.begin() + i + 8, "iCCP") && length > 0 && png[i + 8] == 0) {
+      static const std::string kName = "ICC profile";
+      png.insert(png.begin() + static_cast<std::ptrdiff_t>(i + 8), kName.begin(), kName.end());
+      put_be32(i, length + static_cast<std::uint32_t>(kName.size()));
+      put_be32(i + 8 + length + kName.size(), crc32(png.data() + i + 4, 4 + length + kName.size()));
+      return;
+    }
+    i += 12 + length;
+  }
+}
+
 void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& metadata,
                     cv::Size size, const std::string& name) {
   init_exiv2();
@@ -192,6 +224,7 @@ void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& me
     encoded.assign(all.pData_, all.pData_ + all.size_);
     if (image->imageType() == Exiv2::ImageType::webp && !metadata.icc.empty())
       fix_exiv2_webp_icc(encoded, metadata.icc.size());
+    if (image->imageType() == Exiv2::ImageType::png && !metadata.icc.empty()) fix_exiv2_png_icc(encoded);
   } catch (const Exiv2::AnyError& e) {
     fail(name, std::string("cannot embed the metadata: ") + e.what());
   }

@@ -5,4 +5,5 @@ emotune_add_test(emotune_face_edit_tests
   SOURCES
     test_photo_io.cpp
     test_flow_warp.cpp
+    test_face_editor.cpp
   LIBS emotune_face)

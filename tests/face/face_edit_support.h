@@ -8,6 +8,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "emotune/face/face_features.h"
+#include "emotune/face/face_training.h"
 #include "emotune/face/landmark_detector.h"
 #include "../test_support.h"
 
@@ -53,6 +55,33 @@ inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
   for (int i : {56, 57, 58, 65, 66, 67}) move(i, 0, 0.03f);
   for (int i : {40, 41, 46, 47}) move(i, 0, -0.02f);
   return moved;
+}
+
+// A one-cluster happiness model trained on 80 synthetic smiles of the astronaut's face
+// (amount uniform in [-1.5, 1.5], labels = amount, small landmark jitter): a real
+// FaceModel, so the editor and the command line can be tested without the LFW data.
+inline FaceModel synthetic_smile_model() {
+  const Landmarks base = astronaut_landmarks();
+  cv::RNG rng(3);
+  FaceDataset data;
+  const int n = 80;
+  data.features.resize(n, kFaceFeatureDimension);
+  data.poses.resize(n, kPoseFeatureDimension);
+  for (int i = 0; i < n; ++i) {
+    const double amount = rng.uniform(-1.5, 1.5);
+    Landmarks face = synthetic_smile(base, amount);
+    for (auto& p : face) p += cv::Point2f(rng.gaussian(0.3), rng.gaussian(0.3));
+    data.files.push_back("synthetic/" + std::to_string(i) + ".png");
+    data.persons.push_back("synthetic");
+    data.features.row(i) = face_features(face).transpose();
+    data.poses.row(i) = pose_features(face).transpose();
+    data.attribute.push_back(amount);
+    data.expression.push_back(-1);
+  }
+  FaceModelTrainer trainer;
+  trainer.clustering.clusters = 1;
+  trainer.ordered_threshold = 0.3;
+  return trainer.train(data);
 }
 
 }  // namespace emotune::test
