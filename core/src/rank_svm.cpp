@@ -1,7 +1,9 @@
 #include "emotune/core/rank_svm.h"
 
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 namespace emotune {
@@ -44,41 +46,24 @@ class PairLoss {
     return C_ * sum;
   }
 
-  // g with d loss / d f = 2C g, and the Laplacian of the active pairs (ordered pairs with
-  // positive slack, all similar pairs), so that the Hessian of the loss in f is 2C L.
-  // Returns the number of active ordered pairs; `active` marks them.
-  std::size_t linearize(const Vector& f, Vector& g, SparseMatrix& L, std::vector<char>& active) const {
-    const Eigen::Index n = f.size();
-    g.setZero(n);
-    active.assign(pairs_.ordered.size(), 0);
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(4 * pairs_.size());
-    auto add_pair = [&](int i, int j) {
-      entries.emplace_back(i, i, 1.0);
-      entries.emplace_back(j, j, 1.0);
-      entries.emplace_back(i, j, -1.0);
-      entries.emplace_back(j, i, -1.0);
-    };
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < pairs_.ordered.size(); ++k) {
-      const auto& p = pairs_.ordered[k];
+  // g with d loss / d f = 2C g, and the active pairs (ordered pairs with positive
+  // slack, then all similar pairs): the loss's Hessian in f is 2C times their Laplacian.
+  void linearize(const Vector& f, Vector& g, std::vector<RankPair>& active) const {
+    g.setZero(f.size());
+    active.clear();
+    for (const auto& p : pairs_.ordered) {
       const double slack = 1.0 - (f[p.higher] - f[p.lower]);
       if (slack <= 0.0) continue;
-      active[k] = 1;
-      ++count;
+      active.push_back(p);
       g[p.higher] -= slack;
       g[p.lower] += slack;
-      add_pair(p.higher, p.lower);
     }
     for (const auto& p : pairs_.similar) {
       const double gap = f[p.higher] - f[p.lower];
       g[p.higher] += gap;
       g[p.lower] -= gap;
-      add_pair(p.higher, p.lower);
+      active.push_back(p);
     }
-    L.resize(n, n);
-    L.setFromTriplets(entries.begin(), entries.end());  // sums the repeated diagonal entries
-    return count;
   }
 
   // Exact minimiser over t of the objective along w + t d, given f = X w, fd = X d,
@@ -139,6 +124,112 @@ class PairLoss {
   double C_;
 };
 
+// r = L u, with L the Laplacian of `pairs` (sum over pairs of (e_i - e_j)(e_i - e_j)^T).
+void apply_laplacian(const std::vector<RankPair>& pairs, const Vector& u, Vector& r) {
+  r.setZero(u.size());
+  for (const auto& p : pairs) {
+    const double gap = u[p.higher] - u[p.lower];
+    r[p.higher] += gap;
+    r[p.lower] -= gap;
+  }
+}
+
+SparseMatrix laplacian(const std::vector<RankPair>& pairs, Eigen::Index n) {
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(4 * pairs.size());
+  for (const auto& p : pairs) {
+    entries.emplace_back(p.higher, p.higher, 1.0);
+    entries.emplace_back(p.lower, p.lower, 1.0);
+    entries.emplace_back(p.higher, p.lower, -1.0);
+    entries.emplace_back(p.lower, p.higher, -1.0);
+  }
+  SparseMatrix L(n, n);
+  L.setFromTriplets(entries.begin(), entries.end());  // sums the repeated diagonal entries
+  return L;
+}
+
+// Preconditioner for the Newton systems I + 2C X^T L X: the same matrix with L replaced
+// by the Laplacian of the complete graph scaled to the pairs' mean degree,
+// I + beta Xc^T Xc (Xc = centred X). It captures the scales and correlations of the
+// features, which is what slows plain CG down (e.g. on PCA components). Factorized once
+// per training run: d x d Cholesky when d <= n, otherwise through the n x n Gram
+// matrix with the Woodbury identity.
+class CenteredGramPreconditioner {
+ public:
+  CenteredGramPreconditioner(const Matrix& X, double beta) : beta_(beta), centred_(X.rowwise() - X.colwise().mean()) {
+    const Eigen::Index n = X.rows(), d = X.cols();
+    woodbury_ = d > n;
+    Matrix S = woodbury_ ? Matrix::Identity(n, n) : Matrix::Identity(d, d);
+    if (woodbury_)
+      S.selfadjointView<Eigen::Lower>().rankUpdate(centred_, beta);
+    else
+      S.selfadjointView<Eigen::Lower>().rankUpdate(centred_.transpose(), beta);
+    cholesky_.compute(S);  // reads the lower triangle
+  }
+
+  Vector apply(const Vector& r) const {
+    if (!woodbury_) return cholesky_.solve(r);
+    // (I + beta Xc^T Xc)^-1 = I - beta Xc^T (I + beta Xc Xc^T)^-1 Xc
+    const Vector inner = cholesky_.solve(centred_ * r);
+    return r - beta_ * (centred_.transpose() * inner);
+  }
+
+ private:
+  double beta_;
+  Matrix centred_;
+  bool woodbury_ = false;
+  Eigen::LLT<Matrix> cholesky_;
+};
+
+// Solves (I + 2C X^T L X) s = b to relative residual `tolerance` by preconditioned
+// conjugate gradients on Hessian-vector products (hand-written: Eigen's CG needs a
+// sparse or wrapped operator type, more code than the loop). Returns the CG steps.
+int conjugate_gradients(const Matrix& X, const std::vector<RankPair>& active, double C,
+                        const CenteredGramPreconditioner& preconditioner, const Vector& b, double tolerance,
+                        int max_steps, Vector& s) {
+  s.setZero(b.size());
+  Vector r = b, z = preconditioner.apply(r), p = z, Hp(b.size()), u(X.rows()), Lu(X.rows());
+  double rz = r.dot(z);
+  const double stop = tolerance * tolerance * b.squaredNorm();
+  int step = 0;
+  while (step < max_steps && r.squaredNorm() > stop) {
+    u.noalias() = X * p;
+    apply_laplacian(active, u, Lu);
+    Hp.noalias() = X.transpose() * Lu;
+    Hp = p + (2.0 * C) * Hp;
+    const double pHp = p.dot(Hp);
+    if (!(pHp > 0.0)) break;  // rounding only: H is positive definite
+    const double alpha = rz / pHp;
+    s += alpha * p;
+    r -= alpha * Hp;
+    z = preconditioner.apply(r);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+    ++step;
+  }
+  return step;
+}
+
+enum class Path { Primal, Gram, Iterative };
+
+// The cheapest way to get Newton steps for this size, from rough operation counts for a
+// whole run (about 5 exact Newton steps, or 60 preconditioned CG steps in all).
+Path choose_path(double n, double d, double pairs, RankSvmTrainer::Solver solver) {
+  const double small = std::min(n, d), large = std::max(n, d);
+  const double primal = 5.0 * ((n + 2.0 * pairs) * d + n * d * d + d * d * d / 3.0);
+  const double gram = n * n * d / 2.0 + 5.0 * (5.0 / 3.0 * n * n * n + (n + 2.0 * pairs) * n);
+  const double iterative =
+      small * small * large / 2.0 + small * small * small / 3.0 + 60.0 * (4.0 * n * d + 4.0 * pairs + 2.0 * small * small);
+  const Path exact = primal <= gram ? Path::Primal : Path::Gram;
+  switch (solver) {
+    case RankSvmTrainer::Solver::Exact: return exact;
+    case RankSvmTrainer::Solver::ConjugateGradients: return Path::Iterative;
+    case RankSvmTrainer::Solver::Automatic: break;
+  }
+  return std::min(primal, gram) <= iterative ? exact : Path::Iterative;
+}
+
 void validate(const Matrix& X, const PairSet& pairs, double C) {
   if (!(C > 0.0) || !std::isfinite(C)) throw InvalidArgument("RankSvmTrainer: C must be positive and finite");
   if (pairs.size() == 0) throw InvalidArgument("RankSvmTrainer: empty pair set");
@@ -182,22 +273,21 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
   validate(X, pairs, C);
   const Eigen::Index n = X.rows(), d = X.cols();
   const PairLoss loss(pairs, C);
+  const Path path = choose_path(static_cast<double>(n), static_cast<double>(d), static_cast<double>(pairs.size()), solver);
 
-  // With more features than samples, w stays in the row space of X (w = X^T alpha),
-  // so Newton runs on alpha with the n x n Gram matrix K = X X^T; otherwise on w with
-  // the d x d Hessian. Both steps are exact and neither forms the pair differences.
-  const bool dual = d > n;
+  // The Gram path runs Newton on alpha with w = X^T alpha (w stays in the row space of
+  // X) and the n x n matrix K = X X^T; the others on w. None forms the pair differences.
   Matrix K;
-  if (dual) {
+  if (path == Path::Gram) {
     K.setZero(n, n);
     K.selfadjointView<Eigen::Lower>().rankUpdate(X);
     K = K.selfadjointView<Eigen::Lower>();
   }
-  Vector w = Vector::Zero(d), alpha = Vector::Zero(dual ? n : 0);
-  Vector f = Vector::Zero(n), g(n), fd(n);
-  double ww = 0.0;
-  SparseMatrix L;
-  std::vector<char> active, previous_active;
+  Vector w = Vector::Zero(d), alpha = Vector::Zero(path == Path::Gram ? n : 0);
+  Vector f = Vector::Zero(n), g(n), fd(n), step;
+  double ww = 0.0, first_gradient_norm = 0.0;
+  std::vector<RankPair> active, previous_active;
+  std::unique_ptr<CenteredGramPreconditioner> preconditioner;
 
   RankSvmReport local;
   RankSvmReport& out = report ? *report : local;
@@ -207,47 +297,68 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
 
   double last_step = 0.0;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    loss.linearize(f, g, L, active);
-    // The last full Newton step minimised the quadratic of its active set exactly; if
-    // the set did not change, that is the optimum.
-    if (iteration > 0 && std::abs(last_step - 1.0) < 1e-9 && active == previous_active) {
+    loss.linearize(f, g, active);
+    // The last full exact Newton step minimised the quadratic of its active set; if the
+    // set did not change, that is the optimum.
+    if (path != Path::Iterative && iteration > 0 && std::abs(last_step - 1.0) < 1e-9 && active == previous_active) {
       out.converged = true;
       break;
     }
     double wd = 0.0, dd = 0.0;
-    Vector step;
-    if (dual) {
-      // (I + 2C L K) delta = -(alpha + 2C g) gives the Newton direction d = X^T delta.
-      Matrix M = (2.0 * C) * (L * K);
+    if (path == Path::Gram) {
+      // (I + 2C L K) delta = -(alpha + 2C g) gives the Newton direction X^T delta.
+      Matrix M = (2.0 * C) * (laplacian(active, n) * K);
       M.diagonal().array() += 1.0;
       step = M.partialPivLu().solve(-(alpha + (2.0 * C) * g));
       fd.noalias() = K * step;
       wd = alpha.dot(fd);
       dd = step.dot(fd);
     } else {
-      // (I + 2C X^T L X) d = -(w + 2C X^T g)
-      Matrix H(d, d);
-      const Matrix LX = L * X;
-      H.noalias() = (2.0 * C) * (X.transpose() * LX);
-      H.diagonal().array() += 1.0;
       const Vector gradient = w + (2.0 * C) * (X.transpose() * g);
-      Eigen::LLT<Matrix> cholesky(H);
-      if (cholesky.info() == Eigen::Success)
-        step = cholesky.solve(-gradient);
-      else  // rounding made the (positive definite) Hessian look indefinite
-        step = H.ldlt().solve(-gradient);
+      if (path == Path::Primal) {
+        // (I + 2C X^T L X) d = -gradient, factorized.
+        Matrix H(d, d);
+        const Matrix LX = laplacian(active, n) * X;
+        H.noalias() = (2.0 * C) * (X.transpose() * LX);
+        H.diagonal().array() += 1.0;
+        Eigen::LLT<Matrix> cholesky(H);
+        if (cholesky.info() == Eigen::Success)
+          step = cholesky.solve(-gradient);
+        else  // rounding made the (positive definite) Hessian look indefinite
+          step = H.ldlt().solve(-gradient);
+      } else {
+        // Truncated Newton: solve only as accurately as the gradient is small
+        // (forcing term sqrt(|g| / |g0|), capped at 0.1), for superlinear convergence.
+        const double gradient_norm = gradient.norm();
+        if (iteration == 0) first_gradient_norm = gradient_norm;
+        if (gradient_norm <= 1e-14 * first_gradient_norm) {
+          out.converged = true;
+          break;
+        }
+        const double forcing = std::min(0.1, std::sqrt(gradient_norm / first_gradient_norm));
+        const int max_steps = static_cast<int>(std::max<Eigen::Index>(50, std::min<Eigen::Index>(2 * d, 1000)));
+        if (!preconditioner) {  // mean degree of the first (largest) active set
+          const double mean_degree = 2.0 * static_cast<double>(active.size()) / static_cast<double>(n);
+          preconditioner = std::make_unique<CenteredGramPreconditioner>(X, 2.0 * C * mean_degree);
+        }
+        out.cg_iterations += conjugate_gradients(X, active, C, *preconditioner, -gradient, forcing, max_steps, step);
+      }
       fd.noalias() = X * step;
       wd = w.dot(step);
       dd = step.squaredNorm();
     }
     const double t = loss.line_search(f, fd, ww, wd, dd);
-    if (dual)
-      alpha += t * step;
-    else
-      w += t * step;
-    f += t * fd;
-    ww = dual ? alpha.dot(f) : w.squaredNorm();
-    const double next = 0.5 * ww + loss.value(f);
+    Vector& coefficients = path == Path::Gram ? alpha : w;
+    const Vector next_coefficients = coefficients + t * step, next_f = f + t * fd;
+    const double next_ww = path == Path::Gram ? next_coefficients.dot(next_f) : next_coefficients.squaredNorm();
+    const double next = 0.5 * next_ww + loss.value(next_f);
+    if (!(next <= objective)) {  // only rounding at the optimum: keep the better point
+      out.converged = true;
+      break;
+    }
+    coefficients = next_coefficients;
+    f = next_f;
+    ww = next_ww;
     out.iterations = iteration + 1;
     out.objective.push_back(next);
     const bool stalled = objective - next <= tolerance * std::abs(objective);
@@ -261,7 +372,7 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
   }
 
   LinearRanker ranker;
-  ranker.weights = dual ? Vector(X.transpose() * alpha) : w;
+  ranker.weights = path == Path::Gram ? Vector(X.transpose() * alpha) : w;
   set_score_statistics(X * ranker.weights, pairs, ranker);
   return ranker;
 }

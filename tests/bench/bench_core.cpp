@@ -74,6 +74,8 @@ void BM_RankSvmTrain(benchmark::State& state) {
   }
   state.counters["pairs"] = static_cast<double>(pairs.size());
   state.counters["newton_steps"] = report.iterations;
+  state.counters["cg_steps"] = report.cg_iterations;
+  state.counters["objective"] = report.objective.back();
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
 BENCHMARK(BM_RankSvmTrain)->Arg(520)->Arg(1040)->Arg(2574)->Unit(benchmark::kMillisecond);

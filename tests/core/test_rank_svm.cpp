@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "emotune/core/metrics.h"
 #include "synthetic.h"
@@ -84,19 +85,43 @@ TEST(RankSvm, RecoversAKnownWeightVectorWithMoreFeaturesThanSamples) {
   expect_monotone(report);
 }
 
-TEST(RankSvm, SolutionIsStationaryOnBothPaths) {
-  for (const int d : {15, 300}) {  // primal (d < n) and Gram (d > n) paths
-    const auto data = make_linear_attribute_data(120, d, 4, 13);
-    const PairSet pairs = pairs_from_classes(data.level);
-    RankSvmTrainer trainer;
-    trainer.tolerance = 1e-12;
-    RankSvmReport report;
-    const LinearRanker ranker = trainer.train(data.X, pairs, &report);
-    EXPECT_TRUE(report.converged) << "d = " << d;
-    const Vector gradient = objective_gradient(data.X, pairs, trainer.C, ranker.weights);
-    EXPECT_LT(gradient.norm(), 1e-6 * (1.0 + ranker.weights.norm())) << "d = " << d;
-    expect_monotone(report);
-  }
+constexpr RankSvmTrainer::Solver kSolvers[] = {RankSvmTrainer::Solver::Exact,
+                                               RankSvmTrainer::Solver::ConjugateGradients};
+
+TEST(RankSvm, SolutionIsStationaryOnEveryPath) {
+  // d < n: primal factorization; d > n: Gram-matrix factorization; and CG for both.
+  for (const int d : {15, 300})
+    for (const auto solver : kSolvers) {
+      const auto data = make_linear_attribute_data(120, d, 4, 13);
+      const PairSet pairs = pairs_from_classes(data.level);
+      RankSvmTrainer trainer;
+      trainer.tolerance = 1e-14;
+      trainer.solver = solver;
+      RankSvmReport report;
+      const LinearRanker ranker = trainer.train(data.X, pairs, &report);
+      const std::string where = "d = " + std::to_string(d) + ", solver " + std::to_string(static_cast<int>(solver));
+      EXPECT_TRUE(report.converged) << where;
+      const Vector gradient = objective_gradient(data.X, pairs, trainer.C, ranker.weights);
+      EXPECT_LT(gradient.norm(), 1e-6 * (1.0 + ranker.weights.norm())) << where;
+      expect_monotone(report);
+    }
+}
+
+TEST(RankSvm, SolversAgree) {
+  const auto data = make_linear_attribute_data(200, 60, 4, 19);
+  PairSampling half;
+  half.fraction = 0.5;
+  const PairSet pairs = pairs_from_classes(data.level, half);
+  RankSvmTrainer exact, iterative;
+  exact.solver = RankSvmTrainer::Solver::Exact;
+  iterative.solver = RankSvmTrainer::Solver::ConjugateGradients;
+  RankSvmReport exact_report, iterative_report;
+  const Vector a = exact.train(data.X, pairs, &exact_report).weights;
+  const Vector b = iterative.train(data.X, pairs, &iterative_report).weights;
+  EXPECT_LT((a - b).norm(), 1e-5 * a.norm());
+  EXPECT_NEAR(exact_report.objective.back(), iterative_report.objective.back(), 1e-8 * exact_report.objective.back());
+  EXPECT_GT(iterative_report.cg_iterations, 0);
+  EXPECT_EQ(exact_report.cg_iterations, 0);
 }
 
 TEST(RankSvm, SimilarPairsShrinkScoreSpreadWithinAClass) {
@@ -142,12 +167,16 @@ TEST(RankSvm, ConvergesMonotonicallyOnIllConditionedInputs) {
   auto data = make_linear_attribute_data(300, 12, 4, 15);
   // Feature scales from 1e-4 to 1e4: a Hessian condition number near 1e16.
   for (int j = 0; j < data.X.cols(); ++j) data.X.col(j) *= std::pow(10.0, -4.0 + 8.0 * j / (data.X.cols() - 1));
-  RankSvmReport report;
-  const LinearRanker ranker = RankSvmTrainer{}.train(data.X, pairs_from_classes(data.level), &report);
-  expect_monotone(report);
-  EXPECT_TRUE(report.converged);
-  EXPECT_TRUE(ranker.weights.allFinite());
-  EXPECT_GT(pairwise_accuracy(ranker.score(data.X), pairs_from_classes(data.level).ordered), 0.9);
+  for (const auto solver : kSolvers) {
+    RankSvmTrainer trainer;
+    trainer.solver = solver;
+    RankSvmReport report;
+    const LinearRanker ranker = trainer.train(data.X, pairs_from_classes(data.level), &report);
+    expect_monotone(report);
+    EXPECT_TRUE(report.converged);
+    EXPECT_TRUE(ranker.weights.allFinite());
+    EXPECT_GT(pairwise_accuracy(ranker.score(data.X), pairs_from_classes(data.level).ordered), 0.9);
+  }
 }
 
 TEST(RankSvm, ConvergesMonotonicallyWithDuplicateSamplesAndFeatures) {
@@ -160,13 +189,17 @@ TEST(RankSvm, ConvergesMonotonicallyWithDuplicateSamplesAndFeatures) {
       X.row(i) << base.X.row(i % 60), base.X.row(i % 60);
       level[i] = base.level[i % 60];
     }
-    RankSvmReport report;
-    const LinearRanker ranker = RankSvmTrainer{}.train(X, pairs_from_classes(level), &report);
-    expect_monotone(report);
-    EXPECT_TRUE(report.converged) << "d = " << d;
-    EXPECT_TRUE(ranker.weights.allFinite());
-    // Duplicated features get equal weights (the minimum-norm symmetric solution).
-    EXPECT_LT((ranker.weights.head(d) - ranker.weights.tail(d)).norm(), 1e-6 * ranker.weights.norm());
+    for (const auto solver : kSolvers) {
+      RankSvmTrainer trainer;
+      trainer.solver = solver;
+      RankSvmReport report;
+      const LinearRanker ranker = trainer.train(X, pairs_from_classes(level), &report);
+      expect_monotone(report);
+      EXPECT_TRUE(report.converged) << "d = " << d;
+      EXPECT_TRUE(ranker.weights.allFinite());
+      // Duplicated features get equal weights (the minimum-norm symmetric solution).
+      EXPECT_LT((ranker.weights.head(d) - ranker.weights.tail(d)).norm(), 1e-6 * ranker.weights.norm());
+    }
   }
 }
 

@@ -38,20 +38,28 @@ struct RankSvmReport {
   int iterations = 0;
   bool converged = false;
   std::vector<double> objective;  // objective value after each Newton step (first = start)
+  int cg_iterations = 0;          // conjugate-gradient steps in all (iterative solver only)
 };
 
 // Solves the paper's Eq. 6 (Parikh & Grauman 2011) in the primal with Newton's method
 // (Chapelle 2007):
 //   min_w 1/2 |w|^2 + C ( sum_ordered max(0, 1 - w.(x_h - x_l))^2 + sum_similar (w.(x_i - x_j))^2 )
 // Similar pairs are penalised in both directions. The pairs x features difference matrix
-// is never formed: the Hessian is applied as X^T L X with L the n x n pair Laplacian of the
-// active pairs, and each Newton step is solved by conjugate gradients on Hessian-vector
-// products, so memory is O(n d + pairs).
+// is never formed: with L the n x n Laplacian of the active pairs (ordered pairs inside
+// the margin, all similar pairs) the Hessian is I + 2C X^T L X. Each Newton step is
+// solved either exactly (factorizing the d x d Hessian, or for d > n the n x n system
+// on the Gram matrix X X^T) or by conjugate gradients on Hessian-vector products
+// (truncated Newton), whichever is cheaper for the sizes; an exact line search on the
+// piecewise quadratic makes the objective decrease monotonically. Memory is
+// O(n d + pairs + min(n, d)^2) for the exact solvers and O(n d + pairs) for CG.
 class RankSvmTrainer {
  public:
   double C = 0.1;              // weight of the pair losses against 1/2 |w|^2
   int max_iterations = 50;     // Newton steps
   double tolerance = 1e-6;     // stop when the relative objective decrease is below this
+  // How Newton steps are solved; Automatic picks the cheapest for n, d and the pair count.
+  enum class Solver { Automatic, Exact, ConjugateGradients };
+  Solver solver = Solver::Automatic;
 
   // X: n x d samples (rows); pairs index rows of X. Throws InvalidArgument on an empty
   // pair set, an index out of range, non-finite X or C <= 0.
