@@ -6,4 +6,5 @@ emotune_add_test(emotune_face_edit_tests
     test_photo_io.cpp
     test_flow_warp.cpp
     test_face_editor.cpp
+    test_batch_editor.cpp
   LIBS emotune_face)
