@@ -19,6 +19,7 @@ add_library(emotune_studio_lib STATIC
   strength_control.cpp
 )
 target_include_directories(emotune_studio_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(emotune_studio_lib PRIVATE EMOTUNE_SOURCE_RESOURCES="${PROJECT_SOURCE_DIR}/resources")
 target_link_libraries(emotune_studio_lib PUBLIC emotune_face emotune_motion
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent)
 emotune_target_warnings(emotune_studio_lib)

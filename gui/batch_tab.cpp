@@ -20,7 +20,12 @@
 #include <QThread>
 #include <QUrl>
 #include <QVBoxLayout>
-#include <QtConcurrent>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "emotune/face/batch_editor.h"
 #include "message_bar.h"
@@ -68,6 +73,14 @@ QString write_report(const QString& file, const BatchReport& report) {
   }
   out.write(text);
   return out.commit() ? QString() : out.errorString();
+}
+
+// Lowers the calling thread's CPU priority (Linux nice 10; the engine's worker threads
+// inherit it), so that on a busy machine the UI thread is scheduled first.
+void lower_thread_priority() {
+#ifdef __linux__
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+#endif
 }
 
 }  // namespace
@@ -225,7 +238,8 @@ bool BatchTab::start() {
   run_ = run;
   const auto model = models_->face_model();
   QPointer<BatchTab> self(this);
-  future_ = QtConcurrent::run([run, input, output, settings, model, detector, self] {
+  thread_ = QThread::create([run, input, output, settings, model, detector, self] {
+    lower_thread_priority();
     try {
       run->report = run_batch(input.toStdString(), output.toStdString(), settings, model, *detector,
                               [run, self](std::size_t done, std::size_t total) {
@@ -242,6 +256,8 @@ bool BatchTab::start() {
       if (self) self->on_finished(run);
     }, Qt::QueuedConnection);
   });
+  connect(thread_, &QThread::finished, thread_, &QObject::deleteLater);
+  thread_->start();
   return true;
 }
 
@@ -253,12 +269,15 @@ void BatchTab::cancel() {
 }
 
 void BatchTab::cancel_and_wait() {
+  if (!thread_) return;
   if (run_) run_->cancel = true;
-  future_.waitForFinished();
+  thread_->wait();
 }
 
 void BatchTab::on_finished(std::shared_ptr<Run> run) {
   if (run != run_) return;
+  thread_->wait();  // it has only its return left
+  thread_ = nullptr;  // deletes itself
   set_running(false);
   if (!run->error.isEmpty()) {
     progress_->setRange(0, 1);

@@ -2,7 +2,6 @@
 // The Batch tab: edit every photo of a folder (optionally its subfolders) at one strength,
 // on a worker thread, with progress, time left, cancel, and a table of failures.
 #include <QElapsedTimer>
-#include <QFuture>
 #include <QString>
 #include <QWidget>
 #include <atomic>
@@ -15,6 +14,7 @@ class QProgressBar;
 class QPushButton;
 class QSpinBox;
 class QTableWidget;
+class QThread;
 
 namespace emotune::studio {
 
@@ -67,7 +67,7 @@ class BatchTab : public QWidget {
   QLabel* counts_;
   QTableWidget* failures_;
   MessageBar* message_;
-  QFuture<void> future_;
+  QThread* thread_ = nullptr;  // the running batch, deleted when it ends
   std::shared_ptr<Run> run_;
   QElapsedTimer clock_;
   bool running_ = false;

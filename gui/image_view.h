@@ -31,6 +31,7 @@ class ImageView : public QGraphicsView {
   const QImage& original() const { return original_; }
 
   void set_faces(const QVector<FaceOverlay>& faces, int selected);
+  const QVector<FaceOverlay>& faces() const { return faces_; }
   void set_overlay_visible(bool visible);
   // Shows the original instead of the edit (held Space).
   void set_showing_original(bool original);

@@ -1,6 +1,9 @@
 #include "model_store.h"
 
+#include <QFileInfo>
 #include <QtConcurrent>
+
+#include "resource_locator.h"
 
 namespace emotune::studio {
 
@@ -25,11 +28,13 @@ ModelStore::ModelStore(QObject* parent) : QObject(parent) {
 ModelStore::~ModelStore() { watcher_.waitForFinished(); }
 
 void ModelStore::start_loading() {
-  watcher_.setFuture(QtConcurrent::run([] {
+  const QString beside = resource_path("face/happiness.yml");  // for a build directory outside the checkout
+  watcher_.setFuture(QtConcurrent::run([beside] {
     auto result = std::make_shared<Loaded>();
     try {
       result->detector = std::make_shared<const LandmarkDetector>();
-      const std::string path = default_face_model_path();
+      std::string path = default_face_model_path();
+      if (path.empty() && !beside.isEmpty() && QFileInfo::exists(beside)) path = beside.toStdString();
       result->face_model_path = QString::fromStdString(path);
       if (path.empty())
         result->face_error = QObject::tr("No face model found (resources/face/happiness.yml, or $EMOTUNE_FACE_MODEL).");

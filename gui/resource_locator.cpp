@@ -14,6 +14,7 @@ QString resources_dir() {
     const QString path = exe.absoluteFilePath(candidate);
     if (QFileInfo(path).isDir()) return QDir(path).canonicalPath();
   }
+  if (QFileInfo(EMOTUNE_SOURCE_RESOURCES).isDir()) return QStringLiteral(EMOTUNE_SOURCE_RESOURCES);
   return {};
 }
 

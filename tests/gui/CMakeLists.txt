@@ -1,1 +1,18 @@
-# Tests for gui: see tests/CMakeLists.txt emotune_add_test().
+# Studio's QTest programs. They need a display: scripts/test.sh runs ctest under xvfb-run
+# (without one they run on Qt's offscreen platform, where the GL view checks are skipped).
+# Without the shipped models (resources/face, resources/motion) they skip, saying SKIPPED.
+set(CMAKE_AUTOMOC ON)
+
+function(emotune_add_gui_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE emotune_studio_lib Qt6::Test)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE EMOTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  emotune_target_warnings(${name})
+  add_test(NAME gui.${name} COMMAND ${name})
+  set_tests_properties(gui.${name} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED")
+endfunction()
+
+emotune_add_gui_test(test_photo_tab)
+emotune_add_gui_test(test_batch_tab)
+emotune_add_gui_test(test_motion_tab)

@@ -1,0 +1,60 @@
+#pragma once
+// Shared set-up of Studio's QTest programs.
+#include <QApplication>
+#include <QDir>
+#include <QFileInfo>
+#include <QStandardPaths>
+#include <QString>
+#include <QWidget>
+
+namespace emotune::studio::test {
+
+inline QString source_path(const QString& relative) { return QStringLiteral(EMOTUNE_SOURCE_DIR "/") + relative; }
+inline QString sample_photo() { return source_path("resources/samples/astronaut.png"); }
+// The shipped models, or the ones $EMOTUNE_FACE_MODEL / $EMOTUNE_MOTION_MODELS name.
+inline QString face_model_file() {
+  const QString env = qEnvironmentVariable("EMOTUNE_FACE_MODEL");
+  return env.isEmpty() ? source_path("resources/face/happiness.yml") : env;
+}
+inline QString motion_models_dir() {
+  const QString env = qEnvironmentVariable("EMOTUNE_MOTION_MODELS");
+  return env.isEmpty() ? source_path("resources/motion") : env;
+}
+
+// Before QApplication: the checkout's resources and models, a display (offscreen if none).
+inline void prepare_environment() {
+  qputenv("EMOTUNE_RESOURCES", source_path("resources").toUtf8());
+  if (QFileInfo::exists(face_model_file())) qputenv("EMOTUNE_FACE_MODEL", face_model_file().toUtf8());
+  if (QFileInfo(motion_models_dir()).isDir()) qputenv("EMOTUNE_MOTION_MODELS", motion_models_dir().toUtf8());
+  if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") &&
+      qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
+    qputenv("QT_QPA_PLATFORM", "offscreen");
+}
+
+// After QApplication: settings of the test run, not the user's.
+inline void use_test_settings() {
+  QStandardPaths::setTestModeEnabled(true);
+  QApplication::setOrganizationName("EmotuneTests");
+  QApplication::setApplicationName("Emotune Studio Tests");
+}
+
+// Saves a grab of `widget` to $EMOTUNE_SCREENSHOT_DIR/<name> when that variable is set
+// (how docs/studio-*.png are made).
+inline void screenshot(QWidget* widget, const QString& name) {
+  const QString dir = qEnvironmentVariable("EMOTUNE_SCREENSHOT_DIR");
+  if (dir.isEmpty()) return;
+  QDir().mkpath(dir);
+  widget->grab().save(QDir(dir).filePath(name));
+}
+
+}  // namespace emotune::studio::test
+
+// main() for a test class: environment first, then the application.
+#define EMOTUNE_STUDIO_TEST_MAIN(TestClass)                 \
+  int main(int argc, char** argv) {                         \
+    emotune::studio::test::prepare_environment();           \
+    QApplication app(argc, argv);                           \
+    emotune::studio::test::use_test_settings();             \
+    TestClass test;                                         \
+    return QTest::qExec(&test, argc, argv);                 \
+  }

@@ -1,0 +1,180 @@
+// Batch tab: 5 photos (one unreadable) through the batch engine on a worker thread; the
+// failure is listed with its reason; a second run cancelled after the first photo reports
+// every photo; the UI thread keeps running meanwhile (heartbeat gap measured and printed).
+#include <QElapsedTimer>
+#include <QProgressBar>
+#include <QSignalSpy>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTimer>
+#include <QtTest>
+
+#include "batch_tab.h"
+#include "main_window.h"
+#include "photo_tab.h"
+#include "model_store.h"
+#include "studio_test_support.h"
+
+using namespace emotune::studio;
+
+namespace {
+
+constexpr int kTimeoutMs = 240000;
+
+// Measures the longest gap between ticks of a 5 ms timer on the UI thread.
+class Heartbeat : public QObject {
+ public:
+  Heartbeat() {
+    connect(&timer_, &QTimer::timeout, this, [this] {
+      if (clock_.isValid()) {
+        const double gap = clock_.nsecsElapsed() / 1e6;
+        max_gap_ms_ = std::max(max_gap_ms_, gap);
+      }
+      clock_.start();
+      ++ticks_;
+    });
+    timer_.start(5);
+  }
+  double max_gap_ms() const { return max_gap_ms_; }
+  int ticks() const { return ticks_; }
+
+ private:
+  QTimer timer_;
+  QElapsedTimer clock_;
+  double max_gap_ms_ = 0;
+  int ticks_ = 0;
+};
+
+// The CSV report's data rows.
+QStringList report_rows(const QString& file) {
+  QFile f(file);
+  if (!f.open(QIODevice::ReadOnly | QIODevice::Text)) return {};
+  QStringList rows = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
+  if (!rows.isEmpty()) rows.removeFirst();
+  return rows;
+}
+
+// Runs the event loop as the application does (no polling) until the tab's batch ends.
+bool wait_finished(BatchTab* tab) {
+  QEventLoop loop;
+  QObject::connect(tab, &BatchTab::finished, &loop, &QEventLoop::quit);
+  QTimer::singleShot(kTimeoutMs, &loop, &QEventLoop::quit);
+  loop.exec();
+  return !tab->running();
+}
+
+}  // namespace
+
+class BatchTabTest : public QObject {
+  Q_OBJECT
+ private slots:
+  void initTestCase();
+  void five_photos_one_failure();
+  void cancel_reports_the_rest();
+  void bad_folders_are_refused();
+
+ private:
+  std::unique_ptr<MainWindow> window_;
+  BatchTab* tab_ = nullptr;
+  QTemporaryDir dir_;
+  QString input_;
+};
+
+void BatchTabTest::initTestCase() {
+  if (!QFileInfo::exists(test::face_model_file()))
+    QSKIP("SKIPPED: needs the shipped face model resources/face/happiness.yml (not committed yet)");
+  input_ = dir_.filePath("in");
+  QVERIFY(QDir().mkpath(input_));
+  for (int i = 1; i <= 4; ++i) QVERIFY(QFile::copy(test::sample_photo(), QString("%1/photo_%2.png").arg(input_).arg(i)));
+  QFile broken(input_ + "/photo_5.jpg");
+  QVERIFY(broken.open(QIODevice::WriteOnly));
+  broken.write("not a photo");
+  broken.close();
+
+  window_ = std::make_unique<MainWindow>(test::sample_photo());
+  window_->resize(1200, 820);
+  window_->show();
+  window_->tabs()->setCurrentWidget(window_->batch_tab());
+  tab_ = window_->batch_tab();
+  QTRY_VERIFY_WITH_TIMEOUT(window_->models()->is_loaded(), kTimeoutMs);
+  QVERIFY2(window_->models()->face_model(), qPrintable(window_->models()->face_error()));
+  QTRY_VERIFY_WITH_TIMEOUT(window_->photo_tab()->has_photo(), kTimeoutMs);  // start-up work done
+}
+
+void BatchTabTest::five_photos_one_failure() {
+  const QString output = dir_.filePath("out");
+  tab_->set_input_folder(input_);
+  tab_->set_output_folder(output);
+  tab_->set_strength(1.0);
+  tab_->set_jobs(2);
+  QSignalSpy finished(tab_, &BatchTab::finished);
+  QSignalSpy progressed(tab_, &BatchTab::progressed);
+  Heartbeat heartbeat;
+  QElapsedTimer clock;
+  clock.start();
+  QVERIFY2(tab_->start(), qPrintable(tab_->message()));
+  QVERIFY(tab_->running());
+  QVERIFY(wait_finished(tab_));
+  QCOMPARE(finished.count(), 1);
+  qInfo("batch of 5 photos (jobs 2): %.2f s; UI heartbeat (5 ms timer): max gap %.1f ms over %d ticks",
+        clock.elapsed() / 1000.0, heartbeat.max_gap_ms(), heartbeat.ticks());
+  const QList<QVariant> result = finished.first();
+  QCOMPARE(result[0].toInt(), 4);  // edited
+  QCOMPARE(result[1].toInt(), 1);  // failed
+  QCOMPARE(result[3].toBool(), false);
+  QVERIFY(progressed.count() >= 5);
+  QCOMPARE(tab_->progress_bar()->value(), 5);
+  QCOMPARE(tab_->failures()->rowCount(), 1);
+  QCOMPARE(tab_->failures()->item(0, 0)->text(), QString("photo_5.jpg"));
+  const QString reason = tab_->failures()->item(0, 1)->text();
+  qInfo("failure reason: %s", qPrintable(reason));
+  QVERIFY(reason.contains("photo_5.jpg"));
+  for (int i = 1; i <= 4; ++i) QVERIFY(QFileInfo::exists(QString("%1/photo_%2.png").arg(output).arg(i)));
+  QVERIFY(!QFileInfo::exists(output + "/photo_5.jpg"));
+  QCOMPARE(report_rows(tab_->report_file()).size(), 5);
+  QCOMPARE(QFileInfo(input_ + "/photo_1.png").size(), QFileInfo(test::sample_photo()).size());  // inputs untouched
+  test::screenshot(window_.get(), "studio-batch.png");
+}
+
+void BatchTabTest::cancel_reports_the_rest() {
+  const QString output = dir_.filePath("out-cancelled");
+  tab_->set_output_folder(output);
+  tab_->set_jobs(1);
+  QSignalSpy finished(tab_, &BatchTab::finished);
+  // Cancel as soon as the first photo is done: the others are reported, not lost.
+  connect(tab_, &BatchTab::progressed, tab_, [this](int done, int) {
+    if (done >= 1) tab_->cancel();
+  }, Qt::SingleShotConnection);
+  QVERIFY(tab_->start());
+  QVERIFY(wait_finished(tab_));
+  QCOMPARE(finished.count(), 1);
+  const QList<QVariant> result = finished.first();
+  QCOMPARE(result[3].toBool(), true);  // cancelled
+  const int edited = result[0].toInt(), failed = result[1].toInt(), skipped = result[2].toInt();
+  qInfo("cancelled run: %d edited, %d failed, %d skipped", edited, failed, skipped);
+  QCOMPARE(edited + failed + skipped, 5);
+  QVERIFY(skipped >= 1);
+  QVERIFY(edited < 4);
+  const QStringList rows = report_rows(tab_->report_file());
+  QCOMPARE(rows.size(), 5);
+  QVERIFY(rows.filter("skipped").size() == skipped);
+  // Nothing half written: every file in the output is a finished photo or the report.
+  for (const QFileInfo& f : QDir(output).entryInfoList(QDir::Files | QDir::Hidden))
+    QVERIFY2(f.fileName() == "emotune-batch-report.csv" || f.fileName().startsWith("photo_"), qPrintable(f.fileName()));
+}
+
+void BatchTabTest::bad_folders_are_refused() {
+  tab_->set_input_folder(dir_.filePath("missing"));
+  tab_->set_output_folder(dir_.filePath("out2"));
+  QVERIFY(!tab_->start());
+  qInfo("missing input: %s", qPrintable(tab_->message()));
+  QVERIFY(tab_->message().contains("missing"));
+  tab_->set_input_folder(input_);
+  tab_->set_output_folder(input_);
+  QVERIFY(!tab_->start());
+  qInfo("output = input: %s", qPrintable(tab_->message()));
+  QVERIFY(!tab_->message().isEmpty());
+}
+
+EMOTUNE_STUDIO_TEST_MAIN(BatchTabTest)
+#include "test_batch_tab.moc"
