@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "unit_uniform.h"
 
@@ -72,23 +73,34 @@ class MlpProblem {
   MlpProblem(const Vector& z, const Matrix& Y, double weight_decay)
       : z_(z), Y_(Y), decay_(weight_decay) {}
 
-  // 1/2 (sum of squared residuals + decay |theta|^2) at the network g.
-  double objective(const StrengthRegressor& g) const {
-    const Matrix hidden = ((z_ * g.W1.transpose()).rowwise() + g.b1.transpose()).array().tanh();
-    const Matrix residual = ((hidden * g.W2.transpose()).rowwise() + g.b2.transpose()) - Y_;
-    return 0.5 * (residual.squaredNorm() + decay_ * parameter_norm2(g));
+  // The network's hidden activations and residuals on the training data. Kept in
+  // reused buffers: N x D temporaries at every evaluation cost more in page faults
+  // than in arithmetic.
+  struct Forward {
+    Matrix hidden, residual;
+    double sse = 0.0;
+  };
+
+  void forward(const StrengthRegressor& g, Forward& out) const {
+    out.hidden.noalias() = z_ * g.W1.transpose();
+    out.hidden.rowwise() += g.b1.transpose();
+    out.hidden = out.hidden.array().tanh();
+    out.residual.noalias() = out.hidden * g.W2.transpose();
+    out.residual.rowwise() += g.b2.transpose();
+    out.residual -= Y_;
+    out.sse = out.residual.squaredNorm();
   }
 
-  double sse(const StrengthRegressor& g) const {
-    const Matrix hidden = ((z_ * g.W1.transpose()).rowwise() + g.b1.transpose()).array().tanh();
-    return (((hidden * g.W2.transpose()).rowwise() + g.b2.transpose()) - Y_).squaredNorm();
+  // 1/2 (sum of squared residuals + decay |theta|^2), given forward(g).
+  double objective(const StrengthRegressor& g, const Forward& at) const {
+    return 0.5 * (at.sse + decay_ * parameter_norm2(g));
   }
 
-  // Builds the blocks of J^T J and the gradient J^T e + decay theta at g.
-  void linearize(const StrengthRegressor& g) {
+  // Builds the blocks of J^T J and the gradient J^T e + decay theta at g, given forward(g).
+  void linearize(const StrengthRegressor& g, const Forward& at) {
     const Eigen::Index N = z_.size(), H = g.W1.size();
-    const Matrix hidden = ((z_ * g.W1.transpose()).rowwise() + g.b1.transpose()).array().tanh();
-    const Matrix residual = ((hidden * g.W2.transpose()).rowwise() + g.b2.transpose()) - Y_;
+    const Matrix& hidden = at.hidden;
+    const Matrix& residual = at.residual;
     Matrix with_bias(N, H + 1);  // [h 1]
     with_bias << hidden, Vector::Ones(N);
     // P(n, 2k + a) = (1 - h_nk^2) * [z_n, 1]_a: the hidden Jacobian before the W2 factor.
@@ -227,19 +239,23 @@ StrengthRegressor MlpRegressorTrainer::train(const Vector& s, const Matrix& Y, R
   out = RegressorReport{};
   const double count = static_cast<double>(Y.size());
   MlpProblem problem(data.z, data.Y, weight_decay);
-  double objective = problem.objective(g);
+  MlpProblem::Forward current, trial;
+  problem.forward(g, current);
+  double objective = problem.objective(g, current);
   // MATLAB trainlm's damping schedule: x0.1 after an accepted step, x10 after a rejected one.
   constexpr double kMuDecrease = 0.1, kMuIncrease = 10.0, kMuMax = 1e10;
   double mu = initial_mu;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    problem.linearize(g);
+    problem.linearize(g, current);
     if (problem.gradient_norm() / count < min_gradient) break;
     bool accepted = false;
     while (mu <= kMuMax) {
       StrengthRegressor candidate = problem.step(g, mu);
-      const double candidate_objective = problem.objective(candidate);
+      problem.forward(candidate, trial);
+      const double candidate_objective = problem.objective(candidate, trial);
       if (std::isfinite(candidate_objective) && candidate_objective < objective) {
         g = std::move(candidate);
+        std::swap(current, trial);
         objective = candidate_objective;
         mu *= kMuDecrease;
         accepted = true;
@@ -249,9 +265,9 @@ StrengthRegressor MlpRegressorTrainer::train(const Vector& s, const Matrix& Y, R
     }
     if (!accepted) break;
     out.iterations = iteration + 1;
-    out.mse.push_back(problem.sse(g) / count);
+    out.mse.push_back(current.sse / count);
   }
-  out.final_mse = problem.sse(g) / count;
+  out.final_mse = current.sse / count;
   return g;
 }
 
