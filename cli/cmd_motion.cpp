@@ -1,6 +1,428 @@
-// Placeholder registration until the motion subcommands land (being written now).
+// train-motion, eval-motion, synth, motion-stats: the motion models on the command line.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "emotune/core/parallel.h"
+#include "emotune/motion/motion_evaluation.h"
+#include "emotune/motion/motion_features.h"
+#include "emotune/motion/motion_library.h"
+#include "emotune/motion/motion_training.h"
+#include "emotune/motion/normalization.h"
+#include "progress_bar.h"
 
 namespace emotune::cli {
-void add_motion_commands(CLI::App&, int&) {}
+namespace fs = std::filesystem;
+using namespace emotune::motion;
+using nlohmann::json;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Loads the takes of `dirs`, reporting failures on stderr; returns false if any failed.
+bool load(const std::vector<std::string>& dirs, int jobs, bool quiet, std::vector<Take>* takes,
+          std::vector<LoadFailure>* failures) {
+  ProgressBar bar("reading motions", !quiet);
+  *takes = load_takes(dirs, jobs, failures, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+  bar.finish();
+  for (const auto& f : *failures) std::cerr << "emotune: " << f.path << ": " << f.message << "\n";
+  return failures->empty();
+}
+
+// --- train-motion --------------------------------------------------------------------
+
+struct TrainOptions {
+  std::vector<std::string> data;
+  std::string out;
+  int jobs = 0, pca = 40;
+  bool json = false, overwrite = false;
+};
+
+int run_train(const TrainOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  MotionModelTrainer trainer;
+  trainer.pca_components = o.pca;
+  fs::create_directories(o.out);
+  json report = {{"models", json::array()}, {"scopes", json::array()}, {"skipped", json::array()},
+                 {"failures", json::array()}};
+  bool ok = true;
+  std::set<std::string> written;
+  // Each folder is one training set (one skeleton, one capture session).
+  for (const auto& dir : o.data) {
+    std::vector<Take> takes;
+    std::vector<LoadFailure> failures;
+    ok = load({dir}, o.jobs, o.json, &takes, &failures) && ok;
+    for (const auto& f : failures) report["failures"].push_back({{"file", f.path}, {"error", f.message}});
+    if (takes.empty()) {
+      std::cerr << "emotune train-motion: " << dir << ": no usable motion file\n";
+      ok = false;
+      continue;
+    }
+    const TrainingResult result = train_motion_models(takes, trainer);
+    for (const auto& s : result.skipped) {
+      report["skipped"].push_back(dir + ": " + s);
+      if (!o.json) std::printf("%s: skipped %s\n", dir.c_str(), s.c_str());
+    }
+    for (std::size_t i = 0; i < result.models.size(); ++i) {
+      const MotionModel& m = result.models[i];
+      const std::string path = (fs::path(o.out) / (m.emotion + "_" + m.action + ".yml")).string();
+      json entry = {{"action", m.action},
+                    {"emotion", m.emotion},
+                    {"data", dir},
+                    {"ranker_scope", m.ranker_scope},
+                    {"file", path},
+                    {"ranker_seconds", result.times[i].ranker},
+                    {"regressor_seconds", result.times[i].regressor},
+                    {"error", nullptr}};
+      if (written.count(path)) {
+        entry["error"] = path + ": trained from two data folders; keeping the first";
+      } else if (fs::exists(path) && !o.overwrite) {
+        entry["error"] = path + ": exists (use --overwrite to replace it)";
+      } else {
+        save_motion_model(path, m);
+        written.insert(path);
+      }
+      if (!entry["error"].is_null()) {
+        std::cerr << "emotune train-motion: " << entry["error"].get<std::string>() << "\n";
+        ok = false;
+      }
+      report["models"].push_back(entry);
+    }
+    for (const auto& c : result.choices) {
+      report["scopes"].push_back(
+          {{"data", dir},
+           {"emotion", c.emotion},
+           {"scope", c.scope},
+           {"actions", c.actions},
+           {"measured_actions", c.measured_actions},
+           {"per_action_accuracy", c.per_action_accuracy < 0 ? json(nullptr) : json(c.per_action_accuracy)},
+           {"pooled_accuracy", c.pooled_accuracy < 0 ? json(nullptr) : json(c.pooled_accuracy)}});
+      if (o.json) continue;
+      std::printf("%s: %-10s ranker %-10s", dir.c_str(), c.emotion.c_str(), c.scope.c_str());
+      if (c.per_action_accuracy >= 0)
+        std::printf(" (held-out pairs on %d of %zu actions: per-action %.1f %%, pooled %.1f %%)",
+                    c.measured_actions, c.actions.size(), 100 * c.per_action_accuracy, 100 * c.pooled_accuracy);
+      else
+        std::printf(" (per-action not measurable: no action has 2 takes in every class)");
+      std::printf(", %zu models\n", c.actions.size());
+    }
+  }
+  report["seconds"] = seconds_since(start);
+  if (o.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    std::printf("%zu models written to %s in %.1f s\n", written.size(), o.out.c_str(), report["seconds"].get<double>());
+  return ok ? kExitOk : kExitSomeFailed;
+}
+
+// --- eval-motion ---------------------------------------------------------------------
+
+struct EvalOptions {
+  std::string data;
+  int jobs = 0, repeats = 3;
+  bool json = false;
+};
+
+json ranking_json(const RankingResult& r) {
+  return {{"action", r.action},       {"emotion", r.emotion},         {"method", r.method},
+          {"features", r.features},   {"pair_fraction", r.pair_fraction}, {"accuracy", finite_or_null(r.accuracy)},
+          {"worst", finite_or_null(r.worst)}, {"test_pairs", r.test_pairs}, {"train_seconds", r.train_seconds}};
+}
+
+int run_eval(const EvalOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Take> takes;
+  std::vector<LoadFailure> failures;
+  const bool ok = load({o.data}, o.jobs, o.json, &takes, &failures);
+  if (takes.empty()) throw std::runtime_error(o.data + ": no usable motion file");
+  const MotionModelTrainer trainer;
+  const std::vector<Matrix> features = trainer.features(takes);
+  json report = {{"data", o.data}, {"takes", takes.size()}, {"failures", failures.size()}};
+  report["keyframe_error_cm"] = 100 * keyframe_reconstruction_error(takes, trainer.keyframes);
+  if (!o.json) std::printf("Keyframe reconstruction (q = %d): mean joint error %.2f cm over %zu takes\n",
+                           trainer.keyframes, report["keyframe_error_cm"].get<double>(), takes.size());
+  RankingProtocol protocol;
+  protocol.repeats = o.repeats;
+  MotionModelTrainer paper = trainer;  // the paper's ranker input: the motion vector alone
+  paper.ranker_statistics = false;
+  for (const auto& scale : emotion_scales()) {
+    json section;
+    std::vector<RankingResult> heldout = heldout_ranking(takes, features, scale, trainer, protocol);
+    RankingProtocol paper_protocol = protocol;
+    paper_protocol.pair_fractions = {0.9};
+    for (auto r : heldout_ranking(takes, features, scale, paper, paper_protocol)) {
+      if (r.method != "ranker per-action") continue;
+      r.method = "ranker per-action, motion vector only";
+      heldout.push_back(r);
+    }
+    const std::vector<RankingResult> loao = leave_one_action_out(takes, features, scale, trainer);
+    if (heldout.empty() && loao.empty()) continue;
+    for (const auto& r : heldout) section["heldout"].push_back(ranking_json(r));
+    for (const auto& r : loao) section["leave_one_action_out"].push_back(ranking_json(r));
+    for (const auto& e : heldout_synthesis_error(takes, features, scale, trainer))
+      section["synthesis_error_cm"].push_back({{"action", e.action}, {"model", 100 * e.model},
+                                               {"class_mean", 100 * e.class_mean}, {"takes", e.takes},
+                                               {"beats_baseline", e.model < e.class_mean}});
+    report["emotions"][scale.name] = section;
+    if (o.json) continue;
+    std::printf("\n== %s ==\n", scale.name.c_str());
+    if (!heldout.empty()) {
+      std::printf("Held-out pairs, half of the takes train (mean of %d repeats, worst in brackets):\n", o.repeats);
+      std::printf("  %-20s %-38s %-20s %6s %16s %6s %10s\n", "action", "method", "features", "pairs%", "accuracy %",
+                  "pairs", "train s");
+      for (const auto& r : heldout)
+        std::printf("  %-20s %-38s %-20s %6.0f %8.1f (%5.1f) %6d %10.4f\n", r.action.c_str(), r.method.c_str(),
+                    r.features.c_str(), 100 * r.pair_fraction, 100 * r.accuracy, 100 * r.worst, r.test_pairs,
+                    r.train_seconds);
+    }
+    if (!loao.empty()) {
+      std::printf("Leave one action out (train on the other actions):\n");
+      for (const auto& r : loao)
+        std::printf("  %-20s %-16s %6.1f %% of %d pairs\n", r.action.c_str(), r.method.c_str(), 100 * r.accuracy,
+                    r.test_pairs);
+    }
+    if (section.contains("synthesis_error_cm")) {
+      std::printf("Held-out synthesis, mean joint error after DTW (cm):\n");
+      for (const auto& e : section["synthesis_error_cm"])
+        std::printf("  %-20s model %6.2f   class mean %6.2f   (%d takes)%s\n", e["action"].get<std::string>().c_str(),
+                    e["model"].get<double>(), e["class_mean"].get<double>(), e["takes"].get<int>(),
+                    e["beats_baseline"].get<bool>() ? "" : "   NOT better than the class mean");
+    }
+  }
+  // Models on all of the data, as train-motion makes them: timing and strength response.
+  const auto train_start = std::chrono::steady_clock::now();
+  const TrainingResult trained = train_motion_models(takes, trainer);
+  report["train_all_seconds"] = seconds_since(train_start);
+  if (!o.json) std::printf("\n== Models on all takes (%.2f s to train all) ==\n", report["train_all_seconds"].get<double>());
+  for (std::size_t i = 0; i < trained.models.size(); ++i) {
+    const MotionModel& m = trained.models[i];
+    const StrengthResponse r = strength_response(m);
+    report["models"].push_back({{"action", m.action},
+                                {"emotion", m.emotion},
+                                {"ranker_scope", m.ranker_scope},
+                                {"ranker_seconds", trained.times[i].ranker},
+                                {"regressor_seconds", trained.times[i].regressor},
+                                {"rho_wrist_speed", finite_or_null(r.rho_wrist_speed)},
+                                {"rho_duration", finite_or_null(r.rho_duration)},
+                                {"worst_bone_error", r.worst_bone_error},
+                                {"peak_joint_speed", r.peak_joint_speed},
+                                {"speed_limit", r.speed_limit},
+                                {"finite", r.finite}});
+    if (!o.json)
+      std::printf("  %-10s %-20s %-10s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
+                  "bones %.2g %%  peak speed %.2f m/s (limit %.2f)%s\n",
+                  m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(), trained.times[i].ranker,
+                  trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
+                  r.peak_joint_speed, r.speed_limit, r.finite ? "" : "  NON-FINITE");
+  }
+  report["seconds"] = seconds_since(start);
+  if (o.json) std::cout << report.dump(2) << "\n";
+  return ok ? kExitOk : kExitSomeFailed;
+}
+
+// --- synth ---------------------------------------------------------------------------
+
+struct SynthOptions {
+  std::string action, emotion, out, models;
+  double strength = 0.0;
+  bool list = false, json = false, overwrite = false;
+};
+
+std::string executable_path() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.string();
+}
+
+int run_synth(const SynthOptions& o, CLI::App& command) {
+  const std::string dir = o.models.empty() ? MotionLibrary::default_directory(executable_path()) : o.models;
+  const MotionLibrary library = MotionLibrary::load(dir);
+  if (o.list) {
+    json list = json::array();
+    for (const auto& m : library.models())
+      list.push_back({{"action", m.action}, {"emotion", m.emotion}, {"ranker_scope", m.ranker_scope}, {"file", m.file}});
+    if (o.json) {
+      std::cout << json{{"models_directory", dir}, {"models", list}}.dump(2) << "\n";
+    } else {
+      std::printf("Motion models in %s (strength %.1f .. %.1f; 0 = neutral, 1 = strongest class):\n", dir.c_str(),
+                  kMinStrength, kMaxStrength);
+      for (const auto& action : library.actions()) {
+        std::string emotions;
+        for (const auto& e : library.emotions(action)) emotions += (emotions.empty() ? "" : ", ") + e;
+        std::printf("  %-22s %s\n", action.c_str(), emotions.c_str());
+      }
+    }
+    return kExitOk;
+  }
+  if (o.action.empty() || o.emotion.empty() || o.out.empty() || command.count("--strength") == 0)
+    throw CLI::RequiredError("synth needs --action, --emotion, --strength and -o (or --list)");
+  const std::string ext = fs::path(o.out).extension().string();
+  if (ext != ".bvh" && ext != ".csv") throw CLI::ValidationError("-o", "must end in .bvh or .csv: " + o.out);
+  if (fs::exists(o.out) && !o.overwrite)
+    throw std::runtime_error(o.out + ": exists (use --overwrite to replace it)");
+  const MotionModel& model = library.model(o.action, o.emotion);
+  const auto start = std::chrono::steady_clock::now();
+  const Motion motion = model.synthesize(o.strength);
+  const double synth_seconds = seconds_since(start);
+  save_motion(o.out, motion);
+  const Motion metres = rescaled(motion, 1.0);
+  const Matrix speeds = joint_speeds(metres);
+  double wrist = 0.0;
+  const auto wrists = wrist_joints(motion.skeleton);
+  for (int j : wrists) wrist += speeds.col(j).mean() / wrists.size();
+  json result = {{"output", o.out},
+                 {"action", o.action},
+                 {"emotion", o.emotion},
+                 {"strength", o.strength},
+                 {"ranker_scope", model.ranker_scope},
+                 {"frames", motion.frame_count()},
+                 {"frame_rate", motion.frame_rate},
+                 {"duration", motion.duration()},
+                 {"mean_wrist_speed", wrist},
+                 {"peak_joint_speed", speeds.size() ? speeds.maxCoeff() : 0.0},
+                 {"synthesis_seconds", synth_seconds}};
+  if (o.json)
+    std::cout << result.dump(2) << "\n";
+  else
+    std::printf("%s: %s at %s %.2f, %d frames (%.2f s at %.0f Hz), mean wrist speed %.2f m/s\n", o.out.c_str(),
+                o.action.c_str(), o.emotion.c_str(), o.strength, motion.frame_count(), motion.duration(),
+                motion.frame_rate, wrist);
+  return kExitOk;
+}
+
+// --- motion-stats --------------------------------------------------------------------
+
+struct StatsOptions {
+  std::vector<std::string> files;
+  bool json = false;
+};
+
+json motion_stats_json(const std::string& file) {
+  const Motion raw = load_motion(file);
+  const Motion m = rescaled(raw, 1.0);
+  const Matrix speeds = joint_speeds(m);
+  const Matrix lengths = bone_lengths(m);
+  json joints = json::array();
+  for (int j = 0; j < m.joint_count(); ++j) {
+    json entry = {{"name", m.skeleton.joints[j].name}, {"parent", m.skeleton.joints[j].parent}};
+    entry["mean_speed"] = speeds.rows() ? speeds.col(j).mean() : 0.0;
+    entry["peak_speed"] = speeds.rows() ? speeds.col(j).maxCoeff() : 0.0;
+    if (m.skeleton.joints[j].parent >= 0) {
+      entry["bone_length"] = lengths.col(j).mean();
+      entry["bone_length_min"] = lengths.col(j).minCoeff();
+      entry["bone_length_max"] = lengths.col(j).maxCoeff();
+    }
+    joints.push_back(entry);
+  }
+  return {{"file", file},
+          {"frames", m.frame_count()},
+          {"frame_rate", m.frame_rate},
+          {"duration", m.duration()},
+          {"metres_per_unit", raw.metres_per_unit},
+          {"finite", m.positions.allFinite()},
+          {"units", "metres, metres per second"},
+          {"joints", joints}};
+}
+
+int run_stats(const StatsOptions& o) {
+  int failures = 0;
+  for (const auto& file : o.files) {
+    json s;
+    try {
+      s = motion_stats_json(file);
+    } catch (const std::exception& e) {
+      ++failures;
+      if (o.json)
+        std::cout << json{{"file", file}, {"error", e.what()}}.dump() << "\n";
+      else
+        std::cerr << "emotune motion-stats: " << e.what() << "\n";
+      continue;
+    }
+    if (o.json) {
+      std::cout << s.dump() << "\n";
+      continue;
+    }
+    std::printf("%s: %d frames at %.1f Hz, %.2f s\n", file.c_str(), s["frames"].get<int>(),
+                s["frame_rate"].get<double>(), s["duration"].get<double>());
+    std::printf("  %-16s %14s %14s %12s %20s\n", "joint", "mean speed m/s", "peak speed m/s", "bone m", "bone min..max m");
+    for (const auto& j : s["joints"]) {
+      std::printf("  %-16s %14.3f %14.3f", j["name"].get<std::string>().c_str(), j["mean_speed"].get<double>(),
+                  j["peak_speed"].get<double>());
+      if (j.contains("bone_length"))
+        std::printf(" %12.4f %9.4f..%.4f", j["bone_length"].get<double>(), j["bone_length_min"].get<double>(),
+                    j["bone_length_max"].get<double>());
+      std::printf("\n");
+    }
+  }
+  return failures ? kExitSomeFailed : kExitOk;
+}
+
+}  // namespace
+
+void add_motion_commands(CLI::App& app, int& exit_code) {
+  auto train = std::make_shared<TrainOptions>();
+  CLI::App* t = app.add_subcommand("train-motion", "Train the motion emotion models (happiness, anger, energy) per action");
+  t->add_option("--data", train->data, "Folders of BVH/PTD takes (file names carry action and style)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  t->add_option("-o,--output", train->out, "Output folder for the model files (<emotion>_<action>.yml)")->required();
+  t->add_option("--pca", train->pca, "PCA components per keyframe feature (0: no PCA)")->check(CLI::Range(0, 10000));
+  t->add_option("--jobs", train->jobs, "Threads for reading (0: all cores)");
+  t->add_flag("--json", train->json, "Machine-readable report on stdout");
+  t->add_flag("--overwrite", train->overwrite, "Replace existing model files");
+  t->callback([train, &exit_code] { exit_code = run_train(*train); });
+
+  auto eval = std::make_shared<EvalOptions>();
+  CLI::App* e = app.add_subcommand("eval-motion", "Evaluate ranking, reconstruction and synthesis on a data folder");
+  e->add_option("--data", eval->data, "Folder of BVH/PTD takes")->required()->check(CLI::ExistingDirectory);
+  e->add_option("--repeats", eval->repeats, "Random half splits per setting")->check(CLI::Range(1, 100));
+  e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)");
+  e->add_flag("--json", eval->json, "Machine-readable report on stdout");
+  e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
+
+  auto synth = std::make_shared<SynthOptions>();
+  CLI::App* s = app.add_subcommand("synth", "Synthesize a motion at an emotion strength, as BVH or CSV");
+  s->add_option("--action", synth->action, "Action, e.g. walk (see --list)");
+  s->add_option("--emotion", synth->emotion, "Emotion model")->check(CLI::IsMember({"anger", "happiness", "energy"}));
+  s->add_option("--strength", synth->strength, "Strength: 0 = neutral, 1 = mean of the strongest class")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            double v = 0.0;
+            try {
+              v = std::stod(text);
+            } catch (const std::exception&) {
+              return "strength '" + text + "' is not a number";
+            }
+            if (v >= kMinStrength && v <= kMaxStrength) return {};
+            return "strength " + text + " is outside [-0.5, 1.5], the range the models are valid for "
+                   "(0 = neutral, 1 = the mean of the strongest class)";
+          },
+          "in [-0.5, 1.5]"));
+  s->add_option("-o,--output", synth->out, "Output file, .bvh (source skeleton) or .csv (joint positions)");
+  s->add_option("--models", synth->models, "Models folder (default: the shipped resources/motion)");
+  s->add_flag("--list", synth->list, "List the actions and emotion models");
+  s->add_flag("--json", synth->json, "Machine-readable result on stdout");
+  s->add_flag("--overwrite", synth->overwrite, "Replace an existing output file");
+  s->callback([synth, s, &exit_code] { exit_code = run_synth(*synth, *s); });
+
+  auto stats = std::make_shared<StatsOptions>();
+  CLI::App* m = app.add_subcommand("motion-stats", "Per joint mean and peak speed, duration and bone lengths of motions");
+  m->add_option("files", stats->files, "BVH or PTD files")->required();
+  m->add_flag("--json", stats->json, "One JSON object per file on stdout");
+  m->callback([stats, &exit_code] { exit_code = run_stats(*stats); });
+}
+
 }  // namespace emotune::cli

@@ -1,6 +1,7 @@
 #include "emotune/motion/motion.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -34,7 +35,10 @@ Motion motion_from_bvh(const BvhFile& bvh) {
   Motion m;
   m.positions = forward_kinematics(bvh.skeleton, bvh.channels);
   m.skeleton = bvh.skeleton;
+  // Frame times are written with few digits (0.0333333): a rate within 0.01 % of a whole
+  // number is that number.
   m.frame_rate = 1.0 / bvh.frame_time;
+  if (std::abs(m.frame_rate - std::round(m.frame_rate)) < 1e-4 * m.frame_rate) m.frame_rate = std::round(m.frame_rate);
   // BVH carries no unit: a body under 5 units tall in the first frame is in metres,
   // anything taller in centimetres (Bandai-Namco, CMU-style files).
   const Eigen::VectorXd first = m.positions.row(0).transpose();

@@ -1,5 +1,6 @@
 #include "emotune/motion/motion_model.h"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -17,17 +18,22 @@ namespace {
 constexpr const char* kModelFormat = "emotune-motion-model";
 
 // Moves every rigid bone's child onto its restored length along its synthesized
-// direction, carrying the child's subtree along (parents-first order).
-void restore_bone_lengths(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid,
+// direction, carrying the child's subtree along (parents-first order). Joints above the
+// moving root (a BVH reference root) are held at their first-frame position.
+void restore_bone_lengths(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid, int root,
                           Matrix* positions) {
   const int J = skeleton.joint_count();
+  std::vector<bool> above_root(J, false);
+  for (int a = skeleton.joints[root].parent; a >= 0; a = skeleton.joints[a].parent) above_root[a] = true;
+  for (int j = 0; j < J; ++j)
+    if (above_root[j]) positions->middleCols<3>(3 * j).rowwise() = positions->block<1, 3>(0, 3 * j);
   for (Eigen::Index f = 0; f < positions->rows(); ++f) {
     std::vector<Eigen::Vector3d> shift(J, Eigen::Vector3d::Zero());
     for (int j = 0; j < J; ++j) {
       const int parent = skeleton.joints[j].parent;
       auto p = positions->block<1, 3>(f, 3 * j);
       const Eigen::Vector3d original = p.transpose();
-      if (parent < 0) continue;
+      if (parent < 0 || j == root || above_root[j]) continue;
       Eigen::Vector3d moved = original + shift[parent];
       if (rigid[j]) {
         const Eigen::Vector3d base = positions->block<1, 3>(f, 3 * parent).transpose();
@@ -84,7 +90,7 @@ Motion MotionModel::decode(const Vector& vector) const {
   const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
   const DecodedKeyframes keys = decode_keyframes(features, 1.0 / frame_rate, root_joint);
   Matrix positions = frames_from_keyframes(keys, frame_rate);
-  restore_bone_lengths(skeleton, bone_lengths, rigid, &positions);  // both in metres
+  restore_bone_lengths(skeleton, bone_lengths, rigid, root_joint, &positions);  // both in metres
   Motion m;
   m.skeleton = skeleton;
   m.positions = positions / metres_per_unit;
@@ -166,7 +172,8 @@ emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, co
 
 MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                       const EmotionScale& scale, const std::string& action,
-                                      const std::vector<int>& ranker_takes, const std::string& ranker_scope) const {
+                                      const std::vector<int>& ranker_takes, const std::string& ranker_scope,
+                                      Times* times) const {
   const std::vector<int> all_levels = levels_of(takes, scale);
   std::vector<int> ranked, ranked_levels, own;
   for (int i : ranker_takes)
@@ -187,12 +194,14 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.keyframes = keyframes;
   model.use_pca = pca_components > 0;
   model.use_statistics = ranker_statistics;
+  const auto ranker_start = std::chrono::steady_clock::now();
   model.pca = fit_pca(features, ranked);
   const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
   model.ranker = train_ranker(ranking_vectors(takes, features, ranked, pca), ranked_levels);
   if (model.ranker.weights.size() == 0)
     throw std::invalid_argument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
 
+  if (times) times->ranker = std::chrono::duration<double>(std::chrono::steady_clock::now() - ranker_start).count();
   const Matrix own_vectors = motion_vectors(features, own, pca);
   const Vector own_scores = model.ranker.score(ranking_vectors(takes, features, own, pca));
   double neutral_sum = 0, strongest_sum = 0;
@@ -209,7 +218,10 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
       (own_scores.array() - model.neutral_score) / (model.strongest_score - model.neutral_score);
   model.min_training_strength = strengths.minCoeff();
   model.max_training_strength = strengths.maxCoeff();
+  const auto regressor_start = std::chrono::steady_clock::now();
   model.regressor = emotune::train_strength_regressor(strengths, own_vectors, regressor, min_samples_for_mlp);
+  if (times)
+    times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
 
   const Take& first = takes[own.front()];
   model.frame_rate = first.motion.frame_rate;

@@ -11,11 +11,13 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
   TrainingResult result;
   const std::vector<Matrix> features = trainer.features(takes);
   for (const auto& scale : emotion_scales()) {
+    // Candidates: actions with a take on the scale other than the neutral one (an action
+    // with only neutral takes, such as bandai1's kick, has nothing to learn from).
     std::set<std::string> actions;
     std::vector<int> on_scale;
     for (int i = 0; i < static_cast<int>(takes.size()); ++i) {
       if (scale.level(takes[i].style) < 0) continue;
-      actions.insert(takes[i].action);
+      if (takes[i].style != scale.neutral) actions.insert(takes[i].action);
       on_scale.push_back(i);
     }
     if (actions.empty()) continue;
@@ -32,6 +34,7 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
       if (r.method == "ranker per-action") per_action += r.accuracy, ++n;
       if (r.method == "ranker pooled") pooled += r.accuracy;
     }
+    choice.measured_actions = n;
     if (n > 0) {
       choice.per_action_accuracy = per_action / n;
       choice.pooled_accuracy = pooled / n;
@@ -44,7 +47,9 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
       for (int i : on_scale)
         if (choice.scope == "pooled" || takes[i].action == action) ranker_takes.push_back(i);
       try {
-        result.models.push_back(trainer.train(takes, features, scale, action, ranker_takes, choice.scope));
+        MotionModelTrainer::Times times;
+        result.models.push_back(trainer.train(takes, features, scale, action, ranker_takes, choice.scope, &times));
+        result.times.push_back(times);
         choice.actions.push_back(action);
       } catch (const std::invalid_argument& e) {
         result.skipped.push_back(scale.name + "/" + action + ": " + e.what());

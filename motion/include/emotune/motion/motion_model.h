@@ -91,9 +91,14 @@ struct MotionModelTrainer {
   // for a per-action ranker, all actions' for a pooled one), the regressor on the action's
   // takes. Throws std::invalid_argument when the action lacks the neutral or the
   // strongest class of `scale`.
+  // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor.
+  struct Times {
+    double ranker = 0.0, regressor = 0.0;
+  };
   MotionModel train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                     const EmotionScale& scale, const std::string& action,
-                    const std::vector<int>& ranker_takes, const std::string& ranker_scope) const;
+                    const std::vector<int>& ranker_takes, const std::string& ranker_scope,
+                    Times* times = nullptr) const;
 };
 
 // Model files (YAML, format "emotune-motion-model", version 1) via core's model_io.

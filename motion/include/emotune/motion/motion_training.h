@@ -1,6 +1,7 @@
 #pragma once
 // Training every model a data set supports (what `emotune train-motion` does): for each
-// emotion scale, every action with a neutral and a strongest-class take gets a model.
+// emotion scale, every action with a take of the scale other than the neutral one is a
+// candidate, and gets a model if it has a neutral and a strongest-class take.
 // The ranker is per action or pooled over actions, whichever orders more held-out pairs
 // on half splits (mean over 3 seeds, the trainer's PCA and settings); per action needs
 // every action to have two takes in every class (else it cannot be measured, and a
@@ -17,11 +18,13 @@ struct ScopeChoice {
   std::string scope;                // "per-action" or "pooled"
   double per_action_accuracy = -1;  // -1 when not measurable
   double pooled_accuracy = -1;
+  int measured_actions = 0;         // actions the two were compared on
   std::vector<std::string> actions;  // the models trained
 };
 
 struct TrainingResult {
   std::vector<MotionModel> models;
+  std::vector<MotionModelTrainer::Times> times;  // one per model
   std::vector<ScopeChoice> choices;
   std::vector<std::string> skipped;  // "<emotion>/<action>: why"
 };
