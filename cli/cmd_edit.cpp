@@ -122,6 +122,8 @@ void parse_shard(const std::string& text, BatchSettings& settings) {
     if (used != slash) throw std::invalid_argument(text);
     settings.shard_count = std::stoi(text.substr(slash + 1), &used);
     if (used != text.size() - slash - 1) throw std::invalid_argument(text);
+    if (settings.shard_count < 1 || settings.shard_index < 0 || settings.shard_index >= settings.shard_count)
+      throw std::out_of_range(text);
   } catch (const std::logic_error&) {
     throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
   }

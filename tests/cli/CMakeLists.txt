@@ -1,1 +1,7 @@
 # Tests for cli: see tests/CMakeLists.txt emotune_add_test().
+
+# `emotune edit` / `emotune batch` end to end (helper "face-edit"); runs the built binary.
+emotune_add_test(emotune_cli_edit_tests
+  SOURCES test_cmd_edit.cpp
+  LIBS emotune_face nlohmann_json::nlohmann_json)
+add_dependencies(emotune_cli_edit_tests emotune)
