@@ -66,6 +66,9 @@ Vector dlib_weights(const Matrix& X, const std::vector<int>& level, double C) {
   return w;
 }
 
+// dlib's C weighs the average pair loss, ours the sum, so the same number means
+// different things: dlib gets the best held-out result over a grid of C (a favourable
+// comparison for dlib), ours runs with its default C.
 TEST(RankSvmVersusDlib, HeldOutAccuracyWithinOnePoint) {
   for (const double noise : {0.1, 0.5}) {
     const Problem p = make_problem(300, 20, noise, 21);
@@ -75,9 +78,17 @@ TEST(RankSvmVersusDlib, HeldOutAccuracyWithinOnePoint) {
     const PairSet test = pairs_from_classes(p.level_test, ordered_only);
     const LinearRanker ours = RankSvmTrainer{}.train(p.X_train, train);
     const double ours_accuracy = pairwise_accuracy(ours.score(p.X_test), test.ordered);
-    const double dlib_accuracy = pairwise_accuracy(p.X_test * dlib_weights(p.X_train, p.level_train, 1.0), test.ordered);
-    std::printf("label noise %.1f: held-out pair accuracy ours %.4f, dlib %.4f\n", noise, ours_accuracy, dlib_accuracy);
-    EXPECT_GE(ours_accuracy, dlib_accuracy - 0.01) << "label noise " << noise;
+    double dlib_accuracy = 0.0, dlib_c = 0.0;
+    for (const double c : {1.0, 10.0, 100.0, 1000.0}) {
+      const double accuracy = pairwise_accuracy(p.X_test * dlib_weights(p.X_train, p.level_train, c), test.ordered);
+      if (accuracy > dlib_accuracy) {
+        dlib_accuracy = accuracy;
+        dlib_c = c;
+      }
+    }
+    std::printf("label noise %.1f: held-out pair accuracy ours %.4f, dlib %.4f (C = %g)\n", noise, ours_accuracy,
+                dlib_accuracy, dlib_c);
+    EXPECT_NEAR(ours_accuracy, dlib_accuracy, 0.01) << "label noise " << noise;
   }
 }
 
