@@ -3,6 +3,7 @@ add_executable(emotune
   main.cpp
   progress_bar.cpp
   cmd_face.cpp
+  face_json.cpp
   cmd_edit.cpp
   cmd_motion.cpp
 )

@@ -1,0 +1,50 @@
+#pragma once
+// Landmarks of a whole image collection, extracted once (in parallel) and kept in a cache
+// file so that training and evaluation rerun in seconds.
+#include <string>
+#include <vector>
+
+#include "emotune/core/parallel.h"
+#include "emotune/face/landmark_detector.h"
+
+namespace emotune {
+
+struct LandmarkRecord {
+  bool found = false;       // a face was detected (misses carry no landmarks)
+  int faces_detected = 0;   // how many faces the detector saw
+  cv::Rect box;             // the face used: the one nearest the image centre
+  Landmarks landmarks{};
+};
+
+struct LandmarkCache {
+  std::string detector;                // describes model + options; a cache is reused only if it matches
+  std::vector<std::string> files;      // relative paths
+  std::vector<LandmarkRecord> records;  // same order as files
+  std::size_t found_count() const;
+};
+
+// What `detector` means for a cache key (model file name and size, options).
+std::string describe_detector(const LandmarkDetector& detector);
+
+// Detects the face nearest the image centre in each <root>/<file> on `jobs` threads (one
+// detector clone per thread). Unreadable images count as misses.
+LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,
+                                const LandmarkDetector& detector, int jobs,
+                                const ProgressCallback& progress = {});
+
+// Binary-safe cv::FileStorage file (base64 data), written atomically.
+void save_landmark_cache(const std::string& path, const LandmarkCache& cache);
+// Throws ModelFormatError naming the file on a bad cache.
+LandmarkCache load_landmark_cache(const std::string& path);
+
+// $XDG_CACHE_HOME/emotune (else ~/.cache/emotune, else the temp dir) /
+// landmarks-<hash of root>.yml: outside the source tree.
+std::string default_landmark_cache_path(const std::string& root);
+
+// Loads `cache_path` and reuses every record whose file and detector match, extracts the
+// rest, and rewrites the cache if anything was extracted. A bad cache file is replaced.
+LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
+                               const std::string& cache_path, const LandmarkDetector& detector,
+                               int jobs, const ProgressCallback& progress = {});
+
+}  // namespace emotune

@@ -1,0 +1,198 @@
+#include "emotune/face/landmark_cache.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "emotune/core/model_io.h"
+
+namespace emotune {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kCacheFormat = "emotune-landmark-cache";
+constexpr int kCacheVersion = 1;
+// Per record row: found, faces_detected, box x y w h, then 68 x (x, y).
+constexpr int kRecordWidth = 6 + 2 * kLandmarkCount;
+
+LandmarkRecord detect_centre_face(LandmarkDetector& detector, const std::string& path) {
+  LandmarkRecord record;
+  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) return record;
+  const std::vector<DetectedFace> faces = detector.detect(image);
+  record.faces_detected = static_cast<int>(faces.size());
+  if (faces.empty()) return record;
+  // LFW centres the labelled person; other faces in the picture are bystanders.
+  const cv::Point2d centre(image.cols / 2.0, image.rows / 2.0);
+  const auto distance = [&](const DetectedFace& f) {
+    const cv::Point2d c(f.box.x + f.box.width / 2.0, f.box.y + f.box.height / 2.0);
+    return cv::norm(c - centre);
+  };
+  const DetectedFace* best = &faces.front();
+  for (const auto& f : faces)
+    if (distance(f) < distance(*best)) best = &f;
+  record.found = true;
+  record.box = best->box;
+  record.landmarks = best->landmarks;
+  return record;
+}
+}  // namespace
+
+std::size_t LandmarkCache::found_count() const {
+  std::size_t n = 0;
+  for (const auto& r : records) n += r.found;
+  return n;
+}
+
+std::string describe_detector(const LandmarkDetector& detector) {
+  std::error_code ec;
+  const auto size = fs::file_size(detector.model_path(), ec);
+  const auto& o = detector.options();
+  return fs::path(detector.model_path()).filename().string() + " size " + std::to_string(ec ? 0 : size) +
+         " working_size " + std::to_string(o.working_size) + " upsample " + std::to_string(o.upsample) +
+         " whole_image_face " + std::to_string(o.whole_image_face);
+}
+
+LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,
+                                const LandmarkDetector& detector, int jobs, const ProgressCallback& progress) {
+  LandmarkCache cache;
+  cache.detector = describe_detector(detector);
+  cache.files = files;
+  cache.records.resize(files.size());
+  const int threads = resolve_jobs(jobs);
+  std::vector<LandmarkDetector> clones(static_cast<std::size_t>(threads), detector);
+  // parallel_for hands out items in order; each worker needs its own detector, so items
+  // are split into `threads` interleaved strands, one per clone.
+  std::mutex progress_mutex;
+  std::size_t total_done = 0;
+  parallel_for(static_cast<std::size_t>(threads), threads, [&](std::size_t strand) {
+    for (std::size_t i = strand; i < files.size(); i += static_cast<std::size_t>(threads)) {
+      cache.records[i] = detect_centre_face(clones[strand], (fs::path(root) / files[i]).string());
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++total_done, files.size());
+      }
+    }
+  });
+  return cache;
+}
+
+void save_landmark_cache(const std::string& path, const LandmarkCache& cache) {
+  cv::Mat data(static_cast<int>(cache.records.size()), kRecordWidth, CV_32F);
+  for (int i = 0; i < data.rows; ++i) {
+    const LandmarkRecord& r = cache.records[static_cast<std::size_t>(i)];
+    float* row = data.ptr<float>(i);
+    row[0] = r.found;
+    row[1] = static_cast<float>(r.faces_detected);
+    row[2] = static_cast<float>(r.box.x);
+    row[3] = static_cast<float>(r.box.y);
+    row[4] = static_cast<float>(r.box.width);
+    row[5] = static_cast<float>(r.box.height);
+    for (int p = 0; p < kLandmarkCount; ++p) {
+      row[6 + 2 * p] = r.landmarks[static_cast<std::size_t>(p)].x;
+      row[7 + 2 * p] = r.landmarks[static_cast<std::size_t>(p)].y;
+    }
+  }
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent);
+  save_model_file(path, kCacheFormat, kCacheVersion, [&](cv::FileStorage& fs) {
+    fs << "detector" << cache.detector;
+    fs << "files" << cache.files;
+    fs << "records" << data;
+  });
+}
+
+LandmarkCache load_landmark_cache(const std::string& path) {
+  LandmarkCache cache;
+  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int) {
+    cache.detector = root.text("detector");
+    const cv::FileNode files = root.child("files").node();
+    if (!files.isSeq()) root.fail("files", "expected a sequence of file names");
+    for (const auto& f : files) cache.files.push_back(static_cast<std::string>(f));
+    cv::Mat data;
+    cv::read(root.child("records").node(), data);
+    if (data.type() != CV_32F || data.cols != kRecordWidth || data.rows != static_cast<int>(cache.files.size()))
+      root.fail("records", "expected " + std::to_string(cache.files.size()) + " x " +
+                               std::to_string(kRecordWidth) + " float values");
+    cache.records.resize(cache.files.size());
+    for (int i = 0; i < data.rows; ++i) {
+      const float* row = data.ptr<float>(i);
+      LandmarkRecord& r = cache.records[static_cast<std::size_t>(i)];
+      r.found = row[0] != 0.0f;
+      r.faces_detected = static_cast<int>(row[1]);
+      r.box = cv::Rect(static_cast<int>(row[2]), static_cast<int>(row[3]), static_cast<int>(row[4]),
+                       static_cast<int>(row[5]));
+      for (int p = 0; p < kLandmarkCount; ++p) {
+        r.landmarks[static_cast<std::size_t>(p)] = cv::Point2f(row[6 + 2 * p], row[7 + 2 * p]);
+        if (r.found && !(std::isfinite(row[6 + 2 * p]) && std::isfinite(row[7 + 2 * p])))
+          root.fail("records", "non-finite landmark in row " + std::to_string(i));
+      }
+    }
+  });
+  return cache;
+}
+
+std::string default_landmark_cache_path(const std::string& root) {
+  fs::path base;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    base = xdg;
+  else if (const char* home = std::getenv("HOME"); home && *home)
+    base = fs::path(home) / ".cache";
+  else
+    base = fs::temp_directory_path();
+  std::error_code ec;
+  const fs::path absolute = fs::weakly_canonical(root, ec);
+  char hash[32];
+  std::snprintf(hash, sizeof hash, "%016zx", std::hash<std::string>{}((ec ? fs::path(root) : absolute).string()));
+  return (base / "emotune" / ("landmarks-" + std::string(hash) + ".yml")).string();
+}
+
+LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
+                               const std::string& cache_path, const LandmarkDetector& detector, int jobs,
+                               const ProgressCallback& progress) {
+  const std::string key = describe_detector(detector);
+  std::unordered_map<std::string, const LandmarkRecord*> known;
+  LandmarkCache previous;
+  if (fs::exists(cache_path)) {
+    try {
+      previous = load_landmark_cache(cache_path);
+    } catch (const std::exception&) {
+      previous = {};  // a damaged cache is rebuilt
+    }
+    if (previous.detector == key)
+      for (std::size_t i = 0; i < previous.files.size(); ++i) known[previous.files[i]] = &previous.records[i];
+  }
+  std::vector<std::string> missing;
+  for (const auto& f : files)
+    if (!known.count(f)) missing.push_back(f);
+  LandmarkCache extracted;
+  if (!missing.empty()) extracted = extract_landmarks(root, missing, detector, jobs, progress);
+  for (std::size_t i = 0; i < missing.size(); ++i) known[missing[i]] = &extracted.records[i];
+
+  LandmarkCache result;
+  result.detector = key;
+  result.files = files;
+  for (const auto& f : files) result.records.push_back(*known.at(f));
+  if (!missing.empty()) {
+    // Keep what the old cache knew about other files, so subsets never shrink it.
+    LandmarkCache merged = result;
+    const std::unordered_set<std::string> wanted(files.begin(), files.end());
+    if (previous.detector == key)
+      for (std::size_t i = 0; i < previous.files.size(); ++i)
+        if (!wanted.count(previous.files[i])) {
+          merged.files.push_back(previous.files[i]);
+          merged.records.push_back(previous.records[i]);
+        }
+    save_landmark_cache(cache_path, merged);
+  }
+  return result;
+}
+
+}  // namespace emotune

@@ -1,0 +1,139 @@
+#include "emotune/face/landmark_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv/cv_image.h>
+#include <opencv2/imgproc.hpp>
+
+namespace emotune {
+
+std::string resolve_landmark_model_path(const std::string& model_path) {
+  if (!model_path.empty()) return model_path;
+  if (const char* env = std::getenv("EMOTUNE_LANDMARKS"); env && *env) return env;
+  return kDefaultLandmarkModel;
+}
+
+namespace {
+
+const char* const kHowToGet =
+    "install the Debian package libdlib-data (apt-get install libdlib-data), or point "
+    "--landmarks / $EMOTUNE_LANDMARKS at dlib's shape_predictor_68_face_landmarks.dat";
+
+std::shared_ptr<const dlib::shape_predictor> load_predictor(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw LandmarkModelError("landmark model '" + path + "' not found: " + kHowToGet);
+  auto predictor = std::make_shared<dlib::shape_predictor>();
+  try {
+    dlib::deserialize(path) >> *predictor;
+  } catch (const std::exception& e) {
+    throw LandmarkModelError("landmark model '" + path + "' is not a readable dlib shape predictor (" +
+                             e.what() + "): " + kHowToGet);
+  }
+  if (predictor->num_parts() != static_cast<unsigned long>(kLandmarkCount))
+    throw LandmarkModelError("landmark model '" + path + "' predicts " +
+                             std::to_string(predictor->num_parts()) + " points, not 68: " + kHowToGet);
+  return predictor;
+}
+
+// dlib works on grey intensities here (the detector and predictor both use them).
+cv::Mat to_grey(const cv::Mat& image) {
+  if (image.empty()) throw std::invalid_argument("LandmarkDetector: empty image");
+  cv::Mat grey;
+  switch (image.type()) {
+    case CV_8UC1: grey = image; break;
+    case CV_8UC3: cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY); break;
+    case CV_8UC4: cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY); break;
+    default:
+      throw std::invalid_argument(
+          "LandmarkDetector: expected an 8-bit grey, BGR or BGRA image (convert 16-bit or float first)");
+  }
+  return grey.isContinuous() ? grey : grey.clone();
+}
+
+Landmarks fit_grey(const dlib::shape_predictor& predictor, const cv::Mat& grey, const cv::Rect& box) {
+  const dlib::cv_image<unsigned char> img(grey);
+  const dlib::rectangle rect(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
+  const dlib::full_object_detection shape = predictor(img, rect);
+  Landmarks out;
+  for (int i = 0; i < kLandmarkCount; ++i)
+    out[i] = cv::Point2f(static_cast<float>(shape.part(i).x()), static_cast<float>(shape.part(i).y()));
+  return out;
+}
+
+}  // namespace
+
+struct LandmarkDetector::Impl {
+  LandmarkDetectorOptions options;
+  std::string model_path;
+  std::shared_ptr<const dlib::shape_predictor> predictor;
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+};
+
+LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->model_path = resolve_landmark_model_path(options.model_path);
+  impl_->predictor = load_predictor(impl_->model_path);
+}
+
+// A clone shares the read-only predictor and builds its own detector (its scratch state
+// is what makes detect() thread-unsafe).
+LandmarkDetector::LandmarkDetector(const LandmarkDetector& other) : impl_(std::make_unique<Impl>()) {
+  impl_->options = other.impl_->options;
+  impl_->model_path = other.impl_->model_path;
+  impl_->predictor = other.impl_->predictor;
+}
+
+LandmarkDetector& LandmarkDetector::operator=(const LandmarkDetector& other) {
+  if (this != &other) *this = LandmarkDetector(other);
+  return *this;
+}
+
+LandmarkDetector::LandmarkDetector(LandmarkDetector&&) noexcept = default;
+LandmarkDetector& LandmarkDetector::operator=(LandmarkDetector&&) noexcept = default;
+LandmarkDetector::~LandmarkDetector() = default;
+
+const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_->options; }
+const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
+
+Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
+  return fit_grey(*impl_->predictor, to_grey(image), box);
+}
+
+std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
+  const cv::Mat grey = to_grey(image);
+  std::vector<DetectedFace> faces;
+  if (impl_->options.whole_image_face) {
+    const cv::Rect box(0, 0, grey.cols, grey.rows);
+    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), 0.0});
+    return faces;
+  }
+  const int longer = std::max(grey.cols, grey.rows);
+  double scale = 1.0;
+  if (impl_->options.working_size > 0 && longer > impl_->options.working_size)
+    scale = static_cast<double>(impl_->options.working_size) / longer;
+  scale *= std::pow(2.0, std::max(0, impl_->options.upsample));
+  cv::Mat work = grey;
+  if (scale != 1.0)
+    cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+
+  std::vector<dlib::rect_detection> detections;
+  impl_->detector(dlib::cv_image<unsigned char>(work), detections);
+  for (const auto& d : detections) {
+    const dlib::rectangle& r = d.rect;
+    const cv::Rect box(static_cast<int>(std::lround(r.left() / scale)), static_cast<int>(std::lround(r.top() / scale)),
+                       static_cast<int>(std::lround(r.width() / scale)), static_cast<int>(std::lround(r.height() / scale)));
+    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), d.detection_confidence});
+  }
+  std::stable_sort(faces.begin(), faces.end(),
+                   [](const DetectedFace& a, const DetectedFace& b) { return a.box.area() > b.box.area(); });
+  return faces;
+}
+
+}  // namespace emotune
