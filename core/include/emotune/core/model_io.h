@@ -1,7 +1,10 @@
 #pragma once
-// One readable model format for every emotune model: cv::FileStorage (YAML or JSON by
-// file extension). Each file starts with `format: <name>` and `version: <int>`; every
-// reader checks every field and throws ModelFormatError naming the file and the field.
+// One readable model format for every emotune model: cv::FileStorage (YAML, or JSON
+// for a .json name). Each file starts with `format: <name>` and `version: <int>` and
+// ends with `end_of_model: 1`, so a file cut short anywhere is refused. Doubles are
+// written with 17 significant digits: save/load round trips are exact (except that
+// -0.0 reads back as 0.0). Every reader checks every field and throws ModelFormatError
+// naming the file and the field; writers refuse non-finite values (InvalidArgument).
 #include <functional>
 #include <string>
 
@@ -14,6 +17,7 @@
 
 namespace emotune {
 
+// what() is "<file>: <field>: <problem>" (or "<file>: <problem>" for the whole file).
 class ModelFormatError : public std::runtime_error {
  public:
   ModelFormatError(const std::string& file, const std::string& field, const std::string& problem);
@@ -64,13 +68,15 @@ StrengthRegressor read_regressor(const ModelReader& r, int expected_output_dimen
 void save_model_file(const std::string& path, const std::string& format, int version,
                      const std::function<void(cv::FileStorage&)>& body);
 
-// Opens `path`, checks `format` and that version <= max_version, and calls body(root).
+// Opens `path`, checks `format`, 1 <= version <= max_version and the end marker, and
+// calls body(root).
 // Returns the file's version. A missing, truncated or unparsable file, a wrong format or
 // version is a ModelFormatError.
 int load_model_file(const std::string& path, const std::string& format, int max_version,
                     const std::function<void(const ModelReader& root, int version)>& body);
 
-// Single-model convenience files.
+// Single-model convenience files: formats emotune.ranker, emotune.pca and
+// emotune.strength_regressor, version 1, the model under the key ranker / pca / regressor.
 void save_ranker(const std::string& path, const LinearRanker& r);
 LinearRanker load_ranker(const std::string& path);
 void save_regressor(const std::string& path, const StrengthRegressor& g);

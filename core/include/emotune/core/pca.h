@@ -14,6 +14,7 @@ struct Pca {
   int input_dimension() const { return static_cast<int>(mean.size()); }
   int output_dimension() const { return static_cast<int>(components.cols()); }
   double kept_variance_ratio() const;
+  // Shapes must match (else InvalidArgument).
   Matrix project(const Matrix& X) const;        // n x d -> n x k
   Matrix reconstruct(const Matrix& Y) const;    // n x k -> n x d
   Vector project(const Vector& x) const;
@@ -32,11 +33,14 @@ struct Pca {
 
 // Exactly one of `components` (> 0) or `kept_variance` (in (0, 1]) chooses the dimension;
 // with `kept_variance` the smallest k reaching that share is used. k never exceeds
-// min(n - 1, d) (at least 1).
+// min(n - 1, d) nor the numerical rank of the centred data (directions of zero variance
+// are not determined by the data), and is at least 1: constant data gives one unit
+// component with zero variance. Solved by an eigendecomposition of the d x d covariance,
+// or of the n x n Gram matrix when n < d. Each component's largest entry is positive.
 struct PcaTrainer {
   int components = 0;
   double kept_variance = 0.0;
-  Pca train(const Matrix& X) const;  // throws InvalidArgument on n < 2 or bad settings
+  Pca train(const Matrix& X) const;  // throws InvalidArgument on n < 2, non-finite X or bad settings
 };
 
 }  // namespace emotune

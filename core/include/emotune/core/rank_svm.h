@@ -8,8 +8,9 @@
 namespace emotune {
 
 // A learned linear ranking function r(x) = w . x. Cheap to copy, score with and save.
-// score_mean / score_std are the mean and standard deviation of r over the training
-// samples, so zscore() reports strengths comparable across separately trained rankers.
+// score_mean / score_std are the mean and (sample) standard deviation of r over the
+// training samples that appear in a pair (std floored at 1e-12), so zscore() reports
+// strengths comparable across separately trained rankers.
 struct LinearRanker {
   Vector weights;
   double score_mean = 0.0;

@@ -12,7 +12,10 @@ namespace emotune {
 // file holds either:
 //  - Mlp:    f(s) = W2 tanh(W1 z + b1) + b2 on standardized input z and output
 //            (one hidden tanh layer, the paper's network).
-//  - Linear: f(s) = a + b z (ridge; the fallback for tiny data sets).
+//  - Linear: f(s) = a + b z (ridge; the fallback for tiny data sets), also on
+//            standardized input and output.
+// Standardization uses the sample standard deviation; a constant input or feature
+// column gets std 1 (it standardizes to 0).
 // Outside the training range [s_min, s_max] the map continues linearly with the
 // slope it has at the nearest end (linear tails), so extrapolation never saturates
 // or oscillates; inside, it is the fitted function.
@@ -28,13 +31,13 @@ struct StrengthRegressor {
   Vector b2;
 
   int output_dimension() const { return static_cast<int>(output_mean.size()); }
-  Vector predict(double s) const;
+  Vector predict(double s) const;         // throws InvalidArgument for a non-finite s
   Matrix predict(const Vector& s) const;  // one row per strength
 };
 
 struct RegressorReport {
-  int iterations = 0;
-  double final_mse = 0.0;  // on standardized outputs
+  int iterations = 0;       // accepted LM steps
+  double final_mse = 0.0;   // on standardized outputs
   std::vector<double> mse;  // after each accepted step
 };
 
@@ -43,6 +46,10 @@ struct RegressorReport {
 // seed. The output layer's Jacobian blocks are identical across outputs, so each LM step
 // is solved exactly through a Schur complement over the hidden-layer parameters:
 // cost O(N H^2 + N D H) a step, never a dense (params x params) system.
+// Initial weights: Nguyen-Widrow slopes with centres spread over the input range,
+// random signs and output weights from `seed`. Training stops after max_iterations
+// accepted steps, when the gradient of the mean squared error falls below
+// min_gradient, or when no damping up to mu = 1e10 reduces the error (as trainlm).
 struct MlpRegressorTrainer {
   int hidden_units = 10;
   int max_iterations = 200;
@@ -55,9 +62,11 @@ struct MlpRegressorTrainer {
   StrengthRegressor train(const Vector& s, const Matrix& Y, RegressorReport* report = nullptr) const;
 };
 
-// Ridge regression f(s) = a + b s, for data sets too small for the MLP.
+// Ridge regression f(s) = a + b s, for data sets too small for the MLP. Needs N >= 1
+// (one sample gives a constant map); throws InvalidArgument on a size mismatch or
+// non-finite data.
 struct LinearRegressorTrainer {
-  double ridge = 1e-6;
+  double ridge = 1e-6;  // added to sum z^2 of the standardized strengths
   StrengthRegressor train(const Vector& s, const Matrix& Y) const;
 };
 
