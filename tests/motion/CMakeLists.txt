@@ -1,1 +1,10 @@
 # Tests for motion: see tests/CMakeLists.txt emotune_add_test().
+emotune_add_test(emotune_motion_tests
+  SOURCES
+    test_bvh.cpp
+    test_kinematics.cpp
+    test_motion_io.cpp
+    test_keyframes.cpp
+    test_motion_model.cpp
+    test_motion_full_data.cpp
+  LIBS emotune_motion)

@@ -1,0 +1,67 @@
+// Full-data checks on ../shared/data/mocap (skipped with a message without it).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "emotune/motion/motion.h"
+#include "emotune/motion/motion_evaluation.h"
+#include "emotune/motion/motion_training.h"
+#include "emotune/motion/ptd.h"
+#include "../test_support.h"
+
+using namespace emotune::motion;
+namespace fs = std::filesystem;
+
+TEST(MotionFullData, EveryBandaiFileRoundTripsThroughTheWriter) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  const fs::path mocap = emotune::test::shared_data_dir() / "mocap";
+  const fs::path out = fs::temp_directory_path() / "emotune_roundtrip.bvh";
+  int files = 0;
+  for (const char* set : {"bandai1", "bandai2-energy"}) {
+    for (const auto& entry : fs::directory_iterator(mocap / set)) {
+      if (entry.path().extension() != ".bvh") continue;
+      const Motion m = load_motion(entry.path().string());
+      save_motion(out.string(), m);  // rotations solved from the positions
+      const Motion again = load_motion(out.string());
+      ASSERT_EQ(again.frame_count(), m.frame_count()) << entry.path();
+      EXPECT_LT((again.positions - m.positions).cwiseAbs().maxCoeff(), 1e-4) << entry.path();
+      ++files;
+    }
+  }
+  EXPECT_EQ(files, 53 + 240);
+  fs::remove(out);
+}
+
+TEST(MotionFullData, ReadsTheBmlClip) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  const Motion m = read_ptd((emotune::test::shared_data_dir() / "mocap/bml/ale_walk_nu_1_fin.ptd").string());
+  EXPECT_EQ(m.frame_count(), 1500);
+  EXPECT_TRUE(m.positions.allFinite());
+}
+
+TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  std::vector<LoadFailure> failures;
+  const auto takes =
+      load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+  ASSERT_TRUE(failures.empty());
+  ASSERT_EQ(takes.size(), 240u);
+  const MotionModelTrainer trainer;
+  const auto features = trainer.features(takes);
+  RankingProtocol protocol;
+  protocol.repeats = 1;
+  protocol.pair_fractions = {0.5};
+  protocol.pca_components = {40};
+  for (const auto& r : heldout_ranking(takes, features, *find_emotion_scale("energy"), trainer, protocol))
+    if (r.method == "ranker per-action") {
+      EXPECT_GT(r.accuracy, 0.9) << r.action;
+    }
+  const TrainingResult result = train_motion_models(takes, trainer);
+  ASSERT_EQ(result.models.size(), 4u);
+  for (const auto& m : result.models) {
+    const StrengthResponse r = strength_response(m);
+    EXPECT_TRUE(r.finite) << m.action;
+    EXPECT_LT(r.worst_bone_error, 0.01) << m.action;
+    EXPECT_GT(r.rho_wrist_speed, 0.5) << m.action;
+  }
+}

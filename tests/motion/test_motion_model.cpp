@@ -1,0 +1,150 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "emotune/core/model_io.h"
+#include "emotune/motion/motion_evaluation.h"
+#include "emotune/motion/motion_library.h"
+#include "emotune/motion/motion_training.h"
+#include "synthetic_motion.h"
+
+using namespace emotune::motion;
+
+namespace {
+
+// 8 takes per energy level of one synthetic action, plus 8 per level of a second one.
+std::vector<Take> synthetic_takes() {
+  static const char* styles[] = {"exhausted", "normal", "active"};
+  std::vector<Take> takes;
+  for (const char* action : {"walk", "stroll"})
+    for (int level = 0; level < 3; ++level)
+      for (int i = 0; i < 8; ++i) {
+        const auto bvh = emotune::test::synthetic_walk(level, 100 * level + i + (action[0] == 's' ? 7 : 0), 60 + 5 * i);
+        takes.push_back(make_take(std::string(action) + std::to_string(level) + "_" + std::to_string(i), {action, styles[level]},
+                                  motion_from_bvh(bvh), rotation_channel_statistics(bvh.skeleton, bvh.channels)));
+      }
+  return takes;
+}
+
+const std::vector<Take>& takes() {
+  static const std::vector<Take> t = synthetic_takes();
+  return t;
+}
+
+}  // namespace
+
+TEST(MotionModel, TrainsOrderedStrengthsAndSynthesizes) {
+  const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
+  ASSERT_EQ(result.models.size(), 2u);
+  ASSERT_EQ(result.choices.size(), 1u);
+  EXPECT_EQ(result.choices[0].emotion, "energy");
+  EXPECT_EQ(result.choices[0].measured_actions, 2);
+  const MotionModel& model = result.models[1].action == "walk" ? result.models[1] : result.models[0];
+  EXPECT_EQ(model.action, "walk");
+  EXPECT_EQ(model.ranker_scope, result.choices[0].scope);
+  // Class strengths in order, 0 and 1 on the neutral and strongest means.
+  double sum[3] = {0, 0, 0};
+  for (const auto& t : takes())
+    if (t.action == "walk") sum[find_emotion_scale("energy")->level(t.style)] += model.strength(t.motion) / 8;
+  EXPECT_LT(sum[0], sum[1]);
+  EXPECT_NEAR(sum[1], 0.0, 1e-6);
+  EXPECT_NEAR(sum[2], 1.0, 1e-6);
+
+  const Motion slow = model.synthesize(-0.5), fast = model.synthesize(1.5);
+  EXPECT_TRUE(slow.positions.allFinite());
+  EXPECT_DOUBLE_EQ(fast.frame_rate, 30.0);
+  EXPECT_DOUBLE_EQ(fast.metres_per_unit, 0.01);
+  EXPECT_EQ(fast.skeleton.joint_count(), 11);
+  // More energy: the hips cover more ground per second.
+  const auto hips_speed = [](const Motion& m) { return joint_speeds(m).col(0).mean(); };
+  EXPECT_GT(hips_speed(fast), hips_speed(slow) * 1.3);
+  const StrengthResponse r = strength_response(model);
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.worst_bone_error, 0.01);
+  EXPECT_GT(r.rho_wrist_speed, 0.8);
+  EXPECT_THROW(model.synthesize(1.6), std::out_of_range);
+  EXPECT_THROW(model.synthesize(-0.51), std::out_of_range);
+  EXPECT_THROW(model.synthesize(std::nan("")), std::out_of_range);
+}
+
+TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
+  const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
+  const auto dir = std::filesystem::temp_directory_path() / "emotune_motion_models";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const auto& m : result.models) save_motion_model((dir / (m.emotion + "_" + m.action + ".yml")).string(), m);
+  const MotionLibrary library = MotionLibrary::load(dir.string());
+  ASSERT_EQ(library.models().size(), 2u);
+  EXPECT_EQ(library.actions(), (std::vector<std::string>{"stroll", "walk"}));
+  EXPECT_TRUE(library.has("walk", "energy"));
+  EXPECT_THROW(library.model("walk", "anger"), std::invalid_argument);
+  const MotionModel& original = result.models[0];
+  const Motion a = original.synthesize(0.7);
+  const Motion b = library.synthesize(original.action, "energy", 0.7);
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  EXPECT_LT((a.positions - b.positions).cwiseAbs().maxCoeff(), 1e-6);
+
+  // A truncated copy names the file and the problem.
+  const std::string good = library.models()[0].file;
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(good).rdbuf())), std::istreambuf_iterator<char>());
+  const std::string bad = (dir / "broken.yml").string();
+  std::ofstream(bad) << text.substr(0, text.size() / 2);
+  try {
+    load_motion_model(bad);
+    FAIL();
+  } catch (const emotune::ModelFormatError& e) {
+    EXPECT_EQ(e.file(), bad);
+  }
+  EXPECT_THROW(MotionLibrary::load(dir.string()), emotune::ModelFormatError);
+  EXPECT_THROW(MotionLibrary::load((dir / "none").string()), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MotionModel, RefusesActionWithoutNeutralOrStrongestClass) {
+  std::vector<Take> only_low;
+  for (const auto& t : takes())
+    if (t.style != "active") only_low.push_back(t);
+  const TrainingResult result = train_motion_models(only_low, MotionModelTrainer{});
+  EXPECT_TRUE(result.models.empty());
+  ASSERT_EQ(result.skipped.size(), 2u);
+  EXPECT_NE(result.skipped[0].find("no 'normal' or no 'active' take"), std::string::npos) << result.skipped[0];
+}
+
+TEST(MotionEvaluation, ProtocolsRunOnSyntheticTakes) {
+  const MotionModelTrainer trainer;
+  const auto features = trainer.features(takes());
+  const EmotionScale& energy = *find_emotion_scale("energy");
+  const TakeSplit split = split_half(takes(), energy, 1);
+  EXPECT_EQ(split.train.size(), 24u);
+  EXPECT_EQ(split.test.size(), 24u);
+  RankingProtocol protocol;
+  protocol.repeats = 2;
+  protocol.pair_fractions = {0.3};
+  protocol.pca_components = {10};
+  const auto rows = heldout_ranking(takes(), features, energy, trainer, protocol);
+  ASSERT_EQ(rows.size(), 6u);  // 2 actions x (per-action, pooled, baseline)
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.test_pairs, 48);  // 4 test takes per class: 3 x 16 ordered pairs
+    EXPECT_GT(r.accuracy, 0.9) << r.action << " " << r.method;
+  }
+  const auto loao = leave_one_action_out(takes(), features, energy, trainer);
+  ASSERT_EQ(loao.size(), 6u);
+  EXPECT_EQ(loao.back().action, "all");
+  const auto errors = heldout_synthesis_error(takes(), features, energy, trainer);
+  ASSERT_EQ(errors.size(), 2u);
+  for (const auto& e : errors) {
+    EXPECT_EQ(e.takes, 12);
+    EXPECT_GT(e.model, 0.0);
+    EXPECT_LT(e.model, 0.5);
+  }
+  EXPECT_LT(keyframe_reconstruction_error(takes(), 13), 0.05);
+}
+
+TEST(MotionEvaluation, RidgeBaselineOrdersALinearTrend) {
+  Matrix X(6, 2);
+  X << 0, 1, 1, 0, 2, 1, 3, 0, 4, 1, 5, 0;
+  const Vector s = ridge_scores(X, {0, 0, 1, 1, 2, 2}, X, 0.1);
+  for (int i = 1; i < 6; ++i) EXPECT_GT(s[i], s[i - 1] - 0.2);
+  EXPECT_GT(s[5], s[0]);
+}
