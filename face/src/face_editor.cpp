@@ -58,23 +58,38 @@ cv::Mat FaceEditor::render(double delta) const {
   return render(std::vector<double>(faces_.size(), delta));
 }
 
-cv::Mat FaceEditor::render(const std::vector<double>& deltas) const {
+namespace {
+std::vector<FaceWarp> face_warps(const std::vector<EditorFace>& faces, const std::vector<Landmarks>& moved,
+                                 cv::Size image_size) {
+  if (moved.size() != faces.size()) throw std::invalid_argument("FaceEditor: one landmark set per face needed");
+  std::vector<FaceWarp> warps;
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    warps.push_back(landmark_warp(faces[i].detected.landmarks, moved[i], image_size));
+  return warps;
+}
+}  // namespace
+
+std::vector<Landmarks> FaceEditor::all_moved_landmarks(const std::vector<double>& deltas) const {
   if (deltas.size() != faces_.size())
     throw std::invalid_argument("FaceEditor::render: " + std::to_string(deltas.size()) +
                                 " changes for " + std::to_string(faces_.size()) + " faces");
   std::vector<Landmarks> moved(faces_.size());
   for (std::size_t i = 0; i < faces_.size(); ++i)
     moved[i] = deltas[i] == 0.0 ? faces_[i].detected.landmarks : moved_landmarks(static_cast<int>(i), deltas[i]);
-  return render_landmarks(moved);
+  return moved;
 }
 
+cv::Mat FaceEditor::render(const std::vector<double>& deltas) const { return render_landmarks(all_moved_landmarks(deltas)); }
+
 cv::Mat FaceEditor::render_landmarks(const std::vector<Landmarks>& moved) const {
-  if (moved.size() != faces_.size())
-    throw std::invalid_argument("FaceEditor::render_landmarks: one landmark set per face needed");
-  std::vector<FaceWarp> warps;
-  for (std::size_t i = 0; i < faces_.size(); ++i)
-    warps.push_back(landmark_warp(faces_[i].detected.landmarks, moved[i], photo_.pixels.size()));
-  return warp_faces(photo_.pixels, warps, warp_settings_);
+  return warp_faces(photo_.pixels, face_warps(faces_, moved, photo_.pixels.size()), warp_settings_);
+}
+
+void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output) const {
+  const std::vector<FaceWarp> warps = face_warps(faces_, all_moved_landmarks(deltas), photo_.pixels.size());
+  if (output.size() != photo_.pixels.size() || output.type() != photo_.pixels.type() || output.data == photo_.pixels.data)
+    output = photo_.pixels.clone();
+  warp_faces_into(photo_.pixels, warps, warp_settings_, output);
 }
 
 Photo FaceEditor::edited_photo(const std::vector<double>& deltas) const {

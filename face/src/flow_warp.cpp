@@ -232,21 +232,33 @@ void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& de
 cv::Mat warp_faces(const cv::Mat& image, const std::vector<FaceWarp>& faces,
                    const FlowWarpSettings& settings) {
   cv::Mat output = image.clone();
-  std::vector<cv::Rect> done;
+  warp_faces_into(image, faces, settings, output);
+  return output;
+}
+
+void warp_faces_into(const cv::Mat& image, const std::vector<FaceWarp>& faces,
+                     const FlowWarpSettings& settings, cv::Mat& output) {
+  CV_Assert(output.size() == image.size() && output.type() == image.type() && output.data != image.data);
+  const cv::Rect bounds(cv::Point(0, 0), image.size());
+  // Every face region starts from the input (a reused buffer may hold an older edit).
   for (const FaceWarp& face : faces) {
-    const cv::Rect region = face.region & cv::Rect(cv::Point(0, 0), image.size());
-    if (face.source == face.target || region.empty()) continue;
+    const cv::Rect region = face.region & bounds;
+    if (!region.empty()) image(region).copyTo(output(region));
+  }
+  std::vector<cv::Rect> warped;
+  for (const FaceWarp& face : faces) {
+    const cv::Rect region = face.region & bounds;
+    if (region.empty() || face.source == face.target) continue;
     const cv::Mat coarse = coarse_backward_flow(face, image.size(), settings, image);
     if (coarse.empty() || cv::countNonZero(coarse.reshape(1)) == 0) continue;
     // Where an earlier face's region overlaps, warp what that face already produced.
-    const bool overlaps = std::any_of(done.begin(), done.end(),
+    const bool overlaps = std::any_of(warped.begin(), warped.end(),
                                       [&](const cv::Rect& r) { return (r & region).area() > 0; });
     const cv::Mat source = overlaps ? output(region).clone() : image(region);
     cv::Mat destination = output(region);
     apply_backward_flow(source, dense_flow(coarse, region.size()), destination);
-    done.push_back(region);
+    warped.push_back(region);
   }
-  return output;
 }
 
 }  // namespace emotune

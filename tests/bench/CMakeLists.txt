@@ -11,3 +11,4 @@ function(emotune_add_benchmark name)
 endfunction()
 
 emotune_add_benchmark(bench_core SOURCES bench_core.cpp LIBS emotune_core)
+emotune_add_benchmark(bench_face_edit SOURCES bench_face_edit.cpp LIBS emotune_face)

@@ -93,6 +93,18 @@ TEST(FaceEditor, ConcurrentRendersAgree) {
   for (auto& r : renders) EXPECT_EQ(cv::norm(r.get(), expected, cv::NORM_INF), 0);
 }
 
+TEST(FaceEditor, RenderIntoAReusedBufferEqualsRender) {
+  Photo two = astronaut_photo();
+  cv::hconcat(two.pixels, two.pixels, two.pixels);
+  const FaceEditor editor(two, smile_model(), {astronaut_face(), astronaut_face({512, 0})});
+  cv::Mat buffer;
+  for (const std::vector<double>& deltas : {std::vector<double>{1.5, -1.0}, {0.0, 2.0}, {-0.5, 0.0}, {0.0, 0.0}}) {
+    editor.render_into(deltas, buffer);
+    EXPECT_EQ(cv::norm(buffer, editor.render(deltas), cv::NORM_INF), 0) << deltas[0] << ", " << deltas[1];
+  }
+  EXPECT_EQ(cv::norm(buffer, two.pixels, cv::NORM_INF), 0);
+}
+
 TEST(FaceEditor, WithoutAModelOnlyExplicitLandmarksRender) {
   const FaceEditor editor(astronaut_photo(), nullptr, {astronaut_face()});
   EXPECT_FALSE(editor.has_model());

@@ -60,6 +60,11 @@ class FaceEditor {
   // Each face warped from its detected landmarks to `moved` (one set per face): for
   // displacements that do not come from the model (tests, manual tools).
   cv::Mat render_landmarks(const std::vector<Landmarks>& moved) const;
+  // render(deltas) into `output`, reusing its buffer: when `output` already has the
+  // photo's size and type, only the face regions are rewritten, so everything else must
+  // still hold the photo's pixels (as a previous render_into left it). Otherwise `output`
+  // becomes a copy of the photo first. The fast path for a live slider on large photos.
+  void render_into(const std::vector<double>& deltas, cv::Mat& output) const;
   // render(deltas) with the photo's metadata, ready for write_photo.
   Photo edited_photo(const std::vector<double>& deltas) const;
 
@@ -68,6 +73,7 @@ class FaceEditor {
 
  private:
   void score_faces(std::vector<DetectedFace> faces);
+  std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
 
   Photo photo_;
   std::shared_ptr<const FaceModel> model_;

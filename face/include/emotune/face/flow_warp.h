@@ -67,4 +67,10 @@ void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& de
 cv::Mat warp_faces(const cv::Mat& image, const std::vector<FaceWarp>& faces,
                    const FlowWarpSettings& settings = {});
 
+// As warp_faces, into `output` (the size and type of `image`, not sharing its pixels):
+// writes every face region (warped, or copied from `image` when it does not move) and
+// nothing else, so a buffer reused between calls costs no full-image copy.
+void warp_faces_into(const cv::Mat& image, const std::vector<FaceWarp>& faces,
+                     const FlowWarpSettings& settings, cv::Mat& output);
+
 }  // namespace emotune
