@@ -316,35 +316,42 @@ int load_model_file(const std::string& path, const std::string& format, int max_
   return version;
 }
 
+namespace {
+
+// A file holding one value type under `key`, version 1.
+template <class Model, class Write>
+void save_single(const std::string& path, const char* format, const char* key, const Model& model, Write write) {
+  save_model_file(path, format, 1, [&](cv::FileStorage& fs) { write(fs, key, model); });
+}
+
+template <class Model, class Read>
+Model load_single(const std::string& path, const char* format, const char* key, Read read) {
+  Model out;
+  load_model_file(path, format, 1, [&](const ModelReader& root, int) { out = read(root.child(key)); });
+  return out;
+}
+
+}  // namespace
+
 void save_ranker(const std::string& path, const LinearRanker& r) {
-  save_model_file(path, kRankerFormat, 1, [&](cv::FileStorage& fs) { write_ranker(fs, "ranker", r); });
+  save_single(path, kRankerFormat, "ranker", r, write_ranker);
 }
 
 LinearRanker load_ranker(const std::string& path) {
-  LinearRanker out;
-  load_model_file(path, kRankerFormat, 1, [&](const ModelReader& root, int) { out = read_ranker(root.child("ranker")); });
-  return out;
+  return load_single<LinearRanker>(path, kRankerFormat, "ranker", [](const ModelReader& r) { return read_ranker(r); });
 }
 
 void save_regressor(const std::string& path, const StrengthRegressor& g) {
-  save_model_file(path, kRegressorFormat, 1, [&](cv::FileStorage& fs) { write_regressor(fs, "regressor", g); });
+  save_single(path, kRegressorFormat, "regressor", g, write_regressor);
 }
 
 StrengthRegressor load_regressor(const std::string& path) {
-  StrengthRegressor out;
-  load_model_file(path, kRegressorFormat, 1,
-                  [&](const ModelReader& root, int) { out = read_regressor(root.child("regressor")); });
-  return out;
+  return load_single<StrengthRegressor>(path, kRegressorFormat, "regressor",
+                                        [](const ModelReader& r) { return read_regressor(r); });
 }
 
-void save_pca(const std::string& path, const Pca& p) {
-  save_model_file(path, kPcaFormat, 1, [&](cv::FileStorage& fs) { write_pca(fs, "pca", p); });
-}
+void save_pca(const std::string& path, const Pca& p) { save_single(path, kPcaFormat, "pca", p, write_pca); }
 
-Pca load_pca(const std::string& path) {
-  Pca out;
-  load_model_file(path, kPcaFormat, 1, [&](const ModelReader& root, int) { out = read_pca(root.child("pca")); });
-  return out;
-}
+Pca load_pca(const std::string& path) { return load_single<Pca>(path, kPcaFormat, "pca", read_pca); }
 
 }  // namespace emotune

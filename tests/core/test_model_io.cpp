@@ -44,6 +44,11 @@ class ModelIo : public ::testing::Test {
     write(file, text);
   }
 
+  // Saves `model`, replaces `from` by `to` in the file and expects `load` to refuse it.
+  template <class Save, class Model, class Load>
+  void expect_edit_refused(Save save, const Model& model, Load load, const std::string& name, const std::string& from,
+                           const std::string& to, const std::string& field, const std::string& problem);
+
   fs::path dir_;
 };
 
@@ -117,6 +122,16 @@ void expect_refused(Load load, const std::string& file, const std::string& field
       EXPECT_NE(what.find(problem), std::string::npos) << what;
     }
   }
+}
+
+template <class Save, class Model, class Load>
+void ModelIo::expect_edit_refused(Save save, const Model& model, Load load, const std::string& name,
+                                  const std::string& from, const std::string& to, const std::string& field,
+                                  const std::string& problem) {
+  const std::string file = path(name);
+  save(file, model);
+  edit(file, from, to);
+  expect_refused(load, file, field, problem);
 }
 
 TEST_F(ModelIo, RankerRoundTripIsExactInYamlAndJson) {
@@ -225,16 +240,12 @@ TEST_F(ModelIo, WrongFormatOrVersionIsRefused) {
 }
 
 TEST_F(ModelIo, WrongShapeIsRefused) {
-  const std::string file = path("g.yml");
-  save_regressor(file, sample_mlp());
-  edit(file, "output_dimension: 6", "output_dimension: 5");
-  expect_refused(load_regressor, file, "regressor.output_mean", "expected 5 values, found 6");
-  save_regressor(file, sample_mlp());
-  edit(file, "rows: 6", "rows: 3");
-  expect_refused(load_regressor, file, "regressor.W2", "expected shape 6x4, found 3x4");
-  save_regressor(file, sample_mlp());
-  edit(file, "hidden_units: 4", "hidden_units: 3");
-  expect_refused(load_regressor, file, "regressor.W1", "expected 3 values, found 4");
+  expect_edit_refused(save_regressor, sample_mlp(), load_regressor, "g.yml", "output_dimension: 6",
+                      "output_dimension: 5", "regressor.output_mean", "expected 5 values, found 6");
+  expect_edit_refused(save_regressor, sample_mlp(), load_regressor, "g.yml", "rows: 6", "rows: 3", "regressor.W2",
+                      "expected shape 6x4, found 3x4");
+  expect_edit_refused(save_regressor, sample_mlp(), load_regressor, "g.yml", "hidden_units: 4", "hidden_units: 3",
+                      "regressor.W1", "expected 3 values, found 4");
   // A model for other features than the caller's.
   save_ranker(path("r.yml"), sample_ranker());
   expect_refused(
@@ -246,10 +257,8 @@ TEST_F(ModelIo, WrongShapeIsRefused) {
 }
 
 TEST_F(ModelIo, MissingFieldsAreRefused) {
-  const std::string file = path("r.yml");
-  save_ranker(file, sample_ranker());
-  edit(file, "score_std", "score_spread");
-  expect_refused(load_ranker, file, "ranker.score_std", "missing");
+  expect_edit_refused(save_ranker, sample_ranker(), load_ranker, "r.yml", "score_std", "score_spread",
+                      "ranker.score_std", "missing");
   save_pca(path("p.yml"), [] {
     Pca p;
     p.mean = Vector::Zero(2);
@@ -274,12 +283,10 @@ TEST_F(ModelIo, NonFiniteAndMistypedValuesAreRefused) {
     write(file, broken);
     expect_refused(load_ranker, file, "ranker.weights", "value 0");
   }
-  save_ranker(file, sample_ranker());
-  edit(file, "score_mean: ", "score_mean: .nan #");
-  expect_refused(load_ranker, file, "ranker.score_mean", "not finite");
-  save_ranker(file, sample_ranker());
-  edit(file, "score_std: ", "score_std: -");
-  expect_refused(load_ranker, file, "ranker.score_std", "positive");
+  expect_edit_refused(save_ranker, sample_ranker(), load_ranker, "r.yml", "score_mean: ", "score_mean: .nan #",
+                      "ranker.score_mean", "not finite");
+  expect_edit_refused(save_ranker, sample_ranker(), load_ranker, "r.yml", "score_std: ", "score_std: -",
+                      "ranker.score_std", "positive");
 }
 
 TEST_F(ModelIo, SavingIsAtomicAndRefusesNonFiniteModels) {
