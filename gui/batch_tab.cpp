@@ -107,6 +107,7 @@ BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   jobs_->setRange(1, std::max(1, QThread::idealThreadCount() * 2));
   jobs_->setValue(std::max(1, QThread::idealThreadCount()));
   jobs_->setToolTip(tr("Photos edited at once"));
+  jobs_->setMaximumWidth(90);
 
   start_ = new QPushButton(tr("Start"), this);
   start_->setDefault(true);

@@ -57,7 +57,7 @@ MainWindow::MainWindow(const QString& photo, QWidget* parent) : QMainWindow(pare
 
   connect(photo_tab_, &PhotoTab::status_message, this, [this](const QString& text) { statusBar()->showMessage(text, 6000); });
   connect(photo_tab_, &PhotoTab::photo_opened, this, [this](const QString& file) {
-    add_recent(file);
+    if (QFileInfo(file) != QFileInfo(resource_path("samples/astronaut.png"))) add_recent(file);
     setWindowFilePath(file);
     setWindowTitle(tr("%1 — Emotune Studio").arg(QFileInfo(file).fileName()));
     update_actions();
@@ -65,20 +65,28 @@ MainWindow::MainWindow(const QString& photo, QWidget* parent) : QMainWindow(pare
   connect(photo_tab_, &PhotoTab::photo_changed, this, &MainWindow::update_actions);
   connect(tabs_, &QTabWidget::currentChanged, this, &MainWindow::update_actions);
 
-  // Models load off the UI thread; the photo waits for them (its faces need the detector).
+  // Models load off the UI thread; the first photo opens once they are there.
+  connect(models_, &ModelStore::loaded, this, &MainWindow::update_status);
+  connect(motion_tab_, &MotionTab::library_loaded, this, &MainWindow::update_status);
   const QString first = photo.isEmpty() ? resource_path("samples/astronaut.png") : photo;
-  connect(models_, &ModelStore::loaded, this, [this, first] {
-    QString text = tr("Ready");
-    if (!models_->face_error().isEmpty()) text = tr("Ready — face editing unavailable: %1").arg(models_->face_error());
-    status_->setText(text);
-    if (!first.isEmpty()) open_photo(first);
-  });
+  if (!first.isEmpty()) photo_tab_->open(first);
   models_->start_loading();
   motion_tab_->start_loading();
   update_actions();
 }
 
 MainWindow::~MainWindow() = default;
+
+void MainWindow::update_status() {
+  if (!models_->is_loaded() || !motion_tab_->loading_finished()) {
+    status_->setText(tr("Loading models…"));
+    return;
+  }
+  QStringList missing;
+  if (!models_->face_model()) missing << tr("photo editing unavailable: %1").arg(models_->face_error());
+  if (!motion_tab_->is_loaded()) missing << tr("no motion models");
+  status_->setText(missing.isEmpty() ? tr("Ready") : tr("Ready — %1").arg(missing.join("; ")));
+}
 
 void MainWindow::build_menus() {
   QMenu* file = menuBar()->addMenu(tr("&File"));

@@ -44,6 +44,7 @@ class MainWindow : public QMainWindow {
   void add_recent(const QString& file);
   void show_about();
   void update_actions();
+  void update_status();
 
   ModelStore* models_;
   QTabWidget* tabs_;

@@ -78,7 +78,7 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
   strength_->set_value(1.0);
   strength_->setToolTip(tr("0 = the neutral takes, 1 = the strongest style the model was trained on"));
-  compare_ = new QCheckBox(tr("Compare with"), this);
+  compare_ = new QCheckBox(tr("Compare with a second strength"), this);
   compare_strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
   compare_strength_->set_value(0.0);
   compare_strength_->setEnabled(false);
@@ -112,7 +112,8 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   form->addRow(tr("Action"), action_);
   form->addRow(tr("Emotion"), emotion_);
   form->addRow(tr("Strength"), strength_);
-  form->addRow(compare_, compare_strength_);
+  form->addRow(compare_);
+  form->addRow(tr("Second"), compare_strength_);
   auto* side = new QVBoxLayout;
   side->addLayout(form);
   side->addWidget(trajectories_);
@@ -120,7 +121,7 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   side->addStretch(1);
   auto* side_widget = new QWidget(this);
   side_widget->setLayout(side);
-  side_widget->setFixedWidth(340);
+  side_widget->setFixedWidth(360);
 
   auto* transport = new QHBoxLayout;
   transport->addWidget(play_);
@@ -171,6 +172,7 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   connect(&timer_, &QTimer::timeout, this, &MotionTab::tick);
   connect(&loader_, &QFutureWatcher<std::shared_ptr<Loaded>>::finished, this, [this] {
     const auto loaded = loader_.result();
+    loading_finished_ = true;
     if (!loaded->library) {
       message_->show_error(tr("No motion models: %1").arg(loaded->error));
       emit library_loaded();
@@ -214,7 +216,7 @@ void MotionTab::fill_emotions() {
     emotion_->clear();
     for (const std::string& e : library_->emotions(action_->currentText().toStdString()))
       emotion_->addItem(QString::fromStdString(e));
-    const int keep = emotion_->findText(previous);
+    const int keep = emotion_->findText(previous.isEmpty() ? QStringLiteral("happiness") : previous);
     emotion_->setCurrentIndex(keep >= 0 ? keep : 0);
   }
   resynthesize();

@@ -39,6 +39,7 @@ class MotionTab : public QWidget {
   // Loads the shipped motion models off the UI thread; library_loaded() follows.
   void start_loading();
   bool is_loaded() const { return library_ != nullptr; }
+  bool loading_finished() const { return loading_finished_; }  // loaded or failed
 
   void set_action(const QString& action);
   void set_emotion(const QString& emotion);
@@ -85,6 +86,7 @@ class MotionTab : public QWidget {
   QTimer timer_;
   QElapsedTimer clock_;
   double time_ = 0.0;
+  bool loading_finished_ = false;
 };
 
 }  // namespace emotune::studio

@@ -1,6 +1,13 @@
 #include "skeleton_clip.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace emotune::studio {
+
+int SkeletonClip::frame_at(double seconds) const {
+  return std::clamp(int(std::lround(seconds * fps)), 0, std::max(0, frame_count() - 1));
+}
 
 std::vector<double> joint_speeds(const SkeletonClip& clip, int joint) {
   std::vector<double> speeds;

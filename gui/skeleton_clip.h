@@ -15,6 +15,8 @@ struct SkeletonClip {
 
   int frame_count() const { return int(frames.size()); }
   double duration() const { return frames.empty() ? 0.0 : (frames.size() - 1) / fps; }
+  // The frame shown at `seconds` from the start: the nearest, the last one once it has ended.
+  int frame_at(double seconds) const;
 };
 
 // Speed of joint `joint` at each frame (metres per second, forward differences; the last

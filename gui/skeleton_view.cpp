@@ -48,12 +48,20 @@ void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
   const bool was_empty = clips_.empty();
   clips_ = std::move(clips);
   hand_speeds_.clear();
-  max_speed_ = 1e-6;
+  std::vector<double> all;
   for (const SkeletonClip& clip : clips_) {
     for (int joint : {clip.left_hand, clip.right_hand}) {
       hand_speeds_.push_back(joint_speeds(clip, joint));
-      for (double s : hand_speeds_.back()) max_speed_ = std::max(max_speed_, s);
+      all.insert(all.end(), hand_speeds_.back().begin(), hand_speeds_.back().end());
     }
+  }
+  // The colour scale tops out at the 98th percentile over all shown clips (one scale, so
+  // strengths compare), so that a few spikes do not turn everything else blue.
+  max_speed_ = 1e-6;
+  if (!all.empty()) {
+    auto top = all.begin() + std::ptrdiff_t(0.98 * double(all.size() - 1));
+    std::nth_element(all.begin(), top, all.end());
+    max_speed_ = std::max(max_speed_, *top);
   }
   if (was_empty) reset_camera();
   update();
@@ -149,8 +157,7 @@ void SkeletonView::paintGL() {
     const SkeletonClip& clip = clips_[c];
     if (clip.frames.empty()) continue;
     const QVector3D offset = clip_offset(c);
-    const int frame = std::clamp(int(std::lround(time_ * clip.fps)), 0, clip.frame_count() - 1);
-    const auto& pose = clip.frames[frame];
+    const auto& pose = clip.frames[clip.frame_at(time_)];
     for (size_t j = 0; j < pose.size() && j < clip.parents.size(); ++j) {
       add_sphere(pose[j] + offset, 0.025, QColor(230, 230, 235));
       if (clip.parents[j] < 0) continue;
@@ -191,18 +198,21 @@ void SkeletonView::paintGL() {
     if (clips_[c].frames.empty()) continue;
     QPointF s;
     double d;
-    const QVector3D top = QVector3D(clip_offset(c).x(), 2.1f, clips_[c].frames.front()[0].z());
-    if (project(top, &s, &d)) painter.drawText(QRectF(s.x() - 100, s.y() - 20, 200, 20), Qt::AlignCenter, clips_[c].label);
+    const auto& pose = clips_[c].frames[clips_[c].frame_at(time_)];
+    float head = 0;
+    for (const QVector3D& p : pose) head = std::max(head, p.y());
+    const QVector3D top = QVector3D(pose[0].x(), head + 0.15f, pose[0].z()) + clip_offset(c);  // above the figure
+    if (project(top, &s, &d)) painter.drawText(QRectF(s.x() - 100, s.y() - 20, 200, 20), Qt::AlignHCenter | Qt::AlignBottom, clips_[c].label);
   }
   if (trajectories_ && !clips_.empty()) {
     const QRectF bar(width() - 190, height() - 30, 150, 10);
     QLinearGradient legend(bar.topLeft(), bar.topRight());
     for (int i = 0; i <= 10; ++i) legend.setColorAt(i / 10.0, speed_colour(i / 10.0));
     painter.fillRect(bar, legend);
-    painter.drawText(QRectF(bar.left() - 60, bar.top() - 4, 56, 18), Qt::AlignRight, tr("hand speed"));
+    painter.drawText(QRectF(bar.left() - 110, bar.top() - 4, 104, 18), Qt::AlignRight, tr("hand speed"));
     painter.drawText(QRectF(bar.left(), bar.bottom() + 1, 40, 16), Qt::AlignLeft, QStringLiteral("0"));
     painter.drawText(QRectF(bar.right() - 80, bar.bottom() + 1, 80, 16), Qt::AlignRight,
-                     tr("%1 m/s").arg(max_speed_, 0, 'f', 1));
+                     tr("≥ %1 m/s").arg(max_speed_, 0, 'f', 1));
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "emotune/motion/motion.h"
 #include "main_window.h"
+#include "model_store.h"
 #include "motion_tab.h"
 #include "skeleton_view.h"
 #include "studio_test_support.h"
@@ -51,6 +52,7 @@ void MotionTabTest::initTestCase() {
   QTRY_VERIFY_WITH_TIMEOUT(loaded.count() == 1 || tab_->is_loaded(), kTimeoutMs);
   QVERIFY2(tab_->is_loaded(), qPrintable(tab_->message()));
   QTRY_VERIFY_WITH_TIMEOUT(tab_->frame_count() > 1 && !tab_->synthesis_busy(), kTimeoutMs);
+  QTRY_VERIFY_WITH_TIMEOUT(window_->models()->is_loaded(), kTimeoutMs);  // all start-up work done
 }
 
 void MotionTabTest::steps_frames() {

@@ -1,5 +1,7 @@
 // Photo tab: open the sample, move the slider, the preview changes inside the face region
 // only; dragging drops stale previews; undo; save; clear messages for bad input.
+#include <QComboBox>
+#include <QPainter>
 #include <QSignalSpy>
 #include <cstring>
 #include <QSlider>
@@ -53,6 +55,7 @@ class PhotoTabTest : public QObject {
   void slider_changes_only_the_face();
   void dragging_shows_the_newest_value();
   void undo_redo_and_save();
+  void each_face_edits_separately();
   void unreadable_and_faceless_photos();
   void cleanupTestCase() { window_.reset(); }
 
@@ -158,6 +161,38 @@ void PhotoTabTest::undo_redo_and_save() {
   tab_->undo_stack()->setClean();  // so opening the next photo does not ask
 }
 
+void PhotoTabTest::each_face_edits_separately() {
+  // The sample twice, side by side: two faces.
+  const QImage sample(test::sample_photo());
+  QImage pair(2 * sample.width(), sample.height(), QImage::Format_RGB888);
+  {
+    QPainter painter(&pair);
+    painter.drawImage(0, 0, sample);
+    painter.drawImage(sample.width(), 0, sample);
+  }
+  const QString file = dir_.filePath("two.png");
+  QVERIFY(pair.save(file));
+  window_->open_photo(file);
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->file().endsWith("two.png"), kTimeoutMs);
+  QCOMPARE(tab_->view()->faces().size(), 2);
+  QVERIFY(tab_->face_picker()->isVisibleTo(tab_));
+  const QVector<FaceOverlay> faces = tab_->view()->faces();
+  const int right = faces[0].box.center().x() > faces[1].box.center().x() ? 0 : 1;
+  tab_->set_delta(right, 1.5);
+  wait_idle();
+  QCOMPARE(tab_->face_picker()->currentIndex(), right);
+  const QImage before = tab_->view()->original().convertToFormat(QImage::Format_RGB888);
+  const QImage after = tab_->view()->edited().convertToFormat(QImage::Format_RGB888);
+  int left_changed = 0, right_changed = 0;
+  for (int y = 0; y < before.height(); ++y)
+    for (int x = 0; x < before.width(); ++x)
+      if (before.pixel(x, y) != after.pixel(x, y)) (x < sample.width() ? left_changed : right_changed)++;
+  qInfo("two faces, right one edited: %d pixels changed on the left half, %d on the right", left_changed, right_changed);
+  QCOMPARE(left_changed, 0);
+  QVERIFY(right_changed > 100);
+  tab_->undo_stack()->setClean();
+}
+
 void PhotoTabTest::unreadable_and_faceless_photos() {
   const QString broken = dir_.filePath("broken.jpg");
   {
@@ -168,7 +203,7 @@ void PhotoTabTest::unreadable_and_faceless_photos() {
   window_->open_photo(broken);
   QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("broken.jpg") && !tab_->message().contains("Opening"), kTimeoutMs);
   qInfo("unreadable: %s", qPrintable(tab_->message()));
-  QVERIFY(tab_->file().endsWith("astronaut.png"));  // the open photo stays
+  QVERIFY(tab_->file().endsWith("two.png"));  // the open photo stays
 
   const QString blank = dir_.filePath("blank.png");
   QImage grey(320, 240, QImage::Format_RGB888);
