@@ -148,86 +148,111 @@ SparseMatrix laplacian(const std::vector<RankPair>& pairs, Eigen::Index n) {
   return L;
 }
 
-// Preconditioner for the Newton systems I + 2C X^T L X: the same matrix with L replaced
-// by the Laplacian of the complete graph scaled to the pairs' mean degree,
-// I + beta Xc^T Xc (Xc = centred X). It captures the scales and correlations of the
-// features, which is what slows plain CG down (e.g. on PCA components). Factorized once
-// per training run: d x d Cholesky when d <= n, otherwise through the n x n Gram
-// matrix with the Woodbury identity.
-class CenteredGramPreconditioner {
+// Newton steps are found in one of two spaces: on w directly (d <= n), or, when d > n,
+// on coefficients a with w = X^T a (w stays in the row space of X), through the n x n
+// Gram matrix K = X X^T: the Hessian acts on coefficients as a -> a + 2C L K a. In
+// either space the step is solved exactly (a factorization) or by preconditioned CG.
+struct Strategy {
+  bool gram = false;
+  bool iterative = false;
+};
+
+// The cheapest strategy for this size, from rough operation counts for a whole run
+// (about 5 exact Newton steps, or 60 preconditioned CG steps in all).
+Strategy choose_strategy(double n, double d, double pairs, RankSvmTrainer::Solver solver) {
+  const double primal_exact = 5.0 * ((n + 2.0 * pairs) * d + n * d * d + d * d * d / 3.0);
+  const double gram_exact = n * n * d / 2.0 + 5.0 * (5.0 / 3.0 * n * n * n + (n + 2.0 * pairs) * n);
+  const bool gram_space = d > n;
+  const double iterative = gram_space ? n * n * d / 2.0 + n * n * n / 3.0 + 60.0 * (3.0 * n * n + 4.0 * pairs)
+                                      : n * d * d / 2.0 + d * d * d / 3.0 + 60.0 * (4.0 * n * d + 4.0 * pairs + 2.0 * d * d);
+  const Strategy exact{gram_exact < primal_exact, false};
+  switch (solver) {
+    case RankSvmTrainer::Solver::Exact: return exact;
+    case RankSvmTrainer::Solver::ConjugateGradients: return Strategy{gram_space, true};
+    case RankSvmTrainer::Solver::Automatic: break;
+  }
+  return std::min(primal_exact, gram_exact) <= iterative ? exact : Strategy{gram_space, true};
+}
+
+// Preconditioner for the Newton systems: the Hessian with L replaced by the Laplacian of
+// the complete graph scaled to the pairs' mean degree, I + beta Xc^T Xc (Xc = centred
+// X). It captures the scales and correlations of the features, which is what slows
+// plain CG down (e.g. on PCA components). Factorized once per training run: the d x d
+// matrix in w space; in coefficient space, by the Woodbury identity,
+// M^-1 X^T r = X^T (r - beta J S^-1 J K r) with J the centring and S = I + beta J K J.
+class CentredPreconditioner {
  public:
-  CenteredGramPreconditioner(const Matrix& X, double beta) : beta_(beta), centred_(X.rowwise() - X.colwise().mean()) {
-    const Eigen::Index n = X.rows(), d = X.cols();
-    woodbury_ = d > n;
-    Matrix S = woodbury_ ? Matrix::Identity(n, n) : Matrix::Identity(d, d);
-    if (woodbury_)
-      S.selfadjointView<Eigen::Lower>().rankUpdate(centred_, beta);
-    else
-      S.selfadjointView<Eigen::Lower>().rankUpdate(centred_.transpose(), beta);
+  // w space
+  CentredPreconditioner(const Matrix& X, double beta) : beta_(beta) {
+    const Matrix centred = X.rowwise() - X.colwise().mean();
+    Matrix S = Matrix::Identity(X.cols(), X.cols());
+    S.selfadjointView<Eigen::Lower>().rankUpdate(centred.transpose(), beta);
     cholesky_.compute(S);  // reads the lower triangle
   }
+  // coefficient space, from the Gram matrix
+  CentredPreconditioner(double beta, const Matrix& K) : beta_(beta), gram_(true) {
+    const Vector row_means = K.rowwise().mean();
+    Matrix S = (K.rowwise() - row_means.transpose()).colwise() - row_means;
+    S.array() += row_means.mean();  // S = J K J
+    S *= beta;
+    S.diagonal().array() += 1.0;
+    cholesky_.compute(S);
+  }
 
-  Vector apply(const Vector& r) const {
-    if (!woodbury_) return cholesky_.solve(r);
-    // (I + beta Xc^T Xc)^-1 = I - beta Xc^T (I + beta Xc Xc^T)^-1 Xc
-    const Vector inner = cholesky_.solve(centred_ * r);
-    return r - beta_ * (centred_.transpose() * inner);
+  // r is a gradient in w space, or a coefficient vector with Kr = K r.
+  Vector apply(const Vector& r, const Vector& Kr) const {
+    if (!gram_) return cholesky_.solve(r);
+    const Vector inner = cholesky_.solve(Vector(Kr.array() - Kr.mean()));
+    return r - beta_ * Vector(inner.array() - inner.mean());
   }
 
  private:
   double beta_;
-  Matrix centred_;
-  bool woodbury_ = false;
+  bool gram_ = false;
   Eigen::LLT<Matrix> cholesky_;
 };
 
-// Solves (I + 2C X^T L X) s = b to relative residual `tolerance` by preconditioned
-// conjugate gradients on Hessian-vector products (hand-written: Eigen's CG needs a
-// sparse or wrapped operator type, more code than the loop). Returns the CG steps.
-int conjugate_gradients(const Matrix& X, const std::vector<RankPair>& active, double C,
-                        const CenteredGramPreconditioner& preconditioner, const Vector& b, double tolerance,
+// Preconditioned conjugate gradients for the Newton system H s = b, on Hessian-vector
+// products (hand-written: Eigen's CG needs a sparse or wrapped operator type, more code
+// than the loop). In coefficient space (K given) inner products are taken in the
+// metric K, i.e. between the w-space vectors X^T a. Stops at relative residual
+// `tolerance`; returns the number of CG steps.
+int conjugate_gradients(const Matrix& X, const Matrix* K, const std::vector<RankPair>& active, double C,
+                        const CentredPreconditioner& preconditioner, const Vector& b, double tolerance,
                         int max_steps, Vector& s) {
+  const Eigen::Index n = X.rows();
+  auto metric = [&](const Vector& v) { return K ? Vector(*K * v) : v; };  // K v, or v in w space
+  Vector scores(n), Lscores(n), Hp;
+  // Hessian-vector product: p + 2C X^T L X p (w space) or p + 2C L K p (coefficients).
+  auto hessian_times = [&](const Vector& p, const Vector& Kp) {
+    scores.noalias() = K ? Kp : Vector(X * p);
+    apply_laplacian(active, scores, Lscores);
+    if (K) return Vector(p + (2.0 * C) * Lscores);
+    return Vector(p + (2.0 * C) * (X.transpose() * Lscores));
+  };
   s.setZero(b.size());
-  Vector r = b, z = preconditioner.apply(r), p = z, Hp(b.size()), u(X.rows()), Lu(X.rows());
-  double rz = r.dot(z);
-  const double stop = tolerance * tolerance * b.squaredNorm();
+  Vector r = b, Kr = metric(r);
+  Vector z = preconditioner.apply(r, Kr), p = z;
+  double rz = Kr.dot(z);
+  const double stop = tolerance * tolerance * Kr.dot(r);
   int step = 0;
-  while (step < max_steps && r.squaredNorm() > stop) {
-    u.noalias() = X * p;
-    apply_laplacian(active, u, Lu);
-    Hp.noalias() = X.transpose() * Lu;
-    Hp = p + (2.0 * C) * Hp;
-    const double pHp = p.dot(Hp);
+  while (step < max_steps) {
+    const Vector Kp = metric(p);
+    Hp = hessian_times(p, Kp);
+    const double pHp = Kp.dot(Hp);
     if (!(pHp > 0.0)) break;  // rounding only: H is positive definite
     const double alpha = rz / pHp;
     s += alpha * p;
     r -= alpha * Hp;
-    z = preconditioner.apply(r);
-    const double rz_next = r.dot(z);
+    Kr = metric(r);
+    ++step;
+    if (Kr.dot(r) <= stop) break;
+    z = preconditioner.apply(r, Kr);
+    const double rz_next = Kr.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
-    ++step;
   }
   return step;
-}
-
-enum class Path { Primal, Gram, Iterative };
-
-// The cheapest way to get Newton steps for this size, from rough operation counts for a
-// whole run (about 5 exact Newton steps, or 60 preconditioned CG steps in all).
-Path choose_path(double n, double d, double pairs, RankSvmTrainer::Solver solver) {
-  const double small = std::min(n, d), large = std::max(n, d);
-  const double primal = 5.0 * ((n + 2.0 * pairs) * d + n * d * d + d * d * d / 3.0);
-  const double gram = n * n * d / 2.0 + 5.0 * (5.0 / 3.0 * n * n * n + (n + 2.0 * pairs) * n);
-  const double iterative =
-      small * small * large / 2.0 + small * small * small / 3.0 + 60.0 * (4.0 * n * d + 4.0 * pairs + 2.0 * small * small);
-  const Path exact = primal <= gram ? Path::Primal : Path::Gram;
-  switch (solver) {
-    case RankSvmTrainer::Solver::Exact: return exact;
-    case RankSvmTrainer::Solver::ConjugateGradients: return Path::Iterative;
-    case RankSvmTrainer::Solver::Automatic: break;
-  }
-  return std::min(primal, gram) <= iterative ? exact : Path::Iterative;
 }
 
 void validate(const Matrix& X, const PairSet& pairs, double C) {
@@ -273,21 +298,21 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
   validate(X, pairs, C);
   const Eigen::Index n = X.rows(), d = X.cols();
   const PairLoss loss(pairs, C);
-  const Path path = choose_path(static_cast<double>(n), static_cast<double>(d), static_cast<double>(pairs.size()), solver);
+  const Strategy strategy =
+      choose_strategy(static_cast<double>(n), static_cast<double>(d), static_cast<double>(pairs.size()), solver);
 
-  // The Gram path runs Newton on alpha with w = X^T alpha (w stays in the row space of
-  // X) and the n x n matrix K = X X^T; the others on w. None forms the pair differences.
   Matrix K;
-  if (path == Path::Gram) {
+  if (strategy.gram) {
     K.setZero(n, n);
     K.selfadjointView<Eigen::Lower>().rankUpdate(X);
     K = K.selfadjointView<Eigen::Lower>();
   }
-  Vector w = Vector::Zero(d), alpha = Vector::Zero(path == Path::Gram ? n : 0);
+  // w, or the coefficients a of w = X^T a; f = X w are the training scores.
+  Vector coefficients = Vector::Zero(strategy.gram ? n : d);
   Vector f = Vector::Zero(n), g(n), fd(n), step;
   double ww = 0.0, first_gradient_norm = 0.0;
   std::vector<RankPair> active, previous_active;
-  std::unique_ptr<CenteredGramPreconditioner> preconditioner;
+  std::unique_ptr<CentredPreconditioner> preconditioner;
 
   RankSvmReport local;
   RankSvmReport& out = report ? *report : local;
@@ -300,23 +325,19 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
     loss.linearize(f, g, active);
     // The last full exact Newton step minimised the quadratic of its active set; if the
     // set did not change, that is the optimum.
-    if (path != Path::Iterative && iteration > 0 && std::abs(last_step - 1.0) < 1e-9 && active == previous_active) {
+    if (!strategy.iterative && iteration > 0 && std::abs(last_step - 1.0) < 1e-9 && active == previous_active) {
       out.converged = true;
       break;
     }
-    double wd = 0.0, dd = 0.0;
-    if (path == Path::Gram) {
-      // (I + 2C L K) delta = -(alpha + 2C g) gives the Newton direction X^T delta.
-      Matrix M = (2.0 * C) * (laplacian(active, n) * K);
-      M.diagonal().array() += 1.0;
-      step = M.partialPivLu().solve(-(alpha + (2.0 * C) * g));
-      fd.noalias() = K * step;
-      wd = alpha.dot(fd);
-      dd = step.dot(fd);
-    } else {
-      const Vector gradient = w + (2.0 * C) * (X.transpose() * g);
-      if (path == Path::Primal) {
-        // (I + 2C X^T L X) d = -gradient, factorized.
+    // The gradient: w + 2C X^T g, or as coefficients a + 2C g.
+    const Vector gradient = strategy.gram ? Vector(coefficients + (2.0 * C) * g)
+                                          : Vector(coefficients + (2.0 * C) * (X.transpose() * g));
+    if (!strategy.iterative) {
+      if (strategy.gram) {  // (I + 2C L K) delta = -gradient
+        Matrix M = (2.0 * C) * (laplacian(active, n) * K);
+        M.diagonal().array() += 1.0;
+        step = M.partialPivLu().solve(-gradient);
+      } else {  // (I + 2C X^T L X) delta = -gradient
         Matrix H(d, d);
         const Matrix LX = laplacian(active, n) * X;
         H.noalias() = (2.0 * C) * (X.transpose() * LX);
@@ -326,31 +347,41 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
           step = cholesky.solve(-gradient);
         else  // rounding made the (positive definite) Hessian look indefinite
           step = H.ldlt().solve(-gradient);
-      } else {
-        // Truncated Newton: solve only as accurately as the gradient is small
-        // (forcing term sqrt(|g| / |g0|), capped at 0.1), for superlinear convergence.
-        const double gradient_norm = gradient.norm();
-        if (iteration == 0) first_gradient_norm = gradient_norm;
-        if (gradient_norm <= 1e-14 * first_gradient_norm) {
-          out.converged = true;
-          break;
-        }
-        const double forcing = std::min(0.1, std::sqrt(gradient_norm / first_gradient_norm));
-        const int max_steps = static_cast<int>(std::max<Eigen::Index>(50, std::min<Eigen::Index>(2 * d, 1000)));
-        if (!preconditioner) {  // mean degree of the first (largest) active set
-          const double mean_degree = 2.0 * static_cast<double>(active.size()) / static_cast<double>(n);
-          preconditioner = std::make_unique<CenteredGramPreconditioner>(X, 2.0 * C * mean_degree);
-        }
-        out.cg_iterations += conjugate_gradients(X, active, C, *preconditioner, -gradient, forcing, max_steps, step);
       }
+    } else {
+      // Truncated Newton: solve only as accurately as the gradient is small (forcing
+      // term sqrt(|g| / |g0|), capped at 0.1), for superlinear convergence.
+      const double gradient_norm =
+          std::sqrt(strategy.gram ? std::max(0.0, gradient.dot(K * gradient)) : gradient.squaredNorm());
+      if (iteration == 0) first_gradient_norm = gradient_norm;
+      if (gradient_norm <= 1e-14 * first_gradient_norm) {
+        out.converged = true;
+        break;
+      }
+      const double forcing = std::min(0.1, std::sqrt(gradient_norm / first_gradient_norm));
+      if (!preconditioner) {  // scaled to the mean degree of the first (largest) active set
+        const double beta = 2.0 * C * 2.0 * static_cast<double>(active.size()) / static_cast<double>(n);
+        preconditioner = strategy.gram ? std::make_unique<CentredPreconditioner>(beta, K)
+                                       : std::make_unique<CentredPreconditioner>(X, beta);
+      }
+      const int max_steps = static_cast<int>(std::max<Eigen::Index>(50, std::min<Eigen::Index>(2 * d, 1000)));
+      out.cg_iterations += conjugate_gradients(X, strategy.gram ? &K : nullptr, active, C, *preconditioner,
+                                               -gradient, forcing, max_steps, step);
+    }
+    // Scores along the step and the inner products the line search needs.
+    double wd = 0.0, dd = 0.0;
+    if (strategy.gram) {
+      fd.noalias() = K * step;
+      wd = coefficients.dot(fd);
+      dd = step.dot(fd);
+    } else {
       fd.noalias() = X * step;
-      wd = w.dot(step);
+      wd = coefficients.dot(step);
       dd = step.squaredNorm();
     }
     const double t = loss.line_search(f, fd, ww, wd, dd);
-    Vector& coefficients = path == Path::Gram ? alpha : w;
     const Vector next_coefficients = coefficients + t * step, next_f = f + t * fd;
-    const double next_ww = path == Path::Gram ? next_coefficients.dot(next_f) : next_coefficients.squaredNorm();
+    const double next_ww = strategy.gram ? next_coefficients.dot(next_f) : next_coefficients.squaredNorm();
     const double next = 0.5 * next_ww + loss.value(next_f);
     if (!(next <= objective)) {  // only rounding at the optimum: keep the better point
       out.converged = true;
@@ -372,7 +403,7 @@ LinearRanker RankSvmTrainer::train(const Matrix& X, const PairSet& pairs, RankSv
   }
 
   LinearRanker ranker;
-  ranker.weights = path == Path::Gram ? Vector(X.transpose() * alpha) : w;
+  ranker.weights = strategy.gram ? Vector(X.transpose() * coefficients) : coefficients;
   set_score_statistics(X * ranker.weights, pairs, ranker);
   return ranker;
 }
