@@ -51,11 +51,11 @@ std::size_t LandmarkCache::found_count() const {
   return n;
 }
 
-std::string describe_detector(const LandmarkDetector& detector) {
+std::string describe_detector(const LandmarkDetectorOptions& o) {
+  const std::string model = resolve_landmark_model_path(o.model_path);
   std::error_code ec;
-  const auto size = fs::file_size(detector.model_path(), ec);
-  const auto& o = detector.options();
-  return fs::path(detector.model_path()).filename().string() + " size " + std::to_string(ec ? 0 : size) +
+  const auto size = fs::file_size(model, ec);
+  return fs::path(model).filename().string() + " size " + std::to_string(ec ? 0 : size) +
          " working_size " + std::to_string(o.working_size) + " upsample " + std::to_string(o.upsample) +
          " whole_image_face " + std::to_string(o.whole_image_face);
 }
@@ -63,7 +63,7 @@ std::string describe_detector(const LandmarkDetector& detector) {
 LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,
                                 const LandmarkDetector& detector, int jobs, const ProgressCallback& progress) {
   LandmarkCache cache;
-  cache.detector = describe_detector(detector);
+  cache.detector = describe_detector(detector.options());
   cache.files = files;
   cache.records.resize(files.size());
   const int threads = resolve_jobs(jobs);
@@ -154,10 +154,11 @@ std::string default_landmark_cache_path(const std::string& root) {
   return (base / "emotune" / ("landmarks-" + std::string(hash) + ".yml")).string();
 }
 
-LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
-                               const std::string& cache_path, const LandmarkDetector& detector, int jobs,
-                               const ProgressCallback& progress) {
-  const std::string key = describe_detector(detector);
+namespace {
+LandmarkCache cached_landmarks_with(const std::string& root, const std::vector<std::string>& files,
+                                    const std::string& cache_path, const std::string& key,
+                                    const std::function<LandmarkDetector()>& detector, int jobs,
+                                    const ProgressCallback& progress) {
   std::unordered_map<std::string, const LandmarkRecord*> known;
   LandmarkCache previous;
   if (fs::exists(cache_path)) {
@@ -173,7 +174,7 @@ LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::s
   for (const auto& f : files)
     if (!known.count(f)) missing.push_back(f);
   LandmarkCache extracted;
-  if (!missing.empty()) extracted = extract_landmarks(root, missing, detector, jobs, progress);
+  if (!missing.empty()) extracted = extract_landmarks(root, missing, detector(), jobs, progress);
   for (std::size_t i = 0; i < missing.size(); ++i) known[missing[i]] = &extracted.records[i];
 
   LandmarkCache result;
@@ -193,6 +194,22 @@ LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::s
     save_landmark_cache(cache_path, merged);
   }
   return result;
+}
+
+}  // namespace
+
+LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
+                               const std::string& cache_path, const LandmarkDetectorOptions& detector, int jobs,
+                               const ProgressCallback& progress) {
+  return cached_landmarks_with(root, files, cache_path, describe_detector(detector),
+                               [&] { return LandmarkDetector(detector); }, jobs, progress);
+}
+
+LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
+                               const std::string& cache_path, const LandmarkDetector& detector, int jobs,
+                               const ProgressCallback& progress) {
+  return cached_landmarks_with(root, files, cache_path, describe_detector(detector.options()),
+                               [&] { return detector; }, jobs, progress);
 }
 
 }  // namespace emotune

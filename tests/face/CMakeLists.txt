@@ -8,3 +8,14 @@ emotune_add_test(emotune_face_edit_tests
     test_face_editor.cpp
     test_batch_editor.cpp
   LIBS emotune_face)
+
+# Face model: landmarks, features, pose clusters, FaceModel, LFW data and training (helper "face-model").
+emotune_add_test(emotune_face_model_tests
+  SOURCES
+    test_face_features.cpp
+    test_pose_clusters.cpp
+    test_face_model.cpp
+    test_lfw_data.cpp
+    test_landmark_detector.cpp
+    test_face_model_lfw.cpp
+  LIBS emotune_face)

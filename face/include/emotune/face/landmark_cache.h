@@ -23,8 +23,9 @@ struct LandmarkCache {
   std::size_t found_count() const;
 };
 
-// What `detector` means for a cache key (model file name and size, options).
-std::string describe_detector(const LandmarkDetector& detector);
+// What a detector with these options means for a cache key (model file name and size,
+// options). Needs no loaded model.
+std::string describe_detector(const LandmarkDetectorOptions& options);
 
 // Detects the face nearest the image centre in each <root>/<file> on `jobs` threads (one
 // detector clone per thread). Unreadable images count as misses.
@@ -42,7 +43,12 @@ LandmarkCache load_landmark_cache(const std::string& path);
 std::string default_landmark_cache_path(const std::string& root);
 
 // Loads `cache_path` and reuses every record whose file and detector match, extracts the
-// rest, and rewrites the cache if anything was extracted. A bad cache file is replaced.
+// rest (loading the landmark model only then), and rewrites the cache if anything was
+// extracted. A bad cache file is replaced. Throws LandmarkModelError as LandmarkDetector.
+LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
+                               const std::string& cache_path, const LandmarkDetectorOptions& detector,
+                               int jobs, const ProgressCallback& progress = {});
+// The same with an already loaded detector.
 LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
                                const std::string& cache_path, const LandmarkDetector& detector,
                                int jobs, const ProgressCallback& progress = {});

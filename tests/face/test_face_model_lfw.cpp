@@ -1,0 +1,100 @@
+// Checks on the full LFW data (skipped without ../shared/data/lfw): the shipped model
+// and a training run on a sample of the Kumar-labelled faces.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unordered_set>
+
+#include "emotune/core/metrics.h"
+#include "emotune/face/face_training.h"
+#include "emotune/face/lfw_dataset.h"
+#include "../test_support.h"
+
+namespace emotune {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kShippedModel = fs::path(EMOTUNE_SOURCE_DIR) / "resources/face/happiness.yml";
+
+TEST(ShippedFaceModel, LoadsAndIsSmall) {
+  const FaceModel m = load_face_model(kShippedModel.string());
+  EXPECT_EQ(m.attribute, "happiness");
+  EXPECT_EQ(m.clusters.size(), 12);
+  EXPECT_LE(fs::file_size(kShippedModel), 1u << 20);
+}
+
+// Every 8th Kumar-labelled image (about 375 faces of the 62 people), landmarks cached
+// in a temporary file.
+class LfwSample : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (test::shared_data_dir().empty() || test::landmark_model().empty()) return;
+    const fs::path lfw = test::shared_data_dir() / "lfw";
+    if (!fs::exists(lfw)) return;
+    const auto smiling = read_kumar_attribute((lfw / "kumar_attributes_subset.tsv").string(), "Smiling");
+    std::vector<std::string> files;
+    for (const auto& [file, value] : smiling) files.push_back(file);
+    std::sort(files.begin(), files.end());
+    std::vector<std::string> sample;
+    for (std::size_t i = 0; i < files.size(); i += 8) sample.push_back(files[i]);
+    cache_ = (fs::temp_directory_path() / ("emotune_lfw_sample_" + std::to_string(::getpid()) + ".yml")).string();
+    LandmarkDetectorOptions o;
+    o.model_path = test::landmark_model().string();
+    const LandmarkCache landmarks = cached_landmarks((lfw / "images").string(), sample, cache_, o, 0);
+    data_ = new FaceDataset(make_face_dataset(landmarks, smiling, {}));
+  }
+  static void TearDownTestSuite() {
+    delete data_;
+    if (!cache_.empty()) fs::remove(cache_);
+  }
+  void SetUp() override {
+    EMOTUNE_REQUIRE_SHARED_DATA("lfw");
+    EMOTUNE_REQUIRE_LANDMARK_MODEL();
+    ASSERT_NE(data_, nullptr);
+  }
+  static FaceDataset* data_;
+  static std::string cache_;
+};
+FaceDataset* LfwSample::data_ = nullptr;
+std::string LfwSample::cache_;
+
+TEST_F(LfwSample, NearlyAllFacesAreFound) { EXPECT_GT(data_->size(), 360); }
+
+TEST_F(LfwSample, ShippedModelOrdersKumarPairs) {
+  // The shipped model saw these faces in training: this checks the file, not generalisation
+  // (eval-face measures that; figures in docs/EVALUATION.md).
+  const FaceModel m = load_face_model(kShippedModel.string());
+  Vector strength(data_->size());
+  for (int i = 0; i < data_->size(); ++i) {
+    const int k = m.clusters.nearest(data_->poses.row(i).transpose());
+    strength[i] = m.models[k].ranker.zscore(data_->features.row(i).transpose());
+  }
+  const PairSet pairs = pairs_from_scores(data_->attribute, 1.0, 0.0, {1.0, 0, 1, false});
+  EXPECT_GT(pairwise_accuracy(strength, pairs.ordered), 0.93);
+}
+
+TEST_F(LfwSample, TrainedOnHalfThePeopleRanksTheOtherHalf) {
+  std::unordered_set<std::string> people(data_->persons.begin(), data_->persons.end());
+  std::vector<std::string> sorted(people.begin(), people.end());
+  std::sort(sorted.begin(), sorted.end());
+  std::unordered_set<std::string> train_people;
+  for (std::size_t i = 0; i < sorted.size(); i += 2) train_people.insert(sorted[i]);
+  std::vector<int> train, test;
+  for (int i = 0; i < data_->size(); ++i) (train_people.count(data_->persons[i]) ? train : test).push_back(i);
+  FaceModelTrainer trainer;
+  trainer.clustering.clusters = 3;
+  const FaceModel m = trainer.train(*data_, train);
+  Vector strength = Vector::Zero(data_->size());
+  std::vector<double> labels(data_->attribute.size(), std::nan(""));
+  for (int i : test) {
+    const int k = m.clusters.nearest(data_->poses.row(i).transpose());
+    strength[i] = m.models[k].ranker.zscore(data_->features.row(i).transpose());
+    labels[i] = data_->attribute[i];
+  }
+  const PairSet pairs = pairs_from_scores(labels, 1.0, 0.0, {1.0, 0, 1, false});
+  ASSERT_GT(pairs.ordered.size(), 1000u);
+  EXPECT_GT(pairwise_accuracy(strength, pairs.ordered), 0.9);
+}
+
+}  // namespace
+}  // namespace emotune

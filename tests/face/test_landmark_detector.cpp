@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "emotune/face/landmark_detector.h"
+#include "../test_support.h"
+
+namespace emotune {
+namespace {
+namespace fs = std::filesystem;
+
+cv::Mat lfw_face() { return cv::imread(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg").string()); }
+
+TEST(LandmarkDetector, MissingModelSaysHowToGetIt) {
+  LandmarkDetectorOptions o;
+  o.model_path = "/nonexistent/shape_predictor.dat";
+  try {
+    LandmarkDetector d(o);
+    FAIL();
+  } catch (const LandmarkModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/shape_predictor.dat"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("libdlib-data"), std::string::npos);
+  }
+}
+
+TEST(LandmarkDetector, CorruptModelIsAClearError) {
+  const fs::path bad = fs::temp_directory_path() / ("emotune_bad_model_" + std::to_string(::getpid()) + ".dat");
+  std::ofstream(bad) << "not a shape predictor";
+  LandmarkDetectorOptions o;
+  o.model_path = bad.string();
+  EXPECT_THROW(LandmarkDetector d(o), LandmarkModelError);
+  fs::remove(bad);
+}
+
+TEST(LandmarkDetector, ModelPathOptionThenEnvironmentThenDebian) {
+  EXPECT_EQ(resolve_landmark_model_path("/x.dat"), "/x.dat");
+  const char* old = std::getenv("EMOTUNE_LANDMARKS");
+  const std::string saved = old ? old : "";
+  ::setenv("EMOTUNE_LANDMARKS", "/from/env.dat", 1);
+  EXPECT_EQ(resolve_landmark_model_path(""), "/from/env.dat");
+  ::unsetenv("EMOTUNE_LANDMARKS");
+  EXPECT_EQ(resolve_landmark_model_path(""), kDefaultLandmarkModel);
+  if (old) ::setenv("EMOTUNE_LANDMARKS", saved.c_str(), 1);
+}
+
+class Detector : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!test::landmark_model().empty()) {
+      LandmarkDetectorOptions o;
+      o.model_path = test::landmark_model().string();
+      detector_ = new LandmarkDetector(o);
+    }
+  }
+  static void TearDownTestSuite() { delete detector_; }
+  void SetUp() override { EMOTUNE_REQUIRE_LANDMARK_MODEL(); }
+  static LandmarkDetector* detector_;
+};
+LandmarkDetector* Detector::detector_ = nullptr;
+
+TEST_F(Detector, FindsTheFaceAndItsLandmarks) {
+  const cv::Mat image = lfw_face();
+  ASSERT_FALSE(image.empty());
+  const auto faces = detector_->detect(image);
+  ASSERT_EQ(faces.size(), 1u);
+  const cv::Rect box = faces[0].box;
+  EXPECT_GT(box.width, 60);
+  const cv::Rect loose(box.x - box.width / 4, box.y - box.height / 4, box.width * 3 / 2, box.height * 3 / 2);
+  for (const auto& p : faces[0].landmarks) EXPECT_TRUE(loose.contains(cv::Point(p))) << p;
+  // left eye left of right eye, mouth below nose
+  EXPECT_LT(faces[0].landmarks[36].x, faces[0].landmarks[45].x);
+  EXPECT_GT(faces[0].landmarks[57].y, faces[0].landmarks[33].y);
+}
+
+TEST_F(Detector, GreyBgraAndLargeCopiesAgree) {
+  const cv::Mat image = lfw_face();
+  cv::Mat grey, bgra, large;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(image, bgra, cv::COLOR_BGR2BGRA);
+  const auto base = detector_->detect(image);
+  ASSERT_EQ(base.size(), 1u);
+  for (const cv::Mat& m : {grey, bgra}) {
+    const auto f = detector_->detect(m);
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(f[0].landmarks, base[0].landmarks);
+  }
+  // A 4x copy is searched at the working size; the landmarks scale with it.
+  cv::resize(image, large, cv::Size(), 4.0, 4.0, cv::INTER_CUBIC);
+  LandmarkDetectorOptions o = detector_->options();
+  o.working_size = 400;
+  const auto f = LandmarkDetector(o).detect(large);
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_LT(cv::norm(f[0].landmarks[30] - 4.0f * base[0].landmarks[30]), 12.0);
+}
+
+TEST_F(Detector, WholeImageFaceAndFitUseTheGivenBox) {
+  LandmarkDetectorOptions o = detector_->options();
+  o.whole_image_face = true;
+  LandmarkDetector whole(o);
+  cv::Mat crop = lfw_face()(cv::Rect(60, 60, 130, 130)).clone();
+  const auto faces = whole.detect(crop);
+  ASSERT_EQ(faces.size(), 1u);
+  EXPECT_EQ(faces[0].box, cv::Rect(0, 0, 130, 130));
+  EXPECT_EQ(whole.fit(crop, cv::Rect(0, 0, 130, 130)), faces[0].landmarks);
+}
+
+TEST_F(Detector, NoFaceAndWrongTypes) {
+  EXPECT_TRUE(detector_->detect(cv::imread(test::fixture("face/no_face.png").string())).empty());
+  EXPECT_THROW(detector_->detect(cv::Mat()), std::invalid_argument);
+  EXPECT_THROW(detector_->detect(cv::Mat(50, 50, CV_16UC3, cv::Scalar::all(0))), std::invalid_argument);
+}
+
+TEST_F(Detector, ClonesDetectTheSameAndRunInParallel) {
+  const cv::Mat image = lfw_face();
+  const auto base = detector_->detect(image);
+  std::vector<LandmarkDetector> clones(2, *detector_);
+  std::vector<std::vector<DetectedFace>> found(2);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) threads.emplace_back([&, t] { found[t] = clones[t].detect(image); });
+  for (auto& t : threads) t.join();
+  for (const auto& f : found) {
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(f[0].landmarks, base[0].landmarks);
+  }
+}
+
+}  // namespace
+}  // namespace emotune
