@@ -156,19 +156,18 @@ int run_eval(const EvalOptions& o) {
                            trainer.keyframes, report["keyframe_error_cm"].get<double>(), takes.size());
   RankingProtocol protocol;
   protocol.repeats = o.repeats;
-  MotionModelTrainer paper = trainer;  // the paper's ranker input: the motion vector alone
-  paper.ranker_statistics = false;
+  MotionModelTrainer paper = trainer;  // the paper's ranker input: the motion vector
+  paper.ranker_input = RankerInput::MotionVector;
+  RankingProtocol ours = protocol;      // the statistics do not depend on the PCA
+  ours.pca_components = {trainer.pca_components};
   for (const auto& scale : emotion_scales()) {
     json section;
-    std::vector<RankingResult> heldout = heldout_ranking(takes, features, scale, trainer, protocol);
-    RankingProtocol paper_protocol = protocol;
-    paper_protocol.pair_fractions = {0.9};
-    for (auto r : heldout_ranking(takes, features, scale, paper, paper_protocol)) {
-      if (r.method != "ranker per-action") continue;
-      r.method = "ranker per-action, motion vector only";
-      heldout.push_back(r);
-    }
-    const std::vector<RankingResult> loao = leave_one_action_out(takes, features, scale, trainer);
+    std::vector<RankingResult> heldout = heldout_ranking(takes, features, scale, paper, protocol);
+    for (const auto& r : heldout_ranking(takes, features, scale, trainer, ours))
+      if (r.method != "baseline ridge") heldout.push_back(r);
+    std::vector<RankingResult> loao = leave_one_action_out(takes, features, scale, trainer);
+    for (const auto& r : leave_one_action_out(takes, features, scale, paper))
+      if (r.method != "baseline ridge") loao.push_back(r);
     if (heldout.empty() && loao.empty()) continue;
     for (const auto& r : heldout) section["heldout"].push_back(ranking_json(r));
     for (const auto& r : loao) section["leave_one_action_out"].push_back(ranking_json(r));
@@ -181,18 +180,18 @@ int run_eval(const EvalOptions& o) {
     std::printf("\n== %s ==\n", scale.name.c_str());
     if (!heldout.empty()) {
       std::printf("Held-out pairs, half of the takes train (mean of %d repeats, worst in brackets):\n", o.repeats);
-      std::printf("  %-20s %-38s %-20s %6s %16s %6s %10s\n", "action", "method", "features", "pairs%", "accuracy %",
+      std::printf("  %-20s %-18s %-32s %6s %16s %6s %10s\n", "action", "method", "features", "pairs%", "accuracy %",
                   "pairs", "train s");
       for (const auto& r : heldout)
-        std::printf("  %-20s %-38s %-20s %6.0f %8.1f (%5.1f) %6d %10.4f\n", r.action.c_str(), r.method.c_str(),
+        std::printf("  %-20s %-18s %-32s %6.0f %8.1f (%5.1f) %6d %10.4f\n", r.action.c_str(), r.method.c_str(),
                     r.features.c_str(), 100 * r.pair_fraction, 100 * r.accuracy, 100 * r.worst, r.test_pairs,
                     r.train_seconds);
     }
     if (!loao.empty()) {
       std::printf("Leave one action out (train on the other actions):\n");
       for (const auto& r : loao)
-        std::printf("  %-20s %-16s %6.1f %% of %d pairs\n", r.action.c_str(), r.method.c_str(), 100 * r.accuracy,
-                    r.test_pairs);
+        std::printf("  %-20s %-16s %-30s %6.1f %% of %d pairs\n", r.action.c_str(), r.method.c_str(),
+                    r.features.c_str(), 100 * r.accuracy, r.test_pairs);
     }
     if (section.contains("synthesis_error_cm")) {
       std::printf("Held-out synthesis, mean joint error after DTW (cm):\n");

@@ -116,8 +116,10 @@ RankingResult summarize(const std::string& action, const EmotionScale& scale, co
   return r;
 }
 
-std::string features_label(int components) {
-  return components > 0 ? "PCA " + std::to_string(components) : "no PCA";
+std::string features_label(const MotionModelTrainer& t) {
+  if (t.ranker_input == RankerInput::Statistics) return ranker_input_name(t.ranker_input);
+  return std::string(ranker_input_name(t.ranker_input)) + ", " +
+         (t.pca_components > 0 ? "PCA " + std::to_string(t.pca_components) : "no PCA");
 }
 
 }  // namespace
@@ -174,7 +176,7 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
           trials.push_back(ranker_trial(takes, features, scale, t, of_action(takes, s.train, action),
                                         of_action(takes, s.test, action), fraction, 1 + r));
         }
-        results.push_back(summarize(action, scale, "ranker per-action", features_label(components), fraction, trials));
+        results.push_back(summarize(action, scale, "ranker per-action", features_label(t), fraction, trials));
       }
     }
     std::vector<Trial> pooled, baseline;
@@ -183,7 +185,7 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
       pooled.push_back(ranker_trial(takes, features, scale, trainer, s.train, of_action(takes, s.test, action), 1.0, 1 + r));
       baseline.push_back(baseline_trial(takes, scale, of_action(takes, s.train, action), of_action(takes, s.test, action)));
     }
-    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer.pca_components), 1.0, pooled));
+    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer), 1.0, pooled));
     results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, baseline));
   }
   return results;
@@ -203,7 +205,7 @@ std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, 
     const Trial model = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
     if (model.pairs == 0) continue;
     const Trial baseline = baseline_trial(takes, scale, train, test);
-    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer.pca_components), 1.0, {model}));
+    results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer), 1.0, {model}));
     results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, {baseline}));
     model_hits += model.accuracy * model.pairs;
     baseline_hits += baseline.accuracy * baseline.pairs;
@@ -211,7 +213,7 @@ std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, 
   }
   if (total_pairs > 0) {
     Trial m{model_hits / total_pairs, total_pairs, 0.0}, b{baseline_hits / total_pairs, total_pairs, 0.0};
-    results.push_back(summarize("all", scale, "ranker pooled", features_label(trainer.pca_components), 1.0, {m}));
+    results.push_back(summarize("all", scale, "ranker pooled", features_label(trainer), 1.0, {m}));
     results.push_back(summarize("all", scale, "baseline ridge", "rotation statistics", 1.0, {b}));
   }
   return results;

@@ -58,7 +58,7 @@ Matrix keyframe_features_from_vector(const Vector& vector, int q, const emotune:
   return pca ? pca->reconstruct(rows) : rows;
 }
 
-DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root) {
+DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root, double max_speed) {
   const Eigen::Index q = features.rows();
   const Eigen::Index D = features.cols() / 2;
   const Matrix relative = features.leftCols(D);
@@ -72,7 +72,10 @@ DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, i
     const double vx = velocity[3 * root], vz = velocity[3 * root + 2];
     for (Eigen::Index j = 0; j < D / 3; ++j) velocity[3 * j] -= vx, velocity[3 * j + 2] -= vz;
     const double vv = velocity.squaredNorm();
-    const double duration = std::max(vv > 1e-12 ? velocity.dot(step) / vv : min_duration, min_duration);
+    double largest_step = 0.0;
+    for (Eigen::Index j = 0; j < D / 3; ++j) largest_step = std::max(largest_step, step.segment<3>(3 * j).norm());
+    const double duration = std::max({vv > 1e-12 ? velocity.dot(step) / vv : min_duration, min_duration,
+                                      largest_step / max_speed});
     keys.times[k] = keys.times[k - 1] + duration;
     root_x += vx * duration;
     root_z += vz * duration;

@@ -17,33 +17,37 @@ namespace {
 
 constexpr const char* kModelFormat = "emotune-motion-model";
 
-// Moves every rigid bone's child onto its restored length along its synthesized
-// direction, carrying the child's subtree along (parents-first order). Joints above the
-// moving root (a BVH reference root) are held at their first-frame position.
-void restore_bone_lengths(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid, int root,
-                          Matrix* positions) {
+// Keyframe poses -> frames. Rigid bones are splined as directions and rebuilt with their
+// training lengths down the hierarchy: splining positions would shrink a limb that
+// turns between keyframes (a raised arm passes through the shoulder) and make it whip
+// when its length is restored. Other joints are splined as positions; joints above the
+// moving root (a BVH reference root) stay at their first-frame position.
+Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid, int root,
+                          const DecodedKeyframes& keys, double frame_rate) {
   const int J = skeleton.joint_count();
+  DecodedKeyframes directions = keys;
+  for (Eigen::Index k = 0; k < keys.poses.rows(); ++k)
+    for (int j = 0; j < J; ++j) {
+      if (!rigid[j]) continue;
+      const Eigen::Vector3d bone =
+          (keys.poses.block<1, 3>(k, 3 * j) - keys.poses.block<1, 3>(k, 3 * skeleton.joints[j].parent)).transpose();
+      directions.poses.block<1, 3>(k, 3 * j) = bone.normalized().transpose();
+    }
+  const Matrix splined = frames_from_keyframes(directions, frame_rate);
   std::vector<bool> above_root(J, false);
   for (int a = skeleton.joints[root].parent; a >= 0; a = skeleton.joints[a].parent) above_root[a] = true;
-  for (int j = 0; j < J; ++j)
-    if (above_root[j]) positions->middleCols<3>(3 * j).rowwise() = positions->block<1, 3>(0, 3 * j);
-  for (Eigen::Index f = 0; f < positions->rows(); ++f) {
-    std::vector<Eigen::Vector3d> shift(J, Eigen::Vector3d::Zero());
+  Matrix positions = splined;
+  for (Eigen::Index f = 0; f < positions.rows(); ++f)
     for (int j = 0; j < J; ++j) {
-      const int parent = skeleton.joints[j].parent;
-      auto p = positions->block<1, 3>(f, 3 * j);
-      const Eigen::Vector3d original = p.transpose();
-      if (parent < 0 || j == root || above_root[j]) continue;
-      Eigen::Vector3d moved = original + shift[parent];
-      if (rigid[j]) {
-        const Eigen::Vector3d base = positions->block<1, 3>(f, 3 * parent).transpose();
-        const Eigen::Vector3d bone = moved - base;
-        if (bone.norm() > 1e-12) moved = base + bone.normalized() * lengths[j];
+      if (above_root[j]) {
+        positions.block<1, 3>(f, 3 * j) = splined.block<1, 3>(0, 3 * j);
+      } else if (rigid[j]) {
+        const Eigen::RowVector3d d = splined.block<1, 3>(f, 3 * j);
+        positions.block<1, 3>(f, 3 * j) =
+            positions.block<1, 3>(f, 3 * skeleton.joints[j].parent) + lengths[j] * d / std::max(d.norm(), 1e-12);
       }
-      p = moved.transpose();
-      shift[j] = moved - original;
     }
-  }
+  return positions;
 }
 
 std::vector<int> levels_of(const std::vector<Take>& takes, const EmotionScale& scale) {
@@ -60,20 +64,48 @@ std::string channel_list(const Joint& joint) {
 
 }  // namespace
 
-double MotionModel::strength(const Motion& normalized) const {
-  const auto keys = select_keyframes(normalized.positions, keyframes);
-  if (static_cast<int>(keys.size()) != keyframes)
-    throw std::invalid_argument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
-                                std::to_string(keyframes));
-  const Matrix features = keyframe_features(normalized.positions, keys, normalized.frame_rate, root_joint);
-  Vector input = motion_vector(features, use_pca ? &pca : nullptr);
-  if (use_statistics) {
-    const Vector stats = motion_statistics(normalized.positions, normalized.frame_rate, root_joint);
-    input.conservativeResize(input.size() + stats.size());
-    input.tail(stats.size()) = stats;
+const char* ranker_input_name(RankerInput input) {
+  switch (input) {
+    case RankerInput::MotionVector: return "motion vector";
+    case RankerInput::MotionVectorAndStatistics: return "motion vector + statistics";
+    case RankerInput::Statistics: return "statistics";
   }
-  const double raw = ranker.score(input);
-  return (raw - neutral_score) / (strongest_score - neutral_score);
+  return "";
+}
+
+namespace {
+// [motion vector, statistics] with either part left out as `input` says.
+Vector ranker_row(RankerInput input, const Vector& motion_vector, const Motion& m, int root) {
+  if (input == RankerInput::MotionVector) return motion_vector;
+  const Vector stats = motion_statistics(m.positions, m.frame_rate, root);
+  if (input == RankerInput::Statistics) return stats;
+  Vector row(motion_vector.size() + stats.size());
+  row << motion_vector, stats;
+  return row;
+}
+
+bool parse_ranker_input(const std::string& name, RankerInput* out) {
+  for (RankerInput i : {RankerInput::MotionVector, RankerInput::MotionVectorAndStatistics, RankerInput::Statistics})
+    if (name == ranker_input_name(i)) return *out = i, true;
+  return false;
+}
+}  // namespace
+
+Vector MotionModel::ranker_features(const Motion& normalized) const {
+  Vector vector;
+  if (ranker_input != RankerInput::Statistics) {
+    const auto keys = select_keyframes(normalized.positions, keyframes);
+    if (static_cast<int>(keys.size()) != keyframes)
+      throw std::invalid_argument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
+                                  std::to_string(keyframes));
+    vector = motion_vector(keyframe_features(normalized.positions, keys, normalized.frame_rate, root_joint),
+                           use_pca ? &pca : nullptr);
+  }
+  return ranker_row(ranker_input, vector, normalized, root_joint);
+}
+
+double MotionModel::strength(const Motion& normalized) const {
+  return (ranker.score(ranker_features(normalized)) - neutral_score) / (strongest_score - neutral_score);
 }
 
 Vector MotionModel::motion_vector_at(double s) const {
@@ -88,9 +120,11 @@ Vector MotionModel::motion_vector_at(double s) const {
 
 Motion MotionModel::decode(const Vector& vector) const {
   const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
-  const DecodedKeyframes keys = decode_keyframes(features, 1.0 / frame_rate, root_joint);
-  Matrix positions = frames_from_keyframes(keys, frame_rate);
-  restore_bone_lengths(skeleton, bone_lengths, rigid, root_joint, &positions);  // both in metres
+  // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
+  // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
+  const DecodedKeyframes keys =
+      decode_keyframes(features, 1.0 / frame_rate, root_joint, max_joint_speed > 0 ? max_joint_speed / 1.5 : 1e9);
+  const Matrix positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint, keys, frame_rate);
   Motion m;
   m.skeleton = skeleton;
   m.positions = positions / metres_per_unit;
@@ -137,13 +171,13 @@ Matrix MotionModelTrainer::motion_vectors(const std::vector<Matrix>& features, c
 Matrix MotionModelTrainer::ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                            const std::vector<int>& selected, const emotune::Pca* pca) const {
   const Matrix vectors = motion_vectors(features, selected, pca);
-  if (!ranker_statistics) return vectors;
+  if (ranker_input == RankerInput::MotionVector) return vectors;
   Matrix out;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const Motion& m = takes[selected[i]].motion;
-    const Vector stats = motion_statistics(m.positions, m.frame_rate, moving_root(m));
-    if (i == 0) out.resize(vectors.rows(), vectors.cols() + stats.size());
-    out.row(i) << vectors.row(i), stats.transpose();
+    const Vector row = ranker_row(ranker_input, vectors.row(i).transpose(), m, moving_root(m));
+    if (i == 0) out.resize(vectors.rows(), row.size());
+    out.row(i) = row.transpose();
   }
   return out;
 }
@@ -193,7 +227,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.ranker_scope = ranker_scope;
   model.keyframes = keyframes;
   model.use_pca = pca_components > 0;
-  model.use_statistics = ranker_statistics;
+  model.ranker_input = ranker_input;
   const auto ranker_start = std::chrono::steady_clock::now();
   model.pca = fit_pca(features, ranked);
   const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
@@ -246,7 +280,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
   emotune::save_model_file(path, kModelFormat, 1, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
-       << "use_statistics" << (m.use_statistics ? 1 : 0);
+       << "ranker_input" << ranker_input_name(m.ranker_input);
     if (m.use_pca) emotune::write_pca(fs, "pca", m.pca);
     emotune::write_ranker(fs, "ranker", m.ranker);
     fs << "neutral_score" << m.neutral_score << "strongest_score" << m.strongest_score
@@ -283,7 +317,8 @@ MotionModel load_motion_model(const std::string& path) {
     if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
     m.root_joint = r.integer("root_joint");
     m.use_pca = r.integer("use_pca") != 0;
-    m.use_statistics = r.integer("use_statistics") != 0;
+    const std::string input = r.text("ranker_input");
+    if (!parse_ranker_input(input, &m.ranker_input)) r.fail("ranker_input", "unknown ranker input '" + input + "'");
     if (m.use_pca) m.pca = emotune::read_pca(r.child("pca"));
     m.ranker = emotune::read_ranker(r.child("ranker"));
     m.neutral_score = r.real("neutral_score");
@@ -324,11 +359,12 @@ MotionModel load_motion_model(const std::string& path) {
     const Vector rigid = r.vector("rigid", J);
     for (int j = 0; j < J; ++j) m.rigid.push_back(rigid[j] != 0.0);
     const int width = m.use_pca ? m.pca.output_dimension() : 6 * J;
-    const int expected = m.keyframes * width + (m.use_statistics ? 7 * J : 0);
-    if (m.ranker.dimension() != expected)
-      r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match " +
-                           std::to_string(m.keyframes) + " keyframes x " + std::to_string(width) +
-                           (m.use_statistics ? " + 7 x " + std::to_string(J) + " statistics" : ""));
+    const int vector_size = m.ranker_input == RankerInput::Statistics ? 0 : m.keyframes * width;
+    const int statistics_size = m.ranker_input == RankerInput::MotionVector ? 0 : 7 * J;
+    if (m.ranker.dimension() != vector_size + statistics_size)
+      r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match the " +
+                           ranker_input_name(m.ranker_input) + " of " + std::to_string(J) + " joints (" +
+                           std::to_string(vector_size + statistics_size) + ")");
     if (m.regressor.output_dimension() != m.keyframes * width)
       r.fail("regressor", "output dimension does not match the motion vector");
     if (m.use_pca && m.pca.input_dimension() != 6 * J)

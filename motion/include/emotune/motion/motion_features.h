@@ -7,6 +7,7 @@
 // the concatenation over keyframes of each keyframe's feature projected by a PCA fitted
 // on keyframe features. The inverse, decode_keyframes, recovers keyframe times with
 // Eq. 2 (least squares over joints) and the root's path by integrating its velocity.
+#include <limits>
 #include <vector>
 
 #include "emotune/core/pca.h"
@@ -38,9 +39,12 @@ struct DecodedKeyframes {
 
 // Eq. 2 on root-relative poses: with u_kj = v_kj - (horizontal root velocity v_k,root),
 // duration of segment k = argmin_d sum_j |u_kj d - (r_kj - r_(k-1)j)|^2
-// = sum_j u.dr / sum_j u.u, clamped to at least `min_duration` seconds; then the root
-// moves by its horizontal velocity times the duration.
-DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root);
+// = sum_j u.dr / sum_j u.u, clamped to at least `min_duration` seconds and to at least
+// max_j |dr_j| / max_speed (no joint moves faster relative to the root than `max_speed`
+// on average over a segment); then the root moves by its horizontal velocity times the
+// duration.
+DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root,
+                                  double max_speed = std::numeric_limits<double>::infinity());
 
 // Frames at `frame_rate` from 0 to the last keyframe time along the cubic spline.
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate);

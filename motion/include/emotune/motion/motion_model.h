@@ -14,6 +14,12 @@
 
 namespace emotune::motion {
 
+// What the ranker scores. The paper's motion vector depends on which phase of the action
+// each keyframe caught, which costs held-out pairs within an action and most of them
+// across actions; the phase-free motion_statistics do not (docs/EVALUATION.md).
+enum class RankerInput { MotionVector, MotionVectorAndStatistics, Statistics };
+const char* ranker_input_name(RankerInput input);  // "motion vector", ...
+
 inline constexpr double kMinStrength = -0.5;
 inline constexpr double kMaxStrength = 1.5;
 
@@ -23,7 +29,7 @@ struct MotionModel {
   int keyframes = 13;
   bool use_pca = true;
   emotune::Pca pca;                // keyframe feature (6J) -> k, when use_pca
-  bool use_statistics = true;      // ranker input = [motion vector, motion_statistics]
+  RankerInput ranker_input = RankerInput::Statistics;
   emotune::LinearRanker ranker;    // ranker input -> raw score
   double neutral_score = 0.0;      // mean raw score of the action's neutral takes
   double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
@@ -39,6 +45,8 @@ struct MotionModel {
 
   // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.
   double strength(const Motion& normalized) const;
+  // The ranker's input for a normalized motion.
+  Vector ranker_features(const Motion& normalized) const;
   // The model's motion vector at `strength`; throws std::out_of_range outside
   // [kMinStrength, kMaxStrength] with a message giving the allowed range.
   Vector motion_vector_at(double strength) const;
@@ -53,9 +61,7 @@ struct MotionModel {
 struct MotionModelTrainer {
   int keyframes = 13;
   int pca_components = 40;
-  // The ranker also sees motion_statistics (phase-free); false = the paper's motion
-  // vector alone.
-  bool ranker_statistics = true;
+  RankerInput ranker_input = RankerInput::Statistics;
   double ranker_C = 0.1;
   // The paper's MLP (10 tanh units, Levenberg-Marquardt) with weight decay 1 on the
   // standardized data: nearly unregularized, it overfits between the ~30 takes of an
@@ -77,8 +83,7 @@ struct MotionModelTrainer {
   // Motion vectors (rows) of the selected takes.
   Matrix motion_vectors(const std::vector<Matrix>& features, const std::vector<int>& selected,
                         const emotune::Pca* pca) const;
-  // Ranker inputs (rows) of the selected takes: motion vectors, then motion_statistics
-  // when ranker_statistics.
+  // Ranker inputs (rows) of the selected takes, as ranker_input says.
   Matrix ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                          const std::vector<int>& selected, const emotune::Pca* pca) const;
   // A RankSVM on standardized columns (the scaling folded back into the weights) with
