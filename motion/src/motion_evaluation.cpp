@@ -68,7 +68,7 @@ Trial ranker_trial(const std::vector<Take>& takes, const std::vector<Matrix>& fe
   Trial t;
   const auto test_pairs = ordered_pairs(levels_of(takes, test, scale));
   t.pairs = static_cast<int>(test_pairs.size());
-  if (test_pairs.empty()) return t;
+  if (test_pairs.empty() || train.empty()) return t;
   const auto start = std::chrono::steady_clock::now();
   const emotune::Pca pca = trainer.fit_pca(features, train);
   const emotune::Pca* p = trainer.pca_components > 0 ? &pca : nullptr;
@@ -203,7 +203,7 @@ std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, 
     std::vector<int> train, test;
     for (int i : on_scale) (takes[i].action == action ? test : train).push_back(i);
     const Trial model = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
-    if (model.pairs == 0) continue;
+    if (model.pairs == 0 || std::isnan(model.accuracy)) continue;  // no pairs, or nothing else to train on
     const Trial baseline = baseline_trial(takes, scale, train, test);
     results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer), 1.0, {model}));
     results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, {baseline}));

@@ -5,3 +5,8 @@ emotune_add_test(emotune_cli_edit_tests
   SOURCES test_cmd_edit.cpp
   LIBS emotune_face nlohmann_json::nlohmann_json)
 add_dependencies(emotune_cli_edit_tests emotune)
+
+emotune_add_test(emotune_cli_motion_tests
+  SOURCES test_cli_motion.cpp
+  LIBS emotune_motion nlohmann_json::nlohmann_json)
+add_dependencies(emotune_cli_motion_tests emotune)
