@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
 
 #include <opencv2/core.hpp>
 
@@ -290,18 +289,20 @@ void save_model_file(const std::string& path, const std::string& format, int ver
 
 int load_model_file(const std::string& path, const std::string& format, int max_version,
                     const std::function<void(const ModelReader& root, int version)>& body) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
-  std::ostringstream content;
-  content << in.rdbuf();
-  const std::string text = content.str();
-  if (text.empty()) throw ModelFormatError(path, "", "empty file");
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
+  if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
+  if (std::filesystem::file_size(path, error) == 0) throw ModelFormatError(path, "", "empty file");
+  if (!std::ifstream(path, std::ios::binary))
+    throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
 
   cv::FileStorage fs;
   try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | storage_format(path));
+    fs.open(path, cv::FileStorage::READ | storage_format(path));
   } catch (const cv::Exception& e) {
-    throw ModelFormatError(path, "", "not a readable model file (" + e.msg + ")");
+    // OpenCV's parsers put "<file>(<line>): <problem>" into func and a short tag into err.
+    const std::string detail = e.func.find("): ") != std::string::npos ? e.func : e.err;
+    throw ModelFormatError(path, "", "not a readable model file (" + detail + ")");
   }
   if (!fs.isOpened()) throw ModelFormatError(path, "", "not a readable model file");
   const ModelReader root(fs.root(), path, "");
