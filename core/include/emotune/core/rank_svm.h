@@ -49,10 +49,10 @@ struct RankSvmReport {
 // is never formed: with L the n x n Laplacian of the active pairs (ordered pairs inside
 // the margin, all similar pairs) the Hessian is I + 2C X^T L X. Each Newton step is
 // solved either exactly (factorizing the d x d Hessian, or for d > n the n x n system
-// on the Gram matrix X X^T) or by conjugate gradients on Hessian-vector products
-// (truncated Newton), whichever is cheaper for the sizes; an exact line search on the
-// piecewise quadratic makes the objective decrease monotonically. Memory is
-// O(n d + pairs + min(n, d)^2) for the exact solvers and O(n d + pairs) for CG.
+// on the Gram matrix X X^T) or by preconditioned conjugate gradients on Hessian-vector
+// products (truncated Newton; for d > n on the coefficients of w = X^T a), whichever
+// is cheaper for the sizes; an exact line search on the piecewise quadratic makes the
+// objective decrease monotonically. Memory is O(n d + pairs + min(n, d)^2).
 class RankSvmTrainer {
  public:
   double C = 0.1;              // weight of the pair losses against 1/2 |w|^2
