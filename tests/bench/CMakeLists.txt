@@ -12,3 +12,4 @@ endfunction()
 
 emotune_add_benchmark(bench_core SOURCES bench_core.cpp LIBS emotune_core)
 emotune_add_benchmark(bench_face_edit SOURCES bench_face_edit.cpp LIBS emotune_face)
+emotune_add_benchmark(bench_motion SOURCES bench_motion.cpp LIBS emotune_motion)
