@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <utility>
 
@@ -117,6 +118,22 @@ TEST(Pairs, FromScoresUsesBothThresholds) {
   EXPECT_EQ(as_set(pairs.similar), (std::set<std::pair<int, int>>{{0, 1}}));
   EXPECT_THROW(pairs_from_scores(scores, 0.1, 0.1), InvalidArgument);
   EXPECT_THROW(pairs_from_scores(scores, 0.0, -1.0), InvalidArgument);
+}
+
+TEST(Pairs, FromScoresSamplingIsDeterministic) {
+  std::vector<double> scores(50);
+  for (int i = 0; i < 50; ++i) scores[i] = std::sin(1.7 * i);
+  const PairSet all = pairs_from_scores(scores, 0.8, 0.05);
+  PairSampling sampling;
+  sampling.fraction = 0.3;
+  sampling.seed = 5;
+  const PairSet a = pairs_from_scores(scores, 0.8, 0.05, sampling);
+  const PairSet b = pairs_from_scores(scores, 0.8, 0.05, sampling);
+  EXPECT_EQ(a.ordered, b.ordered);
+  EXPECT_EQ(a.similar, b.similar);
+  EXPECT_EQ(a.ordered.size(), static_cast<std::size_t>(std::llround(0.3 * all.ordered.size())));
+  for (const auto& p : a.ordered) EXPECT_GE(scores[p.higher] - scores[p.lower], 0.8);
+  for (const auto& p : a.similar) EXPECT_LE(std::abs(scores[p.higher] - scores[p.lower]), 0.05);
 }
 
 TEST(Pairs, FilterKeepsPairsInsideTheSubset) {
