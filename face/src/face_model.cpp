@@ -82,7 +82,8 @@ std::string default_face_model_path() {
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return {};
   const fs::path dir = exe.parent_path();
-  for (const fs::path& candidate : {dir / "../../resources/face/happiness.yml", dir / "../share/emotune/face/happiness.yml"})
+  for (const fs::path& candidate : {dir / "../../resources/face/happiness.yml", dir / "../share/emotune/face/happiness.yml",
+                                    fs::path(EMOTUNE_RESOURCE_DIR) / "face/happiness.yml"})
     if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
   return {};
 }

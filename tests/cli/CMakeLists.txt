@@ -10,3 +10,9 @@ emotune_add_test(emotune_cli_motion_tests
   SOURCES test_cli_motion.cpp
   LIBS emotune_motion nlohmann_json::nlohmann_json)
 add_dependencies(emotune_cli_motion_tests emotune)
+
+# `emotune score` / `train-face` / `eval-face` end to end (helper "face-model"); runs the built binary.
+emotune_add_test(emotune_cli_face_tests
+  SOURCES test_cmd_face.cpp
+  LIBS emotune_face nlohmann_json::nlohmann_json)
+add_dependencies(emotune_cli_face_tests emotune)

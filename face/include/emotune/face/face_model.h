@@ -50,7 +50,8 @@ FaceModel load_face_model(const std::string& path);
 
 // The shipped happiness model, looked up beside the running executable:
 // <exe dir>/../../resources/face/happiness.yml (build tree), then
-// <exe dir>/../share/emotune/face/happiness.yml (installed). $EMOTUNE_FACE_MODEL wins
+// <exe dir>/../share/emotune/face/happiness.yml (installed), then the source tree's
+// resources/face/happiness.yml (builds outside the source tree). $EMOTUNE_FACE_MODEL wins
 // when set. Returns the first existing path, or an empty string.
 std::string default_face_model_path();
 
