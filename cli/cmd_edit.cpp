@@ -43,7 +43,11 @@ LandmarkDetector make_detector(const std::string& landmarks) {
   return LandmarkDetector(options);
 }
 
-double rounded(double v, double unit) { return std::round(v / unit) * unit; }
+// v to `decimals` places (dividing by a power of ten keeps the JSON short: 0.412, not 0.41200000000000003)
+double rounded(double v, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  return std::round(v * scale) / scale;
+}
 
 // --- edit ----------------------------------------------------------------------------
 
@@ -83,8 +87,8 @@ int run_edit(const EditOptions& o) {
       const EditorFace& face = editor.faces()[i];
       result["faces"].push_back({{"box", box_json(face.detected.box)},
                                  {"cluster", face.score.cluster},
-                                 {"happiness_before", rounded(face.score.strength, 1e-3)},
-                                 {"happiness_requested", rounded(face.score.strength + deltas[i], 1e-3)},
+                                 {"happiness_before", rounded(face.score.strength, 3)},
+                                 {"happiness_requested", rounded(face.score.strength + deltas[i], 3)},
                                  {"moved_landmarks", landmarks_json(editor.moved_landmarks(i, deltas[i]))}});
     }
   } catch (const std::exception& e) {
@@ -165,7 +169,7 @@ int run_batch_command(const BatchOptions& o) {
                                 {"done", report.count(BatchStatus::kDone)},
                                 {"skipped", report.count(BatchStatus::kSkipped)},
                                 {"failed", report.count(BatchStatus::kFailed)},
-                                {"seconds", rounded(seconds, 1e-3)}, {"files", files}};
+                                {"seconds", rounded(seconds, 3)}, {"files", files}};
     const std::string text = doc.dump(2) + "\n";
     write_file_atomically(o.report, std::vector<unsigned char>(text.begin(), text.end()), true);
   }
@@ -176,7 +180,7 @@ int run_batch_command(const BatchOptions& o) {
 // --- eval-edit -------------------------------------------------------------------------
 
 struct EvalEditOptions {
-  std::string lfw, cache, landmarks, sheet;
+  std::string lfw, cache, landmarks, sheet, model, save_model;
   int limit = 400, jobs = 0;
   std::uint64_t seed = 1;
   bool json = false;
@@ -190,13 +194,6 @@ double median(std::vector<double> v) {
 
 // Inner points that the edit moves (as landmark_warp): iBUG 17-67 without 60 and 64.
 bool is_moved_point(int i) { return i >= 17 && i != 60 && i != 64; }
-
-double eye_distance(const Landmarks& l) {
-  cv::Point2f left(0, 0), right(0, 0);
-  for (int i = 36; i < 42; ++i) left += l[i] * (1.0f / 6);
-  for (int i = 42; i < 48; ++i) right += l[i] * (1.0f / 6);
-  return std::hypot(right.x - left.x, right.y - left.y);
-}
 
 // The re-detected face that overlaps `box` most (none: nullptr).
 const DetectedFace* same_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
@@ -217,6 +214,7 @@ struct FaceFidelity {
   double before = 0;                     // strength of the unedited face
   double achieved[4] = {0, 0, 0, 0};     // re-detected strength - before, per kEvalDeltas
   double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - intended| / eye distance
+  double intended[4] = {0, 0, 0, 0};  // strength of the intended landmarks - before (the model alone)
 };
 
 cv::Mat sheet_cell(const cv::Mat& image, const cv::Rect& box, int size) {
@@ -255,7 +253,10 @@ int run_eval_edit(const EvalEditOptions& o) {
     (training_people.count(data.persons[i]) ? train_rows : test_rows).push_back(i);
   std::fprintf(stderr, "training on %zu faces of %zu people; testing edits on the other %zu people's faces\n",
                train_rows.size(), training_people.size(), people.size() - training_people.size());
-  const auto model = std::make_shared<const FaceModel>(FaceModelTrainer{}.train(data, train_rows));
+  // --model: a model trained before on the same training half (eval-edit --save-model).
+  const auto model = o.model.empty() ? std::make_shared<const FaceModel>(FaceModelTrainer{}.train(data, train_rows))
+                                     : load_model(o.model);
+  if (!o.save_model.empty()) save_face_model(o.save_model, *model);
 
   // An evenly spaced sample of the test half, at most `limit` faces.
   std::vector<int> sample;
@@ -279,10 +280,11 @@ int run_eval_edit(const EvalEditOptions& o) {
         const FaceEditor editor(read_photo(fs::path(images) / file), model, {face});
         FaceFidelity& r = results[k];
         r.before = editor.faces()[0].score.strength;
-        const double eyes = eye_distance(face.landmarks);
+        const double eyes = face_frame(face.landmarks).scale;  // eye distance in pixels
         DetectorPool::Lease lease(pool);
         for (int d = 0; d < 4; ++d) {
           const Landmarks intended = editor.moved_landmarks(0, kEvalDeltas[d]);
+          r.intended[d] = model->score(intended).strength - r.before;
           const cv::Mat edited = editor.render({kEvalDeltas[d]});
           const DetectedFace* again = same_face(lease.detector().detect(detection_image(edited)), face.box);
           if (!again) return;  // lost: the face is left out of the figures (counted below)
@@ -298,7 +300,7 @@ int run_eval_edit(const EvalEditOptions& o) {
   bar.finish();
 
   std::size_t measured = 0, monotonic = 0, sign_ok = 0;
-  std::vector<double> ratio[4], error[4], all_ratio, all_error;
+  std::vector<double> ratio[4], error[4], intended[4], all_ratio, all_error, all_intended;
   for (const FaceFidelity& r : results) {
     if (!r.measured) continue;
     ++measured;
@@ -308,6 +310,8 @@ int run_eval_edit(const EvalEditOptions& o) {
       sign_ok += r.achieved[d] * kEvalDeltas[d] > 0;
       ratio[d].push_back(r.achieved[d] / kEvalDeltas[d]);
       error[d].push_back(r.landmark_error[d]);
+      intended[d].push_back(r.intended[d] / kEvalDeltas[d]);
+      all_intended.push_back(intended[d].back());
       all_ratio.push_back(ratio[d].back());
       all_error.push_back(error[d].back());
     }
@@ -315,18 +319,20 @@ int run_eval_edit(const EvalEditOptions& o) {
   nlohmann::json per_delta = nlohmann::json::array();
   for (int d = 0; d < 4; ++d)
     per_delta.push_back({{"delta", kEvalDeltas[d]},
-                         {"median_achieved_over_requested", rounded(median(ratio[d]), 1e-3)},
-                         {"median_landmark_error", rounded(median(error[d]), 1e-4)}});
+                         {"median_achieved_over_requested", rounded(median(ratio[d]), 3)},
+                         {"median_intended_over_requested", rounded(median(intended[d]), 3)},
+                         {"median_landmark_error", rounded(median(error[d]), 4)}});
   const nlohmann::json summary = {
       {"test_faces", sample.size()},
       {"measured", measured},
       {"lost", sample.size() - measured},
-      {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 1e-4) : 0.0},
-      {"median_achieved_over_requested", rounded(median(all_ratio), 1e-3)},
-      {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 1e-4) : 0.0},
-      {"median_landmark_error", rounded(median(all_error), 1e-4)},
+      {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 4) : 0.0},
+      {"median_achieved_over_requested", rounded(median(all_ratio), 3)},
+      {"median_intended_over_requested", rounded(median(all_intended), 3)},
+      {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 4) : 0.0},
+      {"median_landmark_error", rounded(median(all_error), 4)},
       {"per_delta", per_delta},
-      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.1)}};
+      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1)}};
   if (o.json) {
     std::cout << summary.dump(2) << "\n";
   } else {
@@ -334,6 +340,7 @@ int run_eval_edit(const EvalEditOptions& o) {
                 sample.size(), measured);
     std::printf("  sign of achieved change = sign of D: %.1f %%\n", 100.0 * summary["sign_agreement"].get<double>());
     std::printf("  median achieved / requested:         %.3f\n", median(all_ratio));
+    std::printf("  (the intended landmarks alone:       %.3f)\n", median(all_intended));
     std::printf("  monotonic in D (-2 < -1 < 0 < 1 < 2): %.1f %%\n", 100.0 * summary["monotonic"].get<double>());
     std::printf("  median landmark error / eye distance: %.4f\n", median(all_error));
     for (const auto& row : per_delta)
@@ -373,6 +380,8 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--cache", o->cache, "landmark cache file (default: as train-face)");
   cmd->add_option("--landmarks", o->landmarks, "dlib 68-point landmark model");
   cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--model", o->model, "use this model (trained on the same training half) instead of training");
+  cmd->add_option("--save-model", o->save_model, "save the model trained on the training half");
   cmd->add_option("--sheet", o->sheet, "also write a before/after sheet of 20 test faces (PNG)");
   cmd->add_flag("--json", o->json, "machine-readable results");
   cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });

@@ -71,25 +71,31 @@ Controls make_controls(const FaceWarp& warp, const cv::Rect& region, int anchors
   return c;
 }
 
-cv::Mat thin_plate_flow(const Controls& c, const CoarseGrid& grid) {
+// The spline is fitted in coordinates where the region's longer side is 150 units (an LFW
+// face region), so that its regularization means the same for a 250-pixel and a 12 MP face.
+cv::Mat thin_plate_flow(const Controls& c, const CoarseGrid& grid, double regularization) {
+  const float unit = static_cast<float>(150.0 / std::max(grid.cols * grid.step_x, grid.rows * grid.step_y));
   // The spline maps each control position to its source position; evaluated at the nodes
   // it gives where each node samples from.
-  std::vector<cv::Point2f> from = c.at, to(c.at.size());
-  for (std::size_t i = 0; i < c.at.size(); ++i) to[i] = c.at[i] + c.displacement[i];
+  std::vector<cv::Point2f> from(c.at.size()), to(c.at.size());
+  for (std::size_t i = 0; i < c.at.size(); ++i) {
+    from[i] = c.at[i] * unit;
+    to[i] = (c.at[i] + c.displacement[i]) * unit;
+  }
   std::vector<cv::DMatch> matches(c.at.size());
   for (std::size_t i = 0; i < matches.size(); ++i) matches[i] = cv::DMatch(int(i), int(i), 0.f);
-  auto tps = cv::createThinPlateSplineShapeTransformer(0.0);
+  auto tps = cv::createThinPlateSplineShapeTransformer(regularization);
   tps->estimateTransformation(from, to, matches);  // applyTransformation then maps from -> to
   std::vector<cv::Point2f> nodes, sampled;
   nodes.reserve(static_cast<std::size_t>(grid.cols) * grid.rows);
   for (int j = 0; j < grid.rows; ++j)
-    for (int i = 0; i < grid.cols; ++i) nodes.push_back(grid.node(i, j));
+    for (int i = 0; i < grid.cols; ++i) nodes.push_back(grid.node(i, j) * unit);
   tps->applyTransformation(nodes, sampled);
   cv::Mat flow(grid.rows, grid.cols, CV_32FC2);
   for (int j = 0; j < grid.rows; ++j)
     for (int i = 0; i < grid.cols; ++i) {
       const std::size_t k = static_cast<std::size_t>(j) * grid.cols + i;
-      flow.at<cv::Vec2f>(j, i) = cv::Vec2f(sampled[k].x - nodes[k].x, sampled[k].y - nodes[k].y);
+      flow.at<cv::Vec2f>(j, i) = cv::Vec2f((sampled[k].x - nodes[k].x) / unit, (sampled[k].y - nodes[k].y) / unit);
     }
   return flow;
 }
@@ -173,7 +179,7 @@ cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
     if (image.empty()) throw std::invalid_argument("coarse_backward_flow: kEdgeAware needs the image");
     flow = edge_aware_flow(controls, grid, image(region));
   } else {
-    flow = thin_plate_flow(controls, grid);
+    flow = thin_plate_flow(controls, grid, settings.spline_regularization);
   }
   // Exactly zero on the outer ring: cv::resize replicates it over the border band, so
   // the region's edge is the identity and the edit has no seam.

@@ -77,7 +77,7 @@ TEST_F(EditCommand, EditsAndPrintsJson) {
   const auto& face = result["faces"][0];
   EXPECT_EQ(face["box"].size(), 4u);
   EXPECT_TRUE(face["cluster"].is_number_integer());
-  EXPECT_NEAR(face["happiness_requested"].get<double>() - face["happiness_before"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(face["happiness_requested"].get<double>() - face["happiness_before"].get<double>(), 1.0, 2e-3);  // each rounded to 3 places
   EXPECT_EQ(face["moved_landmarks"].size(), 68u);
   const cv::Mat before = cv::imread(sample.string()), after = cv::imread(out.string());
   ASSERT_EQ(after.size(), before.size());

@@ -33,18 +33,11 @@ inline Landmarks astronaut_landmarks() {
   return landmarks;
 }
 
-inline double eye_distance(const Landmarks& l) {
-  cv::Point2f left(0, 0), right(0, 0);
-  for (int i = 36; i < 42; ++i) left += l[i] * (1.0f / 6);
-  for (int i = 42; i < 48; ++i) right += l[i] * (1.0f / 6);
-  return std::hypot(right.x - left.x, right.y - left.y);
-}
-
 // A smile-like change of `amount` (about 0.1 eye distances at the mouth corners per unit):
 // corners out and up, lips part, lower lids rise. Negative amounts frown.
 inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
   Landmarks moved = detected;
-  const float e = static_cast<float>(eye_distance(detected) * amount);
+  const float e = static_cast<float>(face_frame(detected).scale * amount);
   auto move = [&](int i, float dx, float dy) { moved[i] += cv::Point2f(dx * e, dy * e); };
   move(48, -0.06f, -0.08f);
   move(54, 0.06f, -0.08f);

@@ -32,7 +32,12 @@ struct FlowWarpSettings {
   FlowInterpolator interpolator = FlowInterpolator::kThinPlateSpline;
   int grid_size = 40;         // nodes along the region's longer side (coarse flow grid)
   int anchors_per_side = 8;   // fixed points along each side of the region border
-  double min_jacobian = 0.3;  // the flow is damped until det J >= this everywhere (0..1)
+  double min_jacobian = 0.1;  // the flow is damped until det J >= this everywhere (0..1)
+  // Smoothing of the thin-plate spline (OpenCV's regularization parameter, for a region
+  // scaled to 150 units; 0 interpolates exactly): averages the conflicting motions of
+  // points a few pixels apart (the inner lips) instead of folding there, so that the
+  // whole field needs damping far less often (docs/editing.md).
+  double spline_regularization = 100.0;
 };
 
 // The region a face's warp may change: the bounding box of `points` grown by `margin`
