@@ -1,6 +1,5 @@
 #include "image_view.h"
 
-#include <QGraphicsPixmapItem>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QScrollBar>
@@ -17,8 +16,6 @@ constexpr double kMinZoom = 0.02, kMaxZoom = 32.0;
 
 ImageView::ImageView(QWidget* parent) : QGraphicsView(parent) {
   setScene(new QGraphicsScene(this));
-  pixmap_item_ = scene()->addPixmap(QPixmap());
-  pixmap_item_->setTransformationMode(Qt::SmoothTransformation);
   setDragMode(QGraphicsView::ScrollHandDrag);
   setTransformationAnchor(QGraphicsView::AnchorUnderMouse);
   setResizeAnchor(QGraphicsView::AnchorViewCenter);
@@ -34,23 +31,23 @@ void ImageView::set_images(const QImage& original, const QImage& edited) {
   const bool new_size = original.size() != original_.size();
   original_ = original;
   edited_ = edited;
-  pixmap_item_->setPixmap(QPixmap::fromImage(showing_original_ ? original_ : edited_));
   scene()->setSceneRect(QRectF(QPointF(0, 0), QSizeF(original_.size())));
   if (new_size) fit_ = true;
   if (fit_) zoom_fit();
   viewport()->update();
 }
 
-void ImageView::set_edited(const QImage& edited) {
+void ImageView::set_edited(const QImage& edited, const QRect& changed) {
   edited_ = edited;
-  if (!showing_original_) pixmap_item_->setPixmap(QPixmap::fromImage(edited_));
-  viewport()->update();
+  if (changed.isEmpty() || split_ || overlay_)
+    viewport()->update();
+  else  // repaint only the face: cheap on large photos
+    viewport()->update(mapFromScene(QRectF(changed)).boundingRect().adjusted(-2, -2, 2, 2));
 }
 
 void ImageView::clear_images() {
   original_ = edited_ = QImage();
   faces_.clear();
-  pixmap_item_->setPixmap(QPixmap());
   scene()->setSceneRect(QRectF());
   viewport()->update();
 }
@@ -69,7 +66,6 @@ void ImageView::set_overlay_visible(bool visible) {
 void ImageView::set_showing_original(bool original) {
   if (showing_original_ == original) return;
   showing_original_ = original;
-  pixmap_item_->setPixmap(QPixmap::fromImage(original ? original_ : edited_));
   viewport()->update();
 }
 
@@ -149,6 +145,15 @@ void ImageView::mouseReleaseEvent(QMouseEvent* event) {
 void ImageView::resizeEvent(QResizeEvent* event) {
   QGraphicsView::resizeEvent(event);
   if (fit_) zoom_fit();
+}
+
+void ImageView::drawBackground(QPainter* painter, const QRectF& rect) {
+  QGraphicsView::drawBackground(painter, rect);
+  if (original_.isNull()) return;
+  // The image is drawn straight from the QImage: no QPixmap conversion of a large photo on
+  // every preview, and the cost follows the pixels on screen, not the photo's size.
+  painter->setRenderHint(QPainter::SmoothPixmapTransform, zoom() < 2.0);
+  painter->drawImage(QRectF(QPointF(0, 0), QSizeF(original_.size())), showing_original_ ? original_ : edited_);
 }
 
 void ImageView::drawForeground(QPainter* painter, const QRectF&) {

@@ -6,8 +6,6 @@
 #include <QRectF>
 #include <QVector>
 
-class QGraphicsPixmapItem;
-
 namespace emotune::studio {
 
 // What the overlay draws for one face, in image pixel coordinates.
@@ -24,8 +22,9 @@ class ImageView : public QGraphicsView {
   // The edited image (shown) and the original (shown when comparing). A new original
   // of a different size fits the view.
   void set_images(const QImage& original, const QImage& edited);
-  // Replaces only the edited image (a new preview); same size as the original.
-  void set_edited(const QImage& edited);
+  // Replaces only the edited image (a new preview); same size as the original. `changed`
+  // (image pixels) bounds what differs from the last one; empty: anything may have.
+  void set_edited(const QImage& edited, const QRect& changed = {});
   void clear_images();
   const QImage& edited() const { return edited_; }
   const QImage& original() const { return original_; }
@@ -54,13 +53,13 @@ class ImageView : public QGraphicsView {
   void mouseMoveEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void resizeEvent(QResizeEvent* event) override;
+  void drawBackground(QPainter* painter, const QRectF& rect) override;
   void drawForeground(QPainter* painter, const QRectF& rect) override;
 
  private:
   void scale_by(double factor);
   bool near_divider(const QPoint& view_pos) const;
 
-  QGraphicsPixmapItem* pixmap_item_;
   QImage original_, edited_;
   QVector<FaceOverlay> faces_;
   int selected_ = -1;

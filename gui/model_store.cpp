@@ -37,7 +37,7 @@ void ModelStore::start_loading() {
       if (path.empty() && !beside.isEmpty() && QFileInfo::exists(beside)) path = beside.toStdString();
       result->face_model_path = QString::fromStdString(path);
       if (path.empty())
-        result->face_error = QObject::tr("No face model found (resources/face/happiness.yml, or $EMOTUNE_FACE_MODEL).");
+        result->face_error = QObject::tr("no face model found (resources/face/happiness.yml, or $EMOTUNE_FACE_MODEL)");
       else
         result->face_model = std::make_shared<const FaceModel>(load_face_model(path));
     } catch (const std::exception& e) {

@@ -4,22 +4,35 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/face_editor.h"
+#include "emotune/face/flow_warp.h"
 
 namespace emotune::studio {
 
 namespace {
 
-// An 8-bit RGB(A) QImage of photo_io pixels (any depth, 1, 3 or 4 channels).
-QImage to_qimage(const cv::Mat& pixels) {
-  const cv::Mat bgr8 = detection_image(pixels);
-  cv::Mat rgb;
-  QImage::Format format = QImage::Format_RGB888;
+// The display format of photo_io pixels: 8-bit BGRA bytes, which is QImage's (A)RGB32 on a
+// little-endian machine, so the view draws it without converting.
+QImage::Format display_format(const cv::Mat& pixels) {
+  return pixels.channels() == 4 ? QImage::Format_ARGB32 : QImage::Format_RGB32;
+}
+
+// Converts `region` of `pixels` (any depth, 1, 3 or 4 channels) into the same region of
+// `image` (display_format, the size of `pixels`).
+void convert_region(const cv::Mat& pixels, const cv::Rect& region, QImage& image) {
+  const cv::Mat bgr8 = detection_image(pixels(region));
+  cv::Mat target(region.height, region.width, CV_8UC4, image.scanLine(region.y) + 4 * region.x, size_t(image.bytesPerLine()));
+  static_assert(Q_BYTE_ORDER == Q_LITTLE_ENDIAN, "QImage RGB32 is BGRA bytes only on little-endian machines");
   switch (bgr8.channels()) {
-    case 1: cv::cvtColor(bgr8, rgb, cv::COLOR_GRAY2RGB); break;
-    case 4: cv::cvtColor(bgr8, rgb, cv::COLOR_BGRA2RGBA); format = QImage::Format_RGBA8888; break;
-    default: cv::cvtColor(bgr8, rgb, cv::COLOR_BGR2RGB); break;
+    case 1: cv::cvtColor(bgr8, target, cv::COLOR_GRAY2BGRA); break;
+    case 4: bgr8.copyTo(target); break;
+    default: cv::cvtColor(bgr8, target, cv::COLOR_BGR2BGRA); break;
   }
-  return QImage(rgb.data, rgb.cols, rgb.rows, int(rgb.step), format).copy();
+}
+
+QImage to_qimage(const cv::Mat& pixels) {
+  QImage image(pixels.cols, pixels.rows, display_format(pixels));
+  convert_region(pixels, cv::Rect(0, 0, pixels.cols, pixels.rows), image);
+  return image;
 }
 
 }  // namespace
@@ -28,6 +41,10 @@ struct PhotoDocument::Impl {
   QString file;
   std::unique_ptr<FaceEditor> editor;
   QImage original;
+  std::vector<cv::Rect> regions;  // what an edit of each face may change (with a margin)
+  // The last render, reused by the next one: only face regions are rewritten.
+  cv::Mat buffer;
+  QImage preview;
 };
 
 PhotoDocument::PhotoDocument() : impl_(std::make_unique<Impl>()) {}
@@ -40,7 +57,14 @@ std::shared_ptr<PhotoDocument> PhotoDocument::open(const QString& file, const La
   d.file = QFileInfo(file).absoluteFilePath();
   LandmarkDetector local = detector;  // detect() keeps scratch state: one per thread
   d.editor = std::make_unique<FaceEditor>(FaceEditor::open(file.toStdString(), std::move(model), local));
-  d.original = to_qimage(d.editor->photo().pixels);
+  const cv::Mat& pixels = d.editor->photo().pixels;
+  d.original = to_qimage(pixels);
+  d.preview = d.original;
+  for (const EditorFace& face : d.editor->faces()) {
+    const std::vector<cv::Point2f> points(face.detected.landmarks.begin(), face.detected.landmarks.end());
+    // landmark_warp changes face_warp_region(points) at most; the wider margin is for safety.
+    d.regions.push_back(face_warp_region(points, pixels.size(), 0.35));
+  }
   return document;
 }
 
@@ -50,6 +74,12 @@ int PhotoDocument::face_count() const { return impl_->editor->face_count(); }
 bool PhotoDocument::can_edit() const { return impl_->editor->has_model() && face_count() > 0; }
 double PhotoDocument::strength(int face) const {
   return impl_->editor->has_model() ? impl_->editor->faces().at(face).score.strength : 0.0;
+}
+
+QRect PhotoDocument::editable_region() const {
+  QRect all;
+  for (const cv::Rect& r : impl_->regions) all |= QRect(r.x, r.y, r.width, r.height);
+  return all;
 }
 
 QVector<FaceOverlay> PhotoDocument::faces() const {
@@ -65,8 +95,11 @@ QVector<FaceOverlay> PhotoDocument::faces() const {
 }
 
 QImage PhotoDocument::render(const std::vector<double>& deltas) const {
-  if (!can_edit()) return impl_->original;
-  return to_qimage(impl_->editor->render(deltas));
+  Impl& d = *impl_;
+  if (!can_edit()) return d.original;
+  d.editor->render_into(deltas, d.buffer);
+  for (const cv::Rect& region : d.regions) convert_region(d.buffer, region, d.preview);  // detaches from the last one shown
+  return d.preview;
 }
 
 void PhotoDocument::save(const QString& file, const std::vector<double>& deltas) const {

@@ -27,16 +27,20 @@ class PhotoDocument {
   ~PhotoDocument();
 
   QString file() const;
-  // The photo as shown (8-bit, upright).
+  // The photo as shown: 8-bit, upright, QImage::Format_RGB32 (ARGB32 with alpha).
   const QImage& original() const;
   int face_count() const;
   bool can_edit() const;  // a face model is loaded and there is at least one face
   QVector<FaceOverlay> faces() const;
+  // The part of the photo an edit may change: the faces' warp regions, with a margin.
+  QRect editable_region() const;
   // The happiness each face shows now (z-score over its pose cluster's training faces).
   double strength(int face) const;
 
   // The photo with face i's happiness changed by deltas[i] (deltas.size() == face_count()).
-  // Like every const member, safe to call from several threads at once (FaceEditor's).
+  // Reuses the previous render's buffers and converts only the face regions, so a slider
+  // step costs the warp, not a copy of the photo. One render at a time (Studio runs them in
+  // turn on one worker); the other const members may be called meanwhile.
   QImage render(const std::vector<double>& deltas) const;
   // Renders at the photo's full depth and writes `file` with the original metadata,
   // atomically (replacing an existing `file`). Throws std::exception naming the file.
@@ -45,7 +49,7 @@ class PhotoDocument {
  private:
   PhotoDocument();
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;  // mutable through the pointer: render() keeps its buffers
 };
 
 }  // namespace emotune::studio

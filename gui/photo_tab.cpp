@@ -221,7 +221,7 @@ void PhotoTab::preview(const std::vector<double>& deltas) {
     return [this, document, image = std::move(image)] {
       if (document != document_) return;  // a photo opened since
       // Shown even when newer requests are pending: it is closer than what is on screen.
-      view_->set_edited(image);
+      view_->set_edited(image, document->editable_region());
       emit preview_updated();
     };
   });

@@ -2,10 +2,14 @@
 // Shared set-up of Studio's QTest programs.
 #include <QApplication>
 #include <QDir>
+#include <QElapsedTimer>
+#include <QEventLoop>
 #include <QFileInfo>
 #include <QStandardPaths>
 #include <QString>
+#include <QTimer>
 #include <QWidget>
+#include <algorithm>
 
 namespace emotune::studio::test {
 
@@ -46,6 +50,43 @@ inline void screenshot(QWidget* widget, const QString& name) {
   QDir().mkpath(dir);
   widget->grab().save(QDir(dir).filePath(name));
 }
+
+// Runs the event loop as the application does (no sleeping in between, unlike QTest::qWait)
+// until `done()` is true or `timeout_ms` passed; returns done().
+template <typename Predicate>
+bool run_until(Predicate done, int timeout_ms) {
+  QEventLoop loop;
+  QTimer poll;
+  QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+    if (done()) loop.quit();
+  });
+  poll.start(2);
+  QTimer::singleShot(timeout_ms, &loop, &QEventLoop::quit);
+  if (!done()) loop.exec();
+  return done();
+}
+
+// Measures how long the UI thread's event loop goes without running a 5 ms timer: the
+// longest gap between its ticks is the longest the UI was blocked (plus up to 5 ms).
+class Heartbeat : public QObject {
+ public:
+  Heartbeat() {
+    connect(&timer_, &QTimer::timeout, this, [this] {
+      if (clock_.isValid()) max_gap_ms_ = std::max(max_gap_ms_, clock_.nsecsElapsed() / 1e6);
+      clock_.start();
+      ++ticks_;
+    });
+    timer_.start(5);
+  }
+  double max_gap_ms() const { return max_gap_ms_; }
+  int ticks() const { return ticks_; }
+
+ private:
+  QTimer timer_;
+  QElapsedTimer clock_;
+  double max_gap_ms_ = 0;
+  int ticks_ = 0;
+};
 
 }  // namespace emotune::studio::test
 

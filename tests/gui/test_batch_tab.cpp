@@ -21,30 +21,6 @@ namespace {
 
 constexpr int kTimeoutMs = 240000;
 
-// Measures the longest gap between ticks of a 5 ms timer on the UI thread.
-class Heartbeat : public QObject {
- public:
-  Heartbeat() {
-    connect(&timer_, &QTimer::timeout, this, [this] {
-      if (clock_.isValid()) {
-        const double gap = clock_.nsecsElapsed() / 1e6;
-        max_gap_ms_ = std::max(max_gap_ms_, gap);
-      }
-      clock_.start();
-      ++ticks_;
-    });
-    timer_.start(5);
-  }
-  double max_gap_ms() const { return max_gap_ms_; }
-  int ticks() const { return ticks_; }
-
- private:
-  QTimer timer_;
-  QElapsedTimer clock_;
-  double max_gap_ms_ = 0;
-  int ticks_ = 0;
-};
-
 // The CSV report's data rows.
 QStringList report_rows(const QString& file) {
   QFile f(file);
@@ -52,15 +28,6 @@ QStringList report_rows(const QString& file) {
   QStringList rows = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
   if (!rows.isEmpty()) rows.removeFirst();
   return rows;
-}
-
-// Runs the event loop as the application does (no polling) until the tab's batch ends.
-bool wait_finished(BatchTab* tab) {
-  QEventLoop loop;
-  QObject::connect(tab, &BatchTab::finished, &loop, &QEventLoop::quit);
-  QTimer::singleShot(kTimeoutMs, &loop, &QEventLoop::quit);
-  loop.exec();
-  return !tab->running();
 }
 
 }  // namespace
@@ -109,12 +76,12 @@ void BatchTabTest::five_photos_one_failure() {
   tab_->set_jobs(2);
   QSignalSpy finished(tab_, &BatchTab::finished);
   QSignalSpy progressed(tab_, &BatchTab::progressed);
-  Heartbeat heartbeat;
+  test::Heartbeat heartbeat;
   QElapsedTimer clock;
   clock.start();
   QVERIFY2(tab_->start(), qPrintable(tab_->message()));
   QVERIFY(tab_->running());
-  QVERIFY(wait_finished(tab_));
+  QVERIFY(test::run_until([this] { return !tab_->running(); }, kTimeoutMs));
   QCOMPARE(finished.count(), 1);
   qInfo("batch of 5 photos (jobs 2): %.2f s; UI heartbeat (5 ms timer): max gap %.1f ms over %d ticks",
         clock.elapsed() / 1000.0, heartbeat.max_gap_ms(), heartbeat.ticks());
@@ -146,7 +113,7 @@ void BatchTabTest::cancel_reports_the_rest() {
     if (done >= 1) tab_->cancel();
   }, Qt::SingleShotConnection);
   QVERIFY(tab_->start());
-  QVERIFY(wait_finished(tab_));
+  QVERIFY(test::run_until([this] { return !tab_->running(); }, kTimeoutMs));
   QCOMPARE(finished.count(), 1);
   const QList<QVariant> result = finished.first();
   QCOMPARE(result[3].toBool(), true);  // cancelled

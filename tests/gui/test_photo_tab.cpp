@@ -57,6 +57,7 @@ class PhotoTabTest : public QObject {
   void undo_redo_and_save();
   void each_face_edits_separately();
   void unreadable_and_faceless_photos();
+  void large_photo_stays_responsive();
   void cleanupTestCase() { window_.reset(); }
 
  private:
@@ -215,6 +216,34 @@ void PhotoTabTest::unreadable_and_faceless_photos() {
   QVERIFY(tab_->message().contains("No face found in blank.png"));
   QVERIFY(!tab_->has_faces());
   QVERIFY(!tab_->strength_control()->isEnabled());
+}
+
+
+void PhotoTabTest::large_photo_stays_responsive() {
+  // 16.8 megapixels (the sample scaled up), its face about 1100 pixels wide.
+  const QString file = dir_.filePath("large.jpg");
+  QVERIFY(QImage(test::sample_photo()).scaled(4096, 4096, Qt::IgnoreAspectRatio, Qt::SmoothTransformation).save(file, "JPG", 92));
+  window_->open_photo(file);
+  QVERIFY(test::run_until([this] { return tab_->file().endsWith("large.jpg"); }, kTimeoutMs));
+  QVERIFY2(tab_->has_faces(), qPrintable(tab_->message()));
+  QSignalSpy updated(tab_, &PhotoTab::preview_updated);
+  QSlider* slider = tab_->strength_control()->slider();
+  test::Heartbeat heartbeat;
+  QElapsedTimer clock;
+  clock.start();
+  slider->setSliderDown(true);
+  for (int v = 10; v <= 200; v += 10) {  // a 1.3 s drag: 20 positions, 65 ms apart
+    slider->setValue(v);
+    test::run_until([] { return false; }, 65);
+  }
+  slider->setSliderDown(false);
+  QVERIFY(test::run_until([this] { return !tab_->preview_busy(); }, kTimeoutMs));
+  qInfo("16.8 MP photo, 20 slider positions over 1.3 s: %lld previews shown, last one %.2f s after the drag "
+        "began; UI heartbeat (5 ms timer): max gap %.1f ms over %d ticks",
+        static_cast<long long>(updated.count()), clock.elapsed() / 1000.0, heartbeat.max_gap_ms(), heartbeat.ticks());
+  QCOMPARE(tab_->deltas().front(), 2.0);
+  QVERIFY(updated.count() >= 1);
+  tab_->undo_stack()->setClean();
 }
 
 EMOTUNE_STUDIO_TEST_MAIN(PhotoTabTest)
