@@ -121,6 +121,11 @@ int run_train(const TrainOptions& o) {
     }
   }
   report["seconds"] = seconds_since(start);
+  if (written.empty()) {
+    std::cerr << "emotune train-motion: no model trained: an action needs takes of its neutral style (normal) "
+                 "and of the strongest style of a scale (happy, angry or active)\n";
+    ok = false;
+  }
   if (o.json)
     std::cout << report.dump(2) << "\n";
   else
