@@ -1,5 +1,6 @@
 #include "emotune/face/face_editor.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -51,7 +52,18 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
 Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
   if (!model_) throw std::logic_error("FaceEditor: no face model, so no strength edit");
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
-  return model_->moved_landmarks(faces_[static_cast<std::size_t>(face)].detected.landmarks, delta);
+  const Landmarks& detected = faces_[static_cast<std::size_t>(face)].detected.landmarks;
+  Landmarks moved = model_->moved_landmarks(detected, delta);
+  if (max_shift_ > 0) {
+    double largest = 0;
+    for (int i = 0; i < kLandmarkCount; ++i) largest = std::max(largest, cv::norm(moved[i] - detected[i]));
+    const double bound = max_shift_ * face_frame(detected).scale;
+    if (largest > bound) {
+      const float keep = static_cast<float>(bound / largest);
+      for (int i = 0; i < kLandmarkCount; ++i) moved[i] = detected[i] + (moved[i] - detected[i]) * keep;
+    }
+  }
+  return moved;
 }
 
 cv::Mat FaceEditor::render(double delta) const {

@@ -68,6 +68,19 @@ TEST(FaceEditor, TheEditMovesTheScoreTheRequestedWay) {
   for (int i = 0; i <= 16; ++i) EXPECT_EQ(moved[i], astronaut_landmarks()[i]);
 }
 
+TEST(FaceEditor, LargeChangesAreBoundedAsAWhole) {
+  FaceEditor editor(astronaut_photo(), smile_model(), {astronaut_face()});
+  editor.set_max_shift(0.02);
+  const Landmarks& detected = editor.faces()[0].detected.landmarks;
+  const double eyes = face_frame(detected).scale;
+  const Landmarks moved = editor.moved_landmarks(0, 2.0);
+  double largest = 0;
+  for (int i = 0; i < kLandmarkCount; ++i) largest = std::max(largest, cv::norm(moved[i] - detected[i]));
+  EXPECT_NEAR(largest / eyes, 0.02, 1e-4);
+  // Bounded, the change keeps its direction: the face still scores happier.
+  EXPECT_GT(smile_model()->score(moved).strength, editor.faces()[0].score.strength);
+}
+
 TEST(FaceEditor, EachFaceCanHaveItsOwnChange) {
   Photo two = astronaut_photo();
   cv::hconcat(two.pixels, two.pixels, two.pixels);

@@ -5,7 +5,7 @@
 // Thread safety: construction does the slow work (decode, detect, score). After that,
 // every const member may be called from many threads at once (a GUI thread pool rendering
 // previews, say): they read the cached state and return fresh images. The FaceModel is
-// shared read-only. Non-const members (set_warp_settings) must not race with renders.
+// shared read-only. Non-const members (the setters) must not race with renders.
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -50,7 +50,8 @@ class FaceEditor {
   bool has_model() const { return model_ != nullptr; }
 
   // Face `face`'s landmarks for a strength change of `delta` (cluster standard deviations;
-  // FaceModel::moved_landmarks). delta = 0 gives the detected landmarks.
+  // FaceModel::moved_landmarks), the change scaled down as a whole when a point would move
+  // more than max_shift() eye distances. delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
 
   // The photo's pixels with every face changed by `delta`; delta = 0 returns them exactly.
@@ -70,6 +71,11 @@ class FaceEditor {
 
   const FlowWarpSettings& warp_settings() const { return warp_settings_; }
   void set_warp_settings(const FlowWarpSettings& settings) { warp_settings_ = settings; }
+  // Far outside its training range a model can ask to move the mouth by half an eye
+  // distance, which no warp makes look natural: larger changes are bounded to this
+  // (in eye distances; default 0.15; <= 0: no bound).
+  double max_shift() const { return max_shift_; }
+  void set_max_shift(double eye_distances) { max_shift_ = eye_distances; }
 
  private:
   void score_faces(std::vector<DetectedFace> faces);
@@ -79,6 +85,7 @@ class FaceEditor {
   std::shared_ptr<const FaceModel> model_;
   std::vector<EditorFace> faces_;
   FlowWarpSettings warp_settings_;
+  double max_shift_ = 0.15;
 };
 
 }  // namespace emotune
