@@ -119,9 +119,20 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
       continue;
     }
     if (!takes.empty() && !same_hierarchy(takes.front().motion.skeleton, loaded[i]->motion.skeleton)) {
+      const Skeleton& a = takes.front().motion.skeleton;
+      const Skeleton& b = loaded[i]->motion.skeleton;
+      std::string where = std::to_string(b.joint_count()) + " joints, " + takes.front().path + " has " +
+                          std::to_string(a.joint_count());
+      for (int j = 0; j < std::min(a.joint_count(), b.joint_count()); ++j)
+        if (a.joints[j].name != b.joints[j].name || a.joints[j].parent != b.joints[j].parent ||
+            a.joints[j].channels != b.joints[j].channels) {
+          where = "joint " + std::to_string(j + 1) + " is '" + b.joints[j].name + "', in " + takes.front().path +
+                  " it is '" + a.joints[j].name + "' (name, parent or channels differ)";
+          break;
+        }
       if (failures)
-        failures->push_back({paths[i], "skeleton differs from " + takes.front().path +
-                                           " (joint names, parents or channels): one training set needs one skeleton"});
+        failures->push_back({paths[i], "skeleton differs from the training set's: " + where +
+                                           "; one training set needs one skeleton"});
       continue;
     }
     takes.push_back(std::move(*loaded[i]));

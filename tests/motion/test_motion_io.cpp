@@ -138,7 +138,7 @@ TEST(Dataset, LoadTakesReportsBadFilesAndMismatchedSkeletons) {
   ASSERT_EQ(failures.size(), 3u);
   std::string all;
   for (const auto& f : failures) all += f.path + ": " + f.message + "\n";
-  EXPECT_NE(all.find("skeleton differs"), std::string::npos) << all;
+  EXPECT_NE(all.find("skeleton differs from the training set's: joint 1 is 'joint_Root'"), std::string::npos) << all;
   EXPECT_NE(all.find("not a finite number"), std::string::npos) << all;
   EXPECT_NE(all.find("file name follows neither"), std::string::npos) << all;
   EXPECT_EQ(takes[0].rotation_statistics.size(), 2 * 3 * 11);
