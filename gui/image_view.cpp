@@ -74,6 +74,18 @@ void ImageView::set_split(bool split) {
   viewport()->update();
 }
 
+void ImageView::set_divider(double fraction) {
+  divider_ = std::clamp(fraction, 0.0, 1.0);
+  viewport()->update();
+}
+
+void ImageView::zoom_to(const QRectF& area) {
+  if (original_.isNull() || area.isEmpty()) return;
+  fit_ = false;
+  const double margin = std::max(area.width(), area.height()) / 5;
+  fitInView(area.adjusted(-margin, -margin, margin, margin), Qt::KeepAspectRatio);
+}
+
 void ImageView::zoom_in() { scale_by(kZoomStep); }
 void ImageView::zoom_out() { scale_by(1.0 / kZoomStep); }
 
@@ -84,6 +96,9 @@ void ImageView::zoom_fit() {
 }
 
 double ImageView::zoom() const { return transform().m11(); }
+
+// Smooth up to 6x, then sharp pixels for close inspection.
+bool ImageView::smooth() const { return zoom() < 6.0; }
 
 void ImageView::scale_by(double factor) {
   const double target = std::clamp(zoom() * factor, kMinZoom, kMaxZoom);
@@ -152,7 +167,7 @@ void ImageView::drawBackground(QPainter* painter, const QRectF& rect) {
   if (original_.isNull()) return;
   // The image is drawn straight from the QImage: no QPixmap conversion of a large photo on
   // every preview, and the cost follows the pixels on screen, not the photo's size.
-  painter->setRenderHint(QPainter::SmoothPixmapTransform, zoom() < 2.0);
+  painter->setRenderHint(QPainter::SmoothPixmapTransform, smooth());
   painter->drawImage(QRectF(QPointF(0, 0), QSizeF(original_.size())), showing_original_ ? original_ : edited_);
 }
 
@@ -161,15 +176,19 @@ void ImageView::drawForeground(QPainter* painter, const QRectF&) {
   const double pixel = 1.0 / std::max(1e-6, zoom());  // one screen pixel in image units
   if (split_ && !showing_original_) {
     const double x = divider_ * original_.width();
+    painter->setRenderHint(QPainter::SmoothPixmapTransform, smooth());
     painter->drawImage(QRectF(0, 0, x, original_.height()), original_, QRectF(0, 0, x, original_.height()));
     painter->setPen(QPen(Qt::white, 2 * pixel));
     painter->drawLine(QPointF(x, 0), QPointF(x, original_.height()));
-    QFont font = painter->font();
-    font.setPointSizeF(10 * pixel);
-    painter->setFont(font);
-    const QRectF label_box(0, 0, 80 * pixel, 20 * pixel);
-    painter->drawText(label_box.translated(x - 86 * pixel, 6 * pixel), Qt::AlignRight, tr("Before"));
-    painter->drawText(label_box.translated(x + 6 * pixel, 6 * pixel), Qt::AlignLeft, tr("After"));
+    // Labels in screen coordinates: at the top of the view wherever the image is scrolled.
+    painter->save();
+    painter->resetTransform();
+    const double at = mapFromScene(QPointF(x, 0)).x();
+    const QRectF label(0, 8, 80, 22);
+    painter->setPen(Qt::white);
+    painter->drawText(label.translated(at - 86, 0), Qt::AlignRight | Qt::AlignVCenter, tr("Before"));
+    painter->drawText(label.translated(at + 6, 0), Qt::AlignLeft | Qt::AlignVCenter, tr("After"));
+    painter->restore();
   }
   if (!overlay_) return;
   for (int i = 0; i < faces_.size(); ++i) {

@@ -37,10 +37,14 @@ class ImageView : public QGraphicsView {
   // Left of the divider the original, right the edit.
   void set_split(bool split);
   bool split() const { return split_; }
+  // Where the split divider is, as a fraction of the image width (0..1).
+  void set_divider(double fraction);
 
   void zoom_in();
   void zoom_out();
   void zoom_fit();
+  // Fits `area` (image pixels) with a margin of a fifth of its size around it.
+  void zoom_to(const QRectF& area);
   double zoom() const;
 
  signals:
@@ -58,6 +62,7 @@ class ImageView : public QGraphicsView {
 
  private:
   void scale_by(double factor);
+  bool smooth() const;
   bool near_divider(const QPoint& view_pos) const;
 
   QImage original_, edited_;

@@ -128,6 +128,8 @@ void MainWindow::build_menus() {
   zoom_out->setShortcut(QKeySequence::ZoomOut);
   QAction* fit = view->addAction(tr("&Fit to Window"), photo_tab_, [this] { photo_tab_->view()->zoom_fit(); });
   fit->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
+  QAction* face = view->addAction(tr("Zoom to &Face"), photo_tab_, [this] { photo_tab_->zoom_to_face(); });
+  face->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_9));
   view->addSeparator();
   QAction* split = view->addAction(tr("&Before/After Split"));
   split->setCheckable(true);
@@ -138,7 +140,7 @@ void MainWindow::build_menus() {
   overlay->setCheckable(true);
   overlay->setShortcut(QKeySequence(Qt::Key_L));
   connect(overlay, &QAction::toggled, photo_tab_, [this](bool on) { photo_tab_->view()->set_overlay_visible(on); });
-  view_actions_ = {zoom_in, zoom_out, fit, split, overlay};
+  view_actions_ = {zoom_in, zoom_out, fit, face, split, overlay};
   view->addSeparator();
   const QStringList names = {tr("&Photo"), tr("&Batch"), tr("&Motion")};
   for (int i = 0; i < names.size(); ++i) {

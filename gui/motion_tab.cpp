@@ -49,6 +49,11 @@ SkeletonClip skeleton_clip(const motion::Motion& motion, const QString& label) {
   clip.label = label;
   clip.fps = motion.frame_rate;
   clip.parents = motion.skeleton.parents();
+  // A BVH "reference" root stays on the floor while the hips move: no bone to it.
+  const std::vector<bool> rigid = motion::rigid_bones(motion);
+  for (size_t j = 0; j < clip.parents.size(); ++j)
+    if (clip.parents[j] >= 0 && !rigid[j]) clip.parents[j] = -1;
+  clip.root = motion::moving_root(motion);
   const auto names = motion.skeleton.names();
   clip.left_hand = find_hand(names, true);
   clip.right_hand = find_hand(names, false);

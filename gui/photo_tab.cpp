@@ -201,6 +201,10 @@ void PhotoTab::select_face(int face) {
   sync_controls();
 }
 
+void PhotoTab::zoom_to_face() {
+  if (document_ && face_ < document_->face_count()) view_->zoom_to(view_->faces()[face_].box);
+}
+
 void PhotoTab::on_strength_changed(double delta) {
   if (face_ >= int(deltas_.size())) return;
   deltas_[face_] = delta;

@@ -54,6 +54,8 @@ class PhotoTab : public QWidget {
   const std::vector<double>& deltas() const { return deltas_; }
   bool preview_busy() const;
   void select_face(int face);
+  // Zooms the view onto the selected face.
+  void zoom_to_face();
   // Sets face `face`'s change as an undoable step (what the slider does on release).
   void set_delta(int face, double delta);
 

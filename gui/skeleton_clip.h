@@ -9,7 +9,8 @@ namespace emotune::studio {
 struct SkeletonClip {
   QString label;                              // shown above the skeleton, e.g. "anger 0.70"
   std::vector<std::vector<QVector3D>> frames;  // frames x joints, metres, Y up
-  std::vector<int> parents;                   // per joint, -1 for the root
+  std::vector<int> parents;                   // per joint, -1 for the root (and no bone drawn)
+  int root = 0;                               // the joint that carries the body (labels follow it)
   double fps = 30.0;
   int left_hand = -1, right_hand = -1;        // joint indices, -1 when unknown
 

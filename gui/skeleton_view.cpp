@@ -99,7 +99,7 @@ void SkeletonView::reset_camera() {
   if (lo.x() > hi.x()) lo = hi = QVector3D(0, 1, 0);
   target_ = (lo + hi) / 2;
   const double extent = std::max(1.8, double((hi - lo).length()));
-  set_camera(30, 15, extent * 1.3);
+  set_camera(30, 18, extent * 0.95);
 }
 
 QVector3D SkeletonView::clip_offset(size_t clip) const {
@@ -158,8 +158,11 @@ void SkeletonView::paintGL() {
     if (clip.frames.empty()) continue;
     const QVector3D offset = clip_offset(c);
     const auto& pose = clip.frames[clip.frame_at(time_)];
+    std::vector<bool> in_bone(pose.size(), false);  // joints without bones are not drawn
+    for (size_t j = 0; j < pose.size() && j < clip.parents.size(); ++j)
+      if (clip.parents[j] >= 0) in_bone[j] = in_bone[clip.parents[j]] = true;
     for (size_t j = 0; j < pose.size() && j < clip.parents.size(); ++j) {
-      add_sphere(pose[j] + offset, 0.025, QColor(230, 230, 235));
+      if (in_bone[j]) add_sphere(pose[j] + offset, 0.025, QColor(230, 230, 235));
       if (clip.parents[j] < 0) continue;
       QPointF sa, sb;
       double da, db;
@@ -201,7 +204,8 @@ void SkeletonView::paintGL() {
     const auto& pose = clips_[c].frames[clips_[c].frame_at(time_)];
     float head = 0;
     for (const QVector3D& p : pose) head = std::max(head, p.y());
-    const QVector3D top = QVector3D(pose[0].x(), head + 0.15f, pose[0].z()) + clip_offset(c);  // above the figure
+    const QVector3D& root = pose[clips_[c].root];
+    const QVector3D top = QVector3D(root.x(), head + 0.15f, root.z()) + clip_offset(c);  // above the figure
     if (project(top, &s, &d)) painter.drawText(QRectF(s.x() - 100, s.y() - 20, 200, 20), Qt::AlignHCenter | Qt::AlignBottom, clips_[c].label);
   }
   if (trajectories_ && !clips_.empty()) {

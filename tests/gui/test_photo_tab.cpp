@@ -109,11 +109,16 @@ void PhotoTabTest::slider_changes_only_the_face() {
   QVERIFY2(changed_inside > 100, "the edit should visibly change the face");
   QCOMPARE(changed_outside, 0);
   QCOMPARE(tab_->undo_stack()->count(), 1);
-  tab_->view()->set_split(true);
   tab_->view()->set_overlay_visible(true);
+  test::screenshot(window_.get(), "studio-photo-overlay.png");
+  tab_->view()->set_overlay_visible(false);
+  // Before left, after right of a divider through the middle of the face.
+  tab_->zoom_to_face();
+  tab_->view()->set_split(true);
+  tab_->view()->set_divider(tab_->view()->faces().front().box.center().x() / original.width());
   test::screenshot(window_.get(), "studio-photo.png");
   tab_->view()->set_split(false);
-  tab_->view()->set_overlay_visible(false);
+  tab_->view()->zoom_fit();
 }
 
 void PhotoTabTest::dragging_shows_the_newest_value() {
