@@ -97,6 +97,7 @@ struct DataOptions {
   double cluster_prior = FaceModelTrainer{}.cluster_prior;
   double ranker_c = FaceModelTrainer{}.ranker.C;
   std::size_t max_pairs = FaceModelTrainer{}.max_pairs;
+  std::string zscores = FaceModelTrainer{}.cluster_statistics ? "cluster" : "all";
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("--lfw", lfw, "LFW folder (holds images/, kumar_attributes_subset.tsv, expressions.csv)")
@@ -114,6 +115,9 @@ struct DataOptions {
                    "as the paper; inf: one shared ranker)")
         ->capture_default_str();
     cmd.add_option("--ranker-c", ranker_c, "RankSVM C")->check(CLI::PositiveNumber)->capture_default_str();
+    cmd.add_option("--zscores", zscores, "strength statistics over the cluster's training faces or all of them")
+        ->check(CLI::IsMember({"cluster", "all"}))
+        ->capture_default_str();
     cmd.add_option("--max-pairs", max_pairs, "cap on training pairs per kind and source")->capture_default_str();
     cmd.add_option("--cache", cache, "landmark cache file (default: $XDG_CACHE_HOME/emotune/landmarks-<hash>.yml)");
     cmd.add_option("--landmarks", landmarks, "dlib 68-point model (default: $EMOTUNE_LANDMARKS or libdlib-data's)");
@@ -129,6 +133,7 @@ struct DataOptions {
     t.cluster_prior = cluster_prior;
     t.ranker.C = ranker_c;
     t.max_pairs = max_pairs;
+    t.cluster_statistics = zscores == "cluster";
     return t;
   }
 
@@ -147,10 +152,9 @@ struct DataOptions {
 
     LandmarkDetectorOptions detector_options;
     detector_options.model_path = landmarks;
-    const LandmarkDetector detector(detector_options);
     const std::string cache_path = cache.empty() ? default_landmark_cache_path(images) : cache;
     ProgressBar bar("landmarks");
-    const LandmarkCache landmarks_found = cached_landmarks(images, files, cache_path, detector, jobs,
+    const LandmarkCache landmarks_found = cached_landmarks(images, files, cache_path, detector_options, jobs,
                                                            [&](std::size_t d, std::size_t t) { bar.update(d, t); });
     bar.finish();
     const FaceDataset data = make_face_dataset(landmarks_found, values, labels);

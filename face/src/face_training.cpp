@@ -169,8 +169,13 @@ FaceModel FaceModelTrainer::train(const FaceDataset& data, const std::vector<int
     m.ranker.weights = W.col(k).cwiseQuotient(standardize.std);  // back to raw features
     const Matrix Xk = rows_of(X, members);
     const Vector s = Xk * m.ranker.weights;
-    m.ranker.score_mean = s.mean();
-    m.ranker.score_std = std::max(std::sqrt((s.array() - s.mean()).square().sum() / std::max<Eigen::Index>(1, s.size() - 1)), 1e-12);
+    // z-score statistics: of this cluster's faces, or of all training faces scored by this
+    // cluster's ranker (then clusters whose faces are happier on average stay happier).
+    const Vector reference = cluster_statistics ? s : Vector(X * m.ranker.weights);
+    m.ranker.score_mean = reference.mean();
+    m.ranker.score_std = std::max(
+        std::sqrt((reference.array() - reference.mean()).square().sum() / std::max<Eigen::Index>(1, reference.size() - 1)),
+        1e-12);
     m.regressor = train_strength_regressor(s, Xk, regressor);
     model.models.push_back(std::move(m));
   }

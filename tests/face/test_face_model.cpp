@@ -160,6 +160,18 @@ TEST(FaceModelTraining, ClustersAloneAndSharedRankerBothTrain) {
   EXPECT_LT(a.models[0].ranker.weights.normalized().dot(a.models[1].ranker.weights.normalized()), 1.0 - 1e-6);
 }
 
+TEST(FaceModelTraining, StatisticsOverAllFacesKeepClusterDifferences) {
+  const SyntheticData data = synthetic_data(150, 17);
+  FaceModelTrainer all = small_trainer();
+  all.cluster_statistics = false;
+  const FaceModel m = all.train(data.data);
+  // each cluster's ranker standardized over all 150 training faces
+  for (const auto& c : m.models) {
+    const Vector s = data.data.features * c.ranker.weights;
+    EXPECT_NEAR(c.ranker.score_mean, s.mean(), 1e-9);
+  }
+}
+
 TEST(FaceModelTraining, NoPairsIsAnError) {
   std::vector<double> smile;
   const LandmarkCache cache = test::synthetic_cache(20, smile);

@@ -47,10 +47,11 @@ struct FaceModelTrainer {
   RankSvmTrainer ranker{1.0, 50, 1e-6};
   double ordered_threshold = 0.5;
   double similar_threshold = 0.1;
-  bool expression_similar_pairs = false;
+  bool expression_similar_pairs = true;
   double pair_fraction = 1.0;
-  std::size_t max_pairs = 150000;
+  std::size_t max_pairs = 600000;
   double cluster_prior = 1000.0;
+  bool cluster_statistics = true;  // z-scores over the cluster's faces (else over all faces)
   MlpRegressorTrainer regressor;
   std::uint64_t seed = 1;
 
