@@ -13,8 +13,9 @@ namespace {
 
 fs::path canonical_or_absolute(const fs::path& p) {
   std::error_code ec;
-  const fs::path c = fs::weakly_canonical(p, ec);
-  return ec ? fs::absolute(p) : c;
+  const fs::path absolute = fs::absolute(p);  // weakly_canonical keeps a relative path relative
+  const fs::path c = fs::weakly_canonical(absolute, ec);
+  return ec ? absolute : c;
 }
 
 bool is_hidden(const fs::path& p) { return !p.filename().empty() && p.filename().string()[0] == '.'; }

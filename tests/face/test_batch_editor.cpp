@@ -138,6 +138,8 @@ TEST_F(BatchEditor, RefusesBadFoldersAndShards) {
   EXPECT_THROW(check_batch(root / "missing", root / "out", settings), std::invalid_argument);
   // An output folder below a regular file cannot be created (root ignores permission bits).
   EXPECT_THROW(check_batch(root / "in", root / "in" / "notes.txt" / "out", settings), std::invalid_argument);
+  // Relative folders that do not exist yet are fine.
+  EXPECT_NO_THROW(check_batch(fs::relative(root / "in"), fs::relative(root / "new" / "out"), settings));
   settings.shard_index = 2;
   settings.shard_count = 2;
   EXPECT_THROW(check_batch(root / "in", root / "out", settings), std::invalid_argument);
