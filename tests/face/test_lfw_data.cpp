@@ -12,7 +12,7 @@ namespace emotune {
 namespace {
 namespace fs = std::filesystem;
 
-class TempDir : public ::testing::Test {
+class LfwFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = fs::temp_directory_path() / ("emotune_lfw_" + std::to_string(::getpid()) + "_" +
@@ -58,7 +58,7 @@ TEST(LfwDataset, ReadsExpressions) {
   EXPECT_EQ(e.at("Hans_Blix/Hans_Blix_0020.jpg"), "happiness");
 }
 
-TEST_F(TempDir, BadLabelFilesNameTheFileAndLine) {
+TEST_F(LfwFiles, BadLabelFilesNameTheFileAndLine) {
   const fs::path tsv = write("k.tsv", "person\timagenum\tSmiling\nA\t1\t0.5\nB\t2\tlots\n");
   try {
     read_kumar_attribute(tsv.string(), "Smiling");
@@ -72,7 +72,7 @@ TEST_F(TempDir, BadLabelFilesNameTheFileAndLine) {
   EXPECT_THROW(read_expressions((dir / "missing.csv").string()), std::runtime_error);
 }
 
-TEST_F(TempDir, CacheRoundTripsAndRefusesDamage) {
+TEST_F(LfwFiles, CacheRoundTripsAndRefusesDamage) {
   std::vector<double> smile;
   LandmarkCache cache = test::synthetic_cache(5, smile);
   cache.detector = "test";
@@ -106,7 +106,7 @@ TEST(LandmarkCache, DefaultPathIsOutsideTheSourceTree) {
   EXPECT_NE(path, default_landmark_cache_path("/other/lfw/images"));
 }
 
-TEST_F(TempDir, CachedLandmarksExtractOnceThenReuse) {
+TEST_F(LfwFiles, CachedLandmarksExtractOnceThenReuse) {
   EMOTUNE_REQUIRE_LANDMARK_MODEL();
   const std::string root = test::fixture("face/lfw/images").string();
   const auto files = list_lfw_images(test::fixture("face/lfw").string());
