@@ -24,6 +24,7 @@ struct FaceScore {
   double strength = 0.0;  // z-score (score - mean_k) / std_k: comparable across clusters
 };
 
+// A value: cheap enough to copy, and every const member may be called from many threads.
 struct FaceModel {
   std::string attribute;                 // what the strength measures, e.g. "happiness"
   PoseClusters clusters;
