@@ -44,7 +44,11 @@ struct PhotoDocument::Impl {
   std::vector<cv::Rect> regions;  // what an edit of each face may change (with a margin)
   // The last render, reused by the next one: only face regions are rewritten.
   cv::Mat buffer;
-  QImage preview;
+  // Two display images used in turn: the one on screen is shared with the view, the other
+  // is free to rewrite in place (outside the faces both hold the photo), so no render
+  // copies the whole photo.
+  QImage previews[2];
+  int next_preview = 0;
 };
 
 PhotoDocument::PhotoDocument() : impl_(std::make_unique<Impl>()) {}
@@ -59,7 +63,8 @@ std::shared_ptr<PhotoDocument> PhotoDocument::open(const QString& file, const La
   d.editor = std::make_unique<FaceEditor>(FaceEditor::open(file.toStdString(), std::move(model), local));
   const cv::Mat& pixels = d.editor->photo().pixels;
   d.original = to_qimage(pixels);
-  d.preview = d.original;
+  d.previews[0] = d.original.copy();
+  d.previews[1] = d.original.copy();
   for (const EditorFace& face : d.editor->faces()) {
     const std::vector<cv::Point2f> points(face.detected.landmarks.begin(), face.detected.landmarks.end());
     // landmark_warp changes face_warp_region(points) at most; the wider margin is for safety.
@@ -98,8 +103,10 @@ QImage PhotoDocument::render(const std::vector<double>& deltas) const {
   Impl& d = *impl_;
   if (!can_edit()) return d.original;
   d.editor->render_into(deltas, d.buffer);
-  for (const cv::Rect& region : d.regions) convert_region(d.buffer, region, d.preview);  // detaches from the last one shown
-  return d.preview;
+  QImage& preview = d.previews[d.next_preview];
+  d.next_preview ^= 1;
+  for (const cv::Rect& region : d.regions) convert_region(d.buffer, region, preview);
+  return preview;
 }
 
 void PhotoDocument::save(const QString& file, const std::vector<double>& deltas) const {

@@ -231,6 +231,11 @@ void PhotoTabTest::large_photo_stays_responsive() {
   window_->open_photo(file);
   QVERIFY(test::run_until([this] { return tab_->file().endsWith("large.jpg"); }, kTimeoutMs));
   QVERIFY2(tab_->has_faces(), qPrintable(tab_->message()));
+  {
+    test::Heartbeat idle;  // the baseline: the same window doing nothing for a second
+    test::run_until([] { return false; }, 1000);
+    qInfo("idle for 1 s: UI heartbeat max gap %.1f ms over %d ticks", idle.max_gap_ms(), idle.ticks());
+  }
   QSignalSpy updated(tab_, &PhotoTab::preview_updated);
   QSlider* slider = tab_->strength_control()->slider();
   test::Heartbeat heartbeat;
