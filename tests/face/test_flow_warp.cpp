@@ -158,3 +158,16 @@ TEST(FlowWarp, EdgeAwareInterpolatorKeepsTheSameGuarantees) {
   const cv::Mat flow = dense_flow(coarse_backward_flow(warp, image.size(), edge_aware, image), warp.region.size());
   EXPECT_GT(min_flow_jacobian(flow), 0.05);
 }
+
+TEST(FlowWarp, VeryLargePhotosChangeOnlyTheFace) {
+  // 24 MP, the sample face scaled 6x into it: the warp stays inside the face region.
+  cv::Mat photo(4000, 6000, CV_8UC3, cv::Scalar(90, 120, 150));
+  cv::randu(photo(cv::Rect(1000, 400, 1200, 1200)), 0, 255);
+  Landmarks face = astronaut_landmarks();
+  for (auto& p : face) p = p * 6.0f;
+  const FaceWarp warp = landmark_warp(face, synthetic_smile(face, 1.5), photo.size());
+  EXPECT_LT(warp.region.area(), photo.total() / 10);
+  const cv::Mat out = warp_faces(photo, {warp});
+  EXPECT_TRUE(outside_identical(photo, out, warp.region));
+  EXPECT_GT(cv::countNonZero(changed(photo, out)), 1000);
+}
