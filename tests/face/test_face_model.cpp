@@ -40,7 +40,9 @@ class FaceModelTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     train_ = new SyntheticData(synthetic_data(240, 7));
-    model_ = new FaceModel(small_trainer().train(train_->data));
+    FaceModelTrainer per_cluster = small_trainer();
+    per_cluster.cluster_statistics = true;
+    model_ = new FaceModel(per_cluster.train(train_->data));
   }
   static void TearDownTestSuite() {
     delete model_;

@@ -12,7 +12,7 @@
 namespace emotune {
 
 struct FaceClusterModel {
-  LinearRanker ranker;           // score_mean / score_std over this cluster's training faces
+  LinearRanker ranker;           // score_mean / score_std: the z-score statistics (see FaceModelTrainer)
   StrengthRegressor regressor;   // ranker score -> 98 face features
   int training_faces = 0;
 };
@@ -34,8 +34,8 @@ struct FaceModel {
   int cluster_of(const Landmarks& landmarks) const;
   FaceScore score(const Landmarks& landmarks) const;
 
-  // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = the cluster's
-  // training-score std, returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
+  // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = std_k (the
+  // ranker's score_std), returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
   // mapped back to image coordinates. delta = 0 returns `landmarks` unchanged; only inner
   // points move, the jaw stays. delta is in z-score units (strength changes by delta).
   Landmarks moved_landmarks(const Landmarks& landmarks, double delta) const;

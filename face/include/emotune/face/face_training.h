@@ -49,9 +49,9 @@ struct FaceModelTrainer {
   double similar_threshold = 0.1;
   bool expression_similar_pairs = true;
   double pair_fraction = 1.0;
-  std::size_t max_pairs = 600000;
+  std::size_t max_pairs = 1500000;
   double cluster_prior = 1000.0;
-  bool cluster_statistics = true;  // z-scores over the cluster's faces (else over all faces)
+  bool cluster_statistics = false;  // z-scores over all training faces (true: the cluster's faces only)
   MlpRegressorTrainer regressor;
   std::uint64_t seed = 1;
 
