@@ -11,6 +11,7 @@ add_library(emotune_motion
   src/motion_csv.cpp
   src/normalization.cpp
   src/cubic_spline.cpp
+  src/monotone_spline.cpp
   src/keyframes.cpp
   src/motion_features.cpp
   src/emotion_scale.cpp

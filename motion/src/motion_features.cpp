@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "emotune/motion/cubic_spline.h"
+#include "emotune/motion/monotone_spline.h"
 
 namespace emotune::motion {
 
@@ -58,36 +58,55 @@ Matrix keyframe_features_from_vector(const Vector& vector, int q, const emotune:
   return pca ? pca->reconstruct(rows) : rows;
 }
 
-DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root, double max_speed) {
-  const Eigen::Index q = features.rows();
+namespace {
+// The velocity of keyframe k relative to the root's horizontal velocity.
+Vector root_relative_velocity(const Matrix& features, Eigen::Index k, int root) {
   const Eigen::Index D = features.cols() / 2;
-  const Matrix relative = features.leftCols(D);
-  DecodedKeyframes keys;
-  keys.poses = relative;
-  keys.times = Vector::Zero(q);
-  double root_x = 0.0, root_z = 0.0;  // the root's horizontal path, starting at the origin
+  Vector velocity = features.row(k).tail(D).transpose();
+  const double vx = velocity[3 * root], vz = velocity[3 * root + 2];
+  for (Eigen::Index j = 0; j < D / 3; ++j) velocity[3 * j] -= vx, velocity[3 * j + 2] -= vz;
+  return velocity;
+}
+}  // namespace
+
+Vector keyframe_durations(const Matrix& features, double min_duration, int root, double max_speed) {
+  const Eigen::Index q = features.rows(), D = features.cols() / 2;
+  Vector durations = Vector::Zero(q);
   for (Eigen::Index k = 1; k < q; ++k) {
-    const Vector step = (relative.row(k) - relative.row(k - 1)).transpose();
-    Vector velocity = features.row(k).tail(D).transpose();
-    const double vx = velocity[3 * root], vz = velocity[3 * root + 2];
-    for (Eigen::Index j = 0; j < D / 3; ++j) velocity[3 * j] -= vx, velocity[3 * j + 2] -= vz;
+    const Vector step = (features.row(k).head(D) - features.row(k - 1).head(D)).transpose();
+    const Vector velocity = root_relative_velocity(features, k, root);
     const double vv = velocity.squaredNorm();
     double largest_step = 0.0;
     for (Eigen::Index j = 0; j < D / 3; ++j) largest_step = std::max(largest_step, step.segment<3>(3 * j).norm());
-    const double duration = std::max({vv > 1e-12 ? velocity.dot(step) / vv : min_duration, min_duration,
-                                      largest_step / max_speed});
-    keys.times[k] = keys.times[k - 1] + duration;
-    root_x += vx * duration;
-    root_z += vz * duration;
+    durations[k] = std::max({vv > 1e-12 ? velocity.dot(step) / vv : min_duration, min_duration,
+                             largest_step / max_speed});
+  }
+  return durations;
+}
+
+DecodedKeyframes place_keyframes(const Matrix& features, const Vector& durations, int root) {
+  const Eigen::Index q = features.rows(), D = features.cols() / 2;
+  DecodedKeyframes keys;
+  keys.poses = features.leftCols(D);
+  keys.times = Vector::Zero(q);
+  double root_x = 0.0, root_z = 0.0;  // the root's horizontal path, starting at the origin
+  for (Eigen::Index k = 1; k < q; ++k) {
+    keys.times[k] = keys.times[k - 1] + durations[k];
+    root_x += features(k, D + 3 * root) * durations[k];
+    root_z += features(k, D + 3 * root + 2) * durations[k];
     for (Eigen::Index j = 0; j < D / 3; ++j) keys.poses(k, 3 * j) += root_x, keys.poses(k, 3 * j + 2) += root_z;
   }
   return keys;
 }
 
+DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root, double max_speed) {
+  return place_keyframes(features, keyframe_durations(features, min_duration, root, max_speed), root);
+}
+
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate) {
   const double end = keys.times[keys.times.size() - 1];
   const int frames = static_cast<int>(std::floor(end * frame_rate + 1e-9)) + 1;
-  return CubicSpline(keys.times, keys.poses).evaluate(Vector::LinSpaced(frames, 0.0, (frames - 1) / frame_rate));
+  return MonotoneSpline(keys.times, keys.poses).evaluate(Vector::LinSpaced(frames, 0.0, (frames - 1) / frame_rate));
 }
 
 }  // namespace emotune::motion

@@ -16,6 +16,9 @@ namespace emotune::motion {
 namespace {
 
 constexpr const char* kModelFormat = "emotune-motion-model";
+// Passes of slowing down segments that exceed the training speed (MotionModel::decode);
+// a few suffice, the cap only bounds the time.
+constexpr int kMaxSpeedPasses = 20;
 
 // Keyframe poses -> frames. Rigid bones are splined as directions and rebuilt with their
 // training lengths down the hierarchy: splining positions would shrink a limb that
@@ -122,9 +125,30 @@ Motion MotionModel::decode(const Vector& vector) const {
   const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
   // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
   // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
-  const DecodedKeyframes keys =
-      decode_keyframes(features, 1.0 / frame_rate, root_joint, max_joint_speed > 0 ? max_joint_speed / 1.5 : 1e9);
-  const Matrix positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint, keys, frame_rate);
+  Vector durations =
+      keyframe_durations(features, 1.0 / frame_rate, root_joint, max_joint_speed > 0 ? max_joint_speed / 1.5 : 1e9);
+  Matrix positions;
+  for (int pass = 0;; ++pass) {
+    const DecodedKeyframes keys = place_keyframes(features, durations, root_joint);
+    positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint, keys, frame_rate);
+    if (!(max_joint_speed > 0) || pass == kMaxSpeedPasses) break;
+    // Where a frame still moves a joint faster than any training take did (a spline
+    // overshooting a short segment, a limb turning fast), slow its segment down by as much.
+    Vector stretch = Vector::Ones(keyframes);
+    for (Eigen::Index f = 0; f + 1 < positions.rows(); ++f) {
+      double fastest = 0.0;
+      for (int j = 0; j < skeleton.joint_count(); ++j)
+        fastest = std::max(fastest, (positions.block<1, 3>(f + 1, 3 * j) - positions.block<1, 3>(f, 3 * j)).norm());
+      const double ratio = fastest * frame_rate / max_joint_speed;
+      if (ratio <= 1.0) continue;
+      const double t = (f + 0.5) / frame_rate;
+      Eigen::Index k = 1;
+      while (k + 1 < keyframes && keys.times[k] < t) ++k;
+      stretch[k] = std::max(stretch[k], 1.05 * ratio);
+    }
+    if (stretch.maxCoeff() <= 1.0) break;
+    durations = durations.cwiseProduct(stretch);
+  }
   Motion m;
   m.skeleton = skeleton;
   m.positions = positions / metres_per_unit;

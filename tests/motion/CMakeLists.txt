@@ -7,4 +7,5 @@ emotune_add_test(emotune_motion_tests
     test_keyframes.cpp
     test_motion_model.cpp
     test_motion_full_data.cpp
+    test_shipped_models.cpp
   LIBS emotune_motion)

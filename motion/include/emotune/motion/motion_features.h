@@ -41,12 +41,18 @@ struct DecodedKeyframes {
 // duration of segment k = argmin_d sum_j |u_kj d - (r_kj - r_(k-1)j)|^2
 // = sum_j u.dr / sum_j u.u, clamped to at least `min_duration` seconds and to at least
 // max_j |dr_j| / max_speed (no joint moves faster relative to the root than `max_speed`
-// on average over a segment); then the root moves by its horizontal velocity times the
-// duration.
+// on average over a segment). Returns q durations, the first 0.
+Vector keyframe_durations(const Matrix& features, double min_duration, int root,
+                          double max_speed = std::numeric_limits<double>::infinity());
+// Keyframes at the given segment durations (q values, the first ignored, the others
+// positive): the root moves by its horizontal velocity times each duration.
+DecodedKeyframes place_keyframes(const Matrix& features, const Vector& durations, int root);
+// place_keyframes at keyframe_durations.
 DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, int root,
                                   double max_speed = std::numeric_limits<double>::infinity());
 
-// Frames at `frame_rate` from 0 to the last keyframe time along the cubic spline.
+// Frames at `frame_rate` from 0 to the last keyframe time along the monotone cubic
+// (MonotoneSpline: no overshoot between keyframes, so synthesized limbs do not whip).
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate);
 
 }  // namespace emotune::motion

@@ -1,0 +1,29 @@
+// Every shipped model (resources/motion, committed) at every strength in [-0.5, 1.5]:
+// no joint faster than 1.2 x the fastest joint of its training takes, no NaN, bones kept.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "emotune/motion/motion_evaluation.h"
+#include "emotune/motion/motion_model.h"
+
+using namespace emotune::motion;
+namespace fs = std::filesystem;
+
+TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
+  const fs::path dir = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion";
+  int models = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yml") continue;
+    const MotionModel model = load_motion_model(entry.path().string());
+    ++models;
+    ASSERT_GT(model.max_joint_speed, 0.0) << entry.path();
+    const StrengthResponse r = strength_response(model);
+    EXPECT_TRUE(r.finite) << entry.path();
+    EXPECT_LE(r.peak_joint_speed, r.speed_limit) << entry.path() << ": peak joint speed " << r.peak_joint_speed
+                                                 << " m/s, training maximum " << model.max_joint_speed << " m/s";
+    EXPECT_LT(r.worst_bone_error, 0.01) << entry.path();
+  }
+  if (models == 0) GTEST_SKIP() << "SKIPPED: " << dir << " holds no shipped models";
+  EXPECT_EQ(models, 24);
+}
