@@ -7,12 +7,14 @@ namespace emotune::studio {
 LatestOnlyRunner::LatestOnlyRunner(QObject* parent) : QObject(parent) {
   connect(&watcher_, &QFutureWatcher<std::function<void()>>::finished, this, [this] {
     const std::function<void()> then = watcher_.future().result();
+    // The UI part first, so the next job finds the UI done with what this one made; a
+    // request made meanwhile becomes the pending one.
+    if (then) then();
     running_ = false;
     if (pending_) {
       start(std::move(*pending_));
       pending_.reset();
     }
-    if (then) then();
     if (!busy()) emit idle();
   });
 }
