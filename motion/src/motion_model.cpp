@@ -122,7 +122,7 @@ Vector MotionModel::motion_vector_at(double s) const {
 }
 
 Motion MotionModel::decode(const Vector& vector) const {
-  const Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
+  Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
   // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
   // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
   Vector durations =
@@ -147,7 +147,11 @@ Motion MotionModel::decode(const Vector& vector) const {
       stretch[k] = std::max(stretch[k], 1.05 * ratio);
     }
     if (stretch.maxCoeff() <= 1.0) break;
+    // A slower segment covers the same ground: the root's velocity slows with it.
     durations = durations.cwiseProduct(stretch);
+    const Eigen::Index velocity = features.cols() / 2 + 3 * root_joint;
+    features.col(velocity) = features.col(velocity).cwiseQuotient(stretch);
+    features.col(velocity + 2) = features.col(velocity + 2).cwiseQuotient(stretch);
   }
   Motion m;
   m.skeleton = skeleton;
