@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
+#include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
 #include "emotune/face/photo_io.h"
@@ -40,13 +41,6 @@ std::string resolved_model_path(const std::string& option) {
 }
 
 // The detector wants 8-bit pixels; 16-bit photos are scaled down (1/257) for detection only.
-cv::Mat eight_bit(const cv::Mat& pixels) {
-  if (pixels.depth() == CV_8U) return pixels;
-  cv::Mat out;
-  pixels.convertTo(out, CV_MAKETYPE(CV_8U, pixels.channels()), 1.0 / 257.0);
-  return out;
-}
-
 int run_score(const ScoreOptions& o) {
   const std::string model_path = resolved_model_path(o.model);
   const FaceModel model = load_face_model(model_path);
@@ -62,7 +56,7 @@ int run_score(const ScoreOptions& o) {
     std::string error;
     try {
       const Photo photo = read_photo(file);
-      const std::vector<DetectedFace> faces = detector.detect(eight_bit(photo.pixels));
+      const std::vector<DetectedFace> faces = detector.detect(detection_image(photo.pixels));
       if (faces.empty()) error = file + ": no face found";
       for (const auto& face : faces) line["faces"].push_back(face_json(face, model.score(face.landmarks), key));
     } catch (const std::exception& e) {
