@@ -11,27 +11,15 @@
 
 #include "../motion/synthetic_motion.h"
 #include "../test_support.h"
+#include "cli_runner.h"
 #include "emotune/motion/motion.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandRun {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-CommandRun run(const std::string& args) {
-  const std::string command = std::string(EMOTUNE_BINARY_DIR) + "/cli/emotune " + args + " 2>&1";
-  CommandRun r;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe.get())) r.out += buffer.data();
-  const int status = pclose(pipe.release());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using emotune::test::CliRun;
+using emotune::test::run_emotune;
 
 // A small training folder of synthetic takes and the models trained on it (once).
 const fs::path& models_dir() {
@@ -45,8 +33,8 @@ const fs::path& models_dir() {
         emotune::motion::write_bvh(
             (root / "data" / ("dataset-9_walk_" + std::string(styles[level]) + "_00" + std::to_string(i) + ".bvh")).string(),
             emotune::test::synthetic_walk(level, 10 * level + i, 60 + 4 * i));
-    const CommandRun r = run("train-motion --data " + (root / "data").string() + " -o " + (root / "models").string());
-    EXPECT_EQ(r.code, 0) << r.out;
+    const CliRun r = run_emotune("train-motion --data " + (root / "data").string() + " -o " + (root / "models").string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
     return root;
   }();
   return dir;
@@ -58,32 +46,32 @@ TEST(CliMotion, TrainListSynthesizeAndStats) {
   const fs::path root = models_dir();
   ASSERT_TRUE(fs::exists(root / "models" / "energy_walk.yml"));
   const std::string models = " --models " + (root / "models").string();
-  CommandRun list = run("synth --list --json" + models);
-  ASSERT_EQ(list.code, 0) << list.out;
-  const auto listed = nlohmann::json::parse(list.out);
+  CliRun list = run_emotune("synth --list --json" + models);
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  const auto listed = nlohmann::json::parse(list.output);
   ASSERT_EQ(listed["models"].size(), 1u);
   EXPECT_EQ(listed["models"][0]["action"], "walk");
   EXPECT_EQ(listed["models"][0]["emotion"], "energy");
 
   const std::string bvh = (root / "walk.bvh").string(), csv = (root / "walk.csv").string();
-  CommandRun synth = run("synth --action walk --emotion energy --strength 0.8 -o " + bvh + " --json" + models);
-  ASSERT_EQ(synth.code, 0) << synth.out;
-  const auto result = nlohmann::json::parse(synth.out);
+  CliRun synth = run_emotune("synth --action walk --emotion energy --strength 0.8 -o " + bvh + " --json" + models);
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  const auto result = nlohmann::json::parse(synth.output);
   EXPECT_GT(result["frames"].get<int>(), 10);
   EXPECT_EQ(result["frame_rate"].get<double>(), 30.0);
   const emotune::motion::Motion m = emotune::motion::load_motion(bvh);
   EXPECT_EQ(m.frame_count(), result["frames"].get<int>());
   EXPECT_EQ(m.skeleton.joint_count(), 11);
-  EXPECT_EQ(run("synth --action walk --emotion energy --strength 0.8 -o " + csv + models).code, 0);
+  EXPECT_EQ(run_emotune("synth --action walk --emotion energy --strength 0.8 -o " + csv + models).exit_code, 0);
   EXPECT_TRUE(fs::exists(csv));
   // An existing output is kept unless --overwrite.
-  CommandRun again = run("synth --action walk --emotion energy --strength 0.8 -o " + csv + models);
-  EXPECT_EQ(again.code, 1);
-  EXPECT_NE(again.out.find("exists"), std::string::npos) << again.out;
+  CliRun again = run_emotune("synth --action walk --emotion energy --strength 0.8 -o " + csv + models);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.output.find("exists"), std::string::npos) << again.output;
 
-  CommandRun stats = run("motion-stats " + bvh + " --json");
-  ASSERT_EQ(stats.code, 0) << stats.out;
-  const auto s = nlohmann::json::parse(stats.out);
+  CliRun stats = run_emotune("motion-stats " + bvh + " --json");
+  ASSERT_EQ(stats.exit_code, 0) << stats.output;
+  const auto s = nlohmann::json::parse(stats.output);
   EXPECT_EQ(s["joints"].size(), 11u);
   EXPECT_TRUE(s["finite"].get<bool>());
   EXPECT_NEAR(s["joints"][4]["bone_length"].get<double>(), 0.5, 0.005);  // Hand_L: 50 cm forearm
@@ -92,34 +80,34 @@ TEST(CliMotion, TrainListSynthesizeAndStats) {
 TEST(CliMotion, RefusesBadStrengthUnknownModelAndBadFiles) {
   const std::string models = " --models " + (models_dir() / "models").string();
   const std::string out = (models_dir() / "x.bvh").string();
-  CommandRun high = run("synth --action walk --emotion energy --strength 1.6 -o " + out + models);
-  EXPECT_EQ(high.code, 2);
-  EXPECT_NE(high.out.find("outside [-0.5, 1.5]"), std::string::npos) << high.out;
-  CommandRun anger = run("synth --action walk --emotion anger --strength 0.5 -o " + out + models);
-  EXPECT_EQ(anger.code, 1);
-  EXPECT_NE(anger.out.find("available: walk/energy"), std::string::npos) << anger.out;
-  EXPECT_EQ(run("synth --action walk --emotion sadness --strength 0.5 -o " + out + models).code, 2);
+  CliRun high = run_emotune("synth --action walk --emotion energy --strength 1.6 -o " + out + models);
+  EXPECT_EQ(high.exit_code, 2);
+  EXPECT_NE(high.output.find("outside [-0.5, 1.5]"), std::string::npos) << high.output;
+  CliRun anger = run_emotune("synth --action walk --emotion anger --strength 0.5 -o " + out + models);
+  EXPECT_EQ(anger.exit_code, 1);
+  EXPECT_NE(anger.output.find("available: walk/energy"), std::string::npos) << anger.output;
+  EXPECT_EQ(run_emotune("synth --action walk --emotion sadness --strength 0.5 -o " + out + models).exit_code, 2);
   EXPECT_FALSE(fs::exists(out));
-  CommandRun bad = run("motion-stats " + emotune::test::fixture("motion/nan_value.bvh").string() + " " +
+  CliRun bad = run_emotune("motion-stats " + emotune::test::fixture("motion/nan_value.bvh").string() + " " +
                 emotune::test::fixture("motion/walk_cut.bvh").string());
-  EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.out.find("nan_value.bvh:137"), std::string::npos) << bad.out;
-  EXPECT_NE(bad.out.find("walk_cut.bvh: 21 frames"), std::string::npos) << bad.out;
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("nan_value.bvh:137"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("walk_cut.bvh: 21 frames"), std::string::npos) << bad.output;
 }
 
 TEST(CliMotion, ShippedModelsAreFoundAndListed) {
-  CommandRun list = run("synth --list");
+  CliRun list = run_emotune("synth --list");
   if (!fs::exists(fs::path(EMOTUNE_SOURCE_DIR) / "resources/motion/energy_walk.yml"))
     GTEST_SKIP() << "SKIPPED: resources/motion holds no shipped models";
-  ASSERT_EQ(list.code, 0) << list.out;
-  EXPECT_NE(list.out.find("wave-both-hands"), std::string::npos) << list.out;
-  EXPECT_NE(list.out.find("anger, happiness"), std::string::npos) << list.out;
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_NE(list.output.find("wave-both-hands"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find("anger, happiness"), std::string::npos) << list.output;
 }
 
 TEST(CliMotion, EvalMotionReportsEveryFigure) {
-  CommandRun eval = run("eval-motion --data " + (models_dir() / "data").string() + " --repeats 1 --json");
-  ASSERT_EQ(eval.code, 0) << eval.out;
-  const auto r = nlohmann::json::parse(eval.out);
+  CliRun eval = run_emotune("eval-motion --data " + (models_dir() / "data").string() + " --repeats 1 --json");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const auto r = nlohmann::json::parse(eval.output);
   EXPECT_GT(r["keyframe_error_cm"].get<double>(), 0.0);
   ASSERT_TRUE(r["emotions"].contains("energy"));
   EXPECT_FALSE(r["emotions"]["energy"]["heldout"].empty());

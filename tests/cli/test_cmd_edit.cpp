@@ -13,35 +13,21 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../face/face_edit_support.h"
+#include "cli_runner.h"
 #include "emotune/face/face_model.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliRun emotune_cli(const std::string& arguments) {
-  const std::string command = std::string(EMOTUNE_BINARY_DIR) + "/cli/emotune " + arguments + " 2>&1";
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe)) run.output += buffer.data();
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using emotune::test::CliRun;
+using emotune::test::quoted;
+using emotune::test::run_emotune;
 
 std::string bytes_of(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
 }
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 class EditCommand : public ::testing::Test {
  protected:
@@ -66,7 +52,7 @@ class EditCommand : public ::testing::Test {
 
 TEST_F(EditCommand, EditsAndPrintsJson) {
   const fs::path out = dir / "happier.png";
-  const CliRun run = emotune_cli("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 1 --json" + with_model());
+  const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 1 --json" + with_model());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::string line = run.output.substr(run.output.find('{'));
   const nlohmann::json result = nlohmann::json::parse(line);
@@ -88,7 +74,7 @@ TEST_F(EditCommand, EditsAndPrintsJson) {
 
 TEST_F(EditCommand, ZeroChangeWritesTheInputPixels) {
   const fs::path out = dir / "same.png";
-  const CliRun run = emotune_cli("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 0" + with_model());
+  const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 0" + with_model());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(cv::norm(cv::imread(out.string()), cv::imread(sample.string()), cv::NORM_INF), 0);
 }
@@ -115,13 +101,13 @@ TEST_F(EditCommand, RefusesBadInputsAndOutputsNamingTheFile) {
       {"edit " + quoted(dir / "nothing.png") + " -o " + quoted(dir / "o.png"), "nothing.png"},  // missing input
   };
   for (const Case& c : cases) {
-    const CliRun run = emotune_cli(c.arguments + with_model());
+    const CliRun run = run_emotune(c.arguments + with_model());
     EXPECT_EQ(run.exit_code, 1) << c.arguments << "\n" << run.output;
     EXPECT_NE(run.output.find(c.names), std::string::npos) << c.arguments << "\n" << run.output;
   }
   EXPECT_EQ(bytes_of(copy), original);
   EXPECT_FALSE(fs::exists(dir / "o.png"));
-  const CliRun json = emotune_cli("edit " + quoted(pattern) + " -o " + quoted(dir / "o.png") + " --json" + with_model());
+  const CliRun json = run_emotune("edit " + quoted(pattern) + " -o " + quoted(dir / "o.png") + " --json" + with_model());
   EXPECT_EQ(json.exit_code, 1);
   const nlohmann::json result = nlohmann::json::parse(json.output.substr(json.output.find('{')));
   EXPECT_NE(result["error"].get<std::string>().find("no face"), std::string::npos);
@@ -135,7 +121,7 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
   const fs::path report = dir / "report.json";
   const std::string command = "batch " + quoted(dir / "in") + " " + quoted(dir / "out") +
                               " --recursive --jobs 2 --report " + quoted(report) + with_model();
-  const CliRun run = emotune_cli(command);
+  const CliRun run = run_emotune(command);
   EXPECT_EQ(run.exit_code, 1) << run.output;  // one photo failed
   EXPECT_NE(run.output.find("corrupt.png"), std::string::npos) << run.output;
   nlohmann::json doc = nlohmann::json::parse(bytes_of(report));
@@ -151,7 +137,7 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
     }
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "sub" / "b.png"));
-  const CliRun again = emotune_cli(command);
+  const CliRun again = run_emotune(command);
   doc = nlohmann::json::parse(bytes_of(report));
   EXPECT_EQ(doc["skipped"], 2) << again.output;
 }
@@ -159,12 +145,12 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
 TEST_F(EditCommand, BatchRefusesItsInputFolderAsOutputAndBadShards) {
   fs::create_directories(dir / "in");
   fs::copy_file(sample, dir / "in" / "a.png");
-  const CliRun same = emotune_cli("batch " + quoted(dir / "in") + " " + quoted(dir / "in") + with_model());
+  const CliRun same = run_emotune("batch " + quoted(dir / "in") + " " + quoted(dir / "in") + with_model());
   EXPECT_NE(same.exit_code, 0);
   EXPECT_NE(same.output.find("input folder"), std::string::npos) << same.output;
-  const CliRun shard = emotune_cli("batch " + quoted(dir / "in") + " " + quoted(dir / "out") + " --shard 3/2" + with_model());
+  const CliRun shard = run_emotune("batch " + quoted(dir / "in") + " " + quoted(dir / "out") + " --shard 3/2" + with_model());
   EXPECT_EQ(shard.exit_code, 2) << shard.output;
-  const CliRun under_file = emotune_cli("batch " + quoted(dir / "in") + " " + quoted(dir / "in" / "a.png" / "out") + with_model());
+  const CliRun under_file = run_emotune("batch " + quoted(dir / "in") + " " + quoted(dir / "in" / "a.png" / "out") + with_model());
   EXPECT_NE(under_file.exit_code, 0);
   EXPECT_NE(under_file.output.find("not a folder"), std::string::npos) << under_file.output;
 }

@@ -11,30 +11,20 @@
 #include <nlohmann/json.hpp>
 
 #include "../test_support.h"
+#include "cli_runner.h"
 #include "emotune/face/face_model.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;  // stdout only (stderr goes to the test log)
-};
+using emotune::test::CliRun;
+using emotune::test::quoted;
 
+// stdout only: the JSON lines; stderr goes to the test log.
 CliRun run_emotune(const std::string& arguments) {
-  const std::string command = std::string(EMOTUNE_BINARY_DIR) + "/cli/emotune " + arguments;
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe)) run.out += buffer.data();
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return emotune::test::run_emotune(arguments, emotune::test::CliStderr::ToTestLog);
 }
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 std::vector<nlohmann::json> json_lines(const std::string& text) {
   std::vector<nlohmann::json> lines;
@@ -67,7 +57,7 @@ TEST_F(ScoreCommand, ScoresGoodFilesAndNamesEachBadOne) {
           quoted(emotune::test::fixture("face/face16.png"));
   const CliRun run = run_emotune(args);
   EXPECT_EQ(run.exit_code, 1);
-  const auto lines = json_lines(run.out);
+  const auto lines = json_lines(run.output);
   ASSERT_EQ(lines.size(), bad.size() + 3);
   // the good ones, first and last two (grey and 16-bit photos are scored too)
   for (const std::size_t i : {std::size_t{0}, lines.size() - 2, lines.size() - 1}) {
@@ -99,7 +89,7 @@ TEST_F(ScoreCommand, SmilingOutscoresNeutral) {
       quoted(emotune::test::fixture("face/lfw/images/Jennifer_Lopez/Jennifer_Lopez_0001.jpg")) + " " +
       quoted(emotune::test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg")));
   ASSERT_EQ(run.exit_code, 0);
-  const auto lines = json_lines(run.out);
+  const auto lines = json_lines(run.output);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_GT(lines[0]["faces"][0]["happiness"].get<double>(), lines[1]["faces"][0]["happiness"].get<double>());
 }
@@ -109,7 +99,7 @@ TEST_F(ScoreCommand, WholeImageFaceAndDefaultModel) {
   const CliRun run = run_emotune("score --json --whole-image-face " +
                                  quoted(emotune::test::fixture("face/no_face.png")));
   EXPECT_EQ(run.exit_code, 0);
-  const auto lines = json_lines(run.out);
+  const auto lines = json_lines(run.output);
   ASSERT_EQ(lines.size(), 1u);
   ASSERT_EQ(lines[0]["faces"].size(), 1u);
   EXPECT_EQ(lines[0]["faces"][0]["box"], nlohmann::json({0, 0, 96, 96}));
@@ -118,10 +108,10 @@ TEST_F(ScoreCommand, WholeImageFaceAndDefaultModel) {
 TEST(FaceCommands, MissingModelOrLandmarksAreClearErrors) {
   CliRun run = run_emotune("score --model /nonexistent/model.yml x.jpg 2>&1");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_NE(run.out.find("/nonexistent/model.yml"), std::string::npos) << run.out;
+  EXPECT_NE(run.output.find("/nonexistent/model.yml"), std::string::npos) << run.output;
   run = run_emotune("score --model " + quoted(kModel) + " --landmarks /nonexistent/lm.dat x.jpg 2>&1");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_NE(run.out.find("libdlib-data"), std::string::npos) << run.out;
+  EXPECT_NE(run.output.find("libdlib-data"), std::string::npos) << run.output;
   EXPECT_EQ(run_emotune("train-face -o x.yml 2>&1").exit_code, 2);  // --lfw is required
   EXPECT_EQ(run_emotune("score 2>&1").exit_code, 2);
 }
@@ -134,7 +124,7 @@ TEST(FaceCommands, TrainFaceOnTheFixtureWritesALoadableModel) {
   const CliRun run = run_emotune("train-face --lfw " + quoted(emotune::test::fixture("face/lfw")) +
                                  " --attribute 'Mouth Wide Open' --clusters 2 --cache " + quoted(dir / "c.yml") +
                                  " -o " + quoted(model) + " 2>&1");
-  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_EQ(run.exit_code, 0) << run.output;
   const emotune::FaceModel m = emotune::load_face_model(model.string());
   EXPECT_EQ(m.attribute, "Mouth Wide Open");
   EXPECT_EQ(m.clusters.size(), 2);
