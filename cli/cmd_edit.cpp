@@ -284,11 +284,12 @@ int run_eval_edit(const EvalEditOptions& o) {
         DetectorPool::Lease lease(pool);
         for (int d = 0; d < 4; ++d) {
           const Landmarks intended = editor.moved_landmarks(0, kEvalDeltas[d]);
-          r.intended[d] = model->score(intended).strength - r.before;
-          const cv::Mat edited = editor.render({kEvalDeltas[d]});
-          const DetectedFace* again = same_face(lease.detector().detect(detection_image(edited)), face.box);
+          const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
+          // The intended landmarks scored on the edited pixels: what the model alone asked for.
+          r.intended[d] = model->score(edited, intended).strength - r.before;
+          const DetectedFace* again = same_face(lease.detector().detect(edited), face.box);
           if (!again) return;  // lost: the face is left out of the figures (counted below)
-          r.achieved[d] = model->score(again->landmarks).strength - r.before;
+          r.achieved[d] = model->score(edited, again->landmarks).strength - r.before;
           std::vector<double> errors;
           for (int i = 0; i < kLandmarkCount; ++i)
             if (is_moved_point(i)) errors.push_back(cv::norm(again->landmarks[i] - intended[i]) / eyes);

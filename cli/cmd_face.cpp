@@ -56,9 +56,10 @@ int run_score(const ScoreOptions& o) {
     std::string error;
     try {
       const Photo photo = read_photo(file);
-      const std::vector<DetectedFace> faces = detector.detect(detection_image(photo.pixels));
+      const cv::Mat image = detection_image(photo.pixels);
+      const std::vector<DetectedFace> faces = detector.detect(image);
       if (faces.empty()) error = file + ": no face found";
-      for (const auto& face : faces) line["faces"].push_back(face_json(face, model.score(face.landmarks), key));
+      for (const auto& face : faces) line["faces"].push_back(face_json(face, model.score(image, face.landmarks), key));
     } catch (const std::exception& e) {
       error = e.what();
     }

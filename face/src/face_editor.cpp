@@ -41,9 +41,10 @@ FaceEditor FaceEditor::open(const std::filesystem::path& file, std::shared_ptr<c
 
 void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
   faces_.clear();
+  const cv::Mat image = faces.empty() || !model_ ? cv::Mat() : detection_image(photo_.pixels);
   for (DetectedFace& face : faces) {
     EditorFace f;
-    if (model_) f.score = model_->score(face.landmarks);
+    if (model_) f.score = model_->score(image, face.landmarks);
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
@@ -52,8 +53,9 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
 Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
   if (!model_) throw std::logic_error("FaceEditor: no face model, so no strength edit");
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
-  const Landmarks& detected = faces_[static_cast<std::size_t>(face)].detected.landmarks;
-  Landmarks moved = model_->moved_landmarks(detected, delta);
+  const EditorFace& f = faces_[static_cast<std::size_t>(face)];
+  const Landmarks& detected = f.detected.landmarks;
+  Landmarks moved = model_->moved_landmarks(detected, f.score, delta);
   if (max_shift_ > 0) {
     double largest = 0;
     for (int i = 0; i < kLandmarkCount; ++i) largest = std::max(largest, cv::norm(moved[i] - detected[i]));

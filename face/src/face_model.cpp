@@ -28,9 +28,16 @@ FaceScore FaceModel::score(const Landmarks& landmarks) const {
   return s;
 }
 
+FaceScore FaceModel::score(const cv::Mat& /*image: no appearance part yet*/, const Landmarks& landmarks) const {
+  return score(landmarks);
+}
+
 Landmarks FaceModel::moved_landmarks(const Landmarks& landmarks, double delta) const {
+  return delta == 0.0 ? landmarks : moved_landmarks(landmarks, score(landmarks), delta);
+}
+
+Landmarks FaceModel::moved_landmarks(const Landmarks& landmarks, const FaceScore& s, double delta) const {
   if (delta == 0.0) return landmarks;
-  const FaceScore s = score(landmarks);
   const FaceClusterModel& m = model_for(*this, s.cluster);
   const double target = s.score + delta * m.ranker.score_std;
   return apply_feature_change(landmarks, m.regressor.predict(target) - m.regressor.predict(s.score));

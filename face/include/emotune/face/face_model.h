@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "emotune/core/rank_svm.h"
 #include "emotune/core/strength_regressor.h"
 #include "emotune/face/face_features.h"
@@ -32,12 +34,20 @@ struct FaceModel {
 
   // Requires clusters.size() == models.size() > 0 (a loaded or trained model).
   int cluster_of(const Landmarks& landmarks) const;
+  // The canonical score. `image` is the 8-bit picture the landmarks were found in
+  // (detection_image of the photo, 1, 3 or 4 channels): a model that also looks at the
+  // face's pixels reads them there; a geometry-only model ignores it.
+  FaceScore score(const cv::Mat& image, const Landmarks& landmarks) const;
+  // From the landmarks alone: for geometry-only models.
   FaceScore score(const Landmarks& landmarks) const;
 
   // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = std_k (the
   // ranker's score_std), returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
   // mapped back to image coordinates. delta = 0 returns `landmarks` unchanged; only inner
   // points move, the jaw stays. delta is in z-score units (strength changes by delta).
+  // `before` is the face's score (as score() gave it): its cluster and raw score are s0.
+  Landmarks moved_landmarks(const Landmarks& landmarks, const FaceScore& before, double delta) const;
+  // The same with before = score(landmarks) (geometry-only models).
   Landmarks moved_landmarks(const Landmarks& landmarks, double delta) const;
 };
 
