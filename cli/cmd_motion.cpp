@@ -108,6 +108,9 @@ int run_train(const TrainOptions& o) {
            {"scope", c.scope},
            {"actions", c.actions},
            {"measured_actions", c.measured_actions},
+           {"ranker_scaling", c.scaling},
+           {"loao_accuracy_global", c.global_loao_accuracy < 0 ? json(nullptr) : json(c.global_loao_accuracy)},
+           {"loao_accuracy_zscore", c.zscore_loao_accuracy < 0 ? json(nullptr) : json(c.zscore_loao_accuracy)},
            {"per_action_accuracy", c.per_action_accuracy < 0 ? json(nullptr) : json(c.per_action_accuracy)},
            {"pooled_accuracy", c.pooled_accuracy < 0 ? json(nullptr) : json(c.pooled_accuracy)}});
       if (o.json) continue;
@@ -117,6 +120,12 @@ int run_train(const TrainOptions& o) {
                     c.measured_actions, c.actions.size(), 100 * c.per_action_accuracy, 100 * c.pooled_accuracy);
       else
         std::printf(" (per-action not measurable: no action has 2 takes in every class)");
+      if (c.scope == "pooled") {
+        std::printf(", scaling %s", c.scaling.c_str());
+        if (c.global_loao_accuracy >= 0)
+          std::printf(" (leave one action out: global %.1f %%, per-action z-score %.1f %%)", 100 * c.global_loao_accuracy,
+                      100 * c.zscore_loao_accuracy);
+      }
       std::printf(", %zu models\n", c.actions.size());
     }
   }
@@ -143,7 +152,7 @@ struct EvalOptions {
 
 json ranking_json(const RankingResult& r) {
   return {{"action", r.action},       {"emotion", r.emotion},         {"method", r.method},
-          {"features", r.features},   {"pair_fraction", r.pair_fraction}, {"accuracy", finite_or_null(r.accuracy)},
+          {"features", r.features},   {"scaling", r.scaling},         {"pair_fraction", r.pair_fraction}, {"accuracy", finite_or_null(r.accuracy)},
           {"worst", finite_or_null(r.worst)}, {"test_pairs", r.test_pairs}, {"train_seconds", r.train_seconds}};
 }
 
@@ -163,6 +172,7 @@ int run_eval(const EvalOptions& o) {
   protocol.repeats = o.repeats;
   MotionModelTrainer paper = trainer;  // the paper's ranker input: the motion vector
   paper.ranker_input = RankerInput::MotionVector;
+  paper.ranker_scaling = RankerScaling::Global;  // the paper pools without it
   RankingProtocol ours = protocol;      // the statistics do not depend on the PCA
   ours.pca_components = {trainer.pca_components};
   for (const auto& scale : emotion_scales()) {
@@ -170,7 +180,15 @@ int run_eval(const EvalOptions& o) {
     std::vector<RankingResult> heldout = heldout_ranking(takes, features, scale, paper, protocol);
     for (const auto& r : heldout_ranking(takes, features, scale, trainer, ours))
       if (r.method != "baseline ridge") heldout.push_back(r);
+    // The default (scaling chosen on the training actions), then each scaling fixed, then
+    // the paper's input.
     std::vector<RankingResult> loao = leave_one_action_out(takes, features, scale, trainer);
+    for (RankerScaling fixed : {RankerScaling::Global, RankerScaling::PerActionZScore}) {
+      MotionModelTrainer t = trainer;
+      t.ranker_scaling = fixed;
+      for (const auto& r : leave_one_action_out(takes, features, scale, t))
+        if (r.method != "baseline ridge") loao.push_back(r);
+    }
     for (const auto& r : leave_one_action_out(takes, features, scale, paper))
       if (r.method != "baseline ridge") loao.push_back(r);
     if (heldout.empty() && loao.empty()) continue;
@@ -185,18 +203,18 @@ int run_eval(const EvalOptions& o) {
     std::printf("\n== %s ==\n", scale.name.c_str());
     if (!heldout.empty()) {
       std::printf("Held-out pairs, half of the takes train (mean of %d repeats, worst in brackets):\n", o.repeats);
-      std::printf("  %-20s %-18s %-32s %6s %16s %6s %10s\n", "action", "method", "features", "pairs%", "accuracy %",
-                  "pairs", "train s");
+      std::printf("  %-20s %-18s %-32s %-28s %6s %16s %6s %10s\n", "action", "method", "features", "scaling", "pairs%",
+                  "accuracy %", "pairs", "train s");
       for (const auto& r : heldout)
-        std::printf("  %-20s %-18s %-32s %6.0f %8.1f (%5.1f) %6d %10.4f\n", r.action.c_str(), r.method.c_str(),
-                    r.features.c_str(), 100 * r.pair_fraction, 100 * r.accuracy, 100 * r.worst, r.test_pairs,
-                    r.train_seconds);
+        std::printf("  %-20s %-18s %-32s %-28s %6.0f %8.1f (%5.1f) %6d %10.4f\n", r.action.c_str(), r.method.c_str(),
+                    r.features.c_str(), r.method == "ranker pooled" ? r.scaling.c_str() : "", 100 * r.pair_fraction,
+                    100 * r.accuracy, 100 * r.worst, r.test_pairs, r.train_seconds);
     }
     if (!loao.empty()) {
       std::printf("Leave one action out (train on the other actions):\n");
       for (const auto& r : loao)
-        std::printf("  %-20s %-16s %-30s %6.1f %% of %d pairs\n", r.action.c_str(), r.method.c_str(),
-                    r.features.c_str(), 100 * r.accuracy, r.test_pairs);
+        std::printf("  %-20s %-16s %-30s %-28s %6.1f %% of %d pairs\n", r.action.c_str(), r.method.c_str(),
+                    r.features.c_str(), r.scaling.c_str(), 100 * r.accuracy, r.test_pairs);
     }
     if (section.contains("synthesis_error_cm")) {
       std::printf("Held-out synthesis, mean joint error after DTW (cm):\n");

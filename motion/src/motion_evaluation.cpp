@@ -60,6 +60,7 @@ struct Trial {
   double accuracy = NAN;
   int pairs = 0;
   double seconds = 0.0;
+  std::string scaling;
 };
 
 Trial ranker_trial(const std::vector<Take>& takes, const std::vector<Matrix>& features, const EmotionScale& scale,
@@ -70,13 +71,20 @@ Trial ranker_trial(const std::vector<Take>& takes, const std::vector<Matrix>& fe
   t.pairs = static_cast<int>(test_pairs.size());
   if (test_pairs.empty() || train.empty()) return t;
   const auto start = std::chrono::steady_clock::now();
+  MotionModelTrainer resolved = trainer;
+  if (trainer.ranker_scaling == RankerScaling::Chosen)
+    resolved.ranker_scaling = choose_ranker_scaling(takes, features, scale, trainer, train);
+  t.scaling = ranker_scaling_name(resolved.ranker_scaling);
+  if (trainer.ranker_scaling == RankerScaling::Chosen) t.scaling = "chosen: " + t.scaling;
   const emotune::Pca pca = trainer.fit_pca(features, train);
   const emotune::Pca* p = trainer.pca_components > 0 ? &pca : nullptr;
-  const emotune::LinearRanker ranker =
-      trainer.train_ranker(trainer.ranking_vectors(takes, features, train, p), levels_of(takes, train, scale), fraction, seed);
+  ActionScales scales;
+  const emotune::LinearRanker ranker = resolved.train_ranker(
+      resolved.scaled_ranking_vectors(takes, features, train, p, &scales), levels_of(takes, train, scale), fraction, seed);
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (ranker.weights.size() == 0) return t;
-  t.accuracy = emotune::pairwise_accuracy(ranker.score(trainer.ranking_vectors(takes, features, test, p)), test_pairs);
+  t.accuracy =
+      emotune::pairwise_accuracy(ranker.score(resolved.scaled_ranking_vectors(takes, features, test, p, &scales)), test_pairs);
   return t;
 }
 
@@ -100,10 +108,11 @@ Trial baseline_trial(const std::vector<Take>& takes, const EmotionScale& scale, 
 
 RankingResult summarize(const std::string& action, const EmotionScale& scale, const std::string& method,
                         const std::string& features, double fraction, const std::vector<Trial>& trials) {
-  RankingResult r{action, scale.name, method, features, fraction, 0.0, 1.0, 0, 0.0};
+  RankingResult r{action, scale.name, method, features, "", fraction, 0.0, 1.0, 0, 0.0};
   int n = 0;
   for (const auto& t : trials) {
     if (std::isnan(t.accuracy)) continue;
+    r.scaling = n == 0 || r.scaling == t.scaling ? t.scaling : "mixed";
     r.accuracy += t.accuracy;
     r.worst = std::min(r.worst, t.accuracy);
     r.train_seconds += t.seconds;
@@ -191,28 +200,69 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
   return results;
 }
 
+namespace {
+// One pooled-ranker trial per action of `selected` with ordered pairs: trained on the
+// other actions' takes of `selected`, tested on this one's.
+std::vector<std::pair<std::string, Trial>> action_out_trials(const std::vector<Take>& takes,
+                                                             const std::vector<Matrix>& features,
+                                                             const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                                             const std::vector<int>& selected) {
+  std::vector<std::pair<std::string, Trial>> out;
+  std::set<std::string> actions;
+  for (int i : selected) actions.insert(takes[i].action);
+  for (const auto& action : actions) {
+    std::vector<int> train, test;
+    for (int i : selected) (takes[i].action == action ? test : train).push_back(i);
+    const Trial t = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
+    if (t.pairs > 0 && !std::isnan(t.accuracy)) out.emplace_back(action, t);  // no pairs, or nothing to train on
+  }
+  return out;
+}
+
+double pooled_accuracy(const std::vector<std::pair<std::string, Trial>>& trials) {
+  double hits = 0;
+  int pairs = 0;
+  for (const auto& [action, t] : trials) hits += t.accuracy * t.pairs, pairs += t.pairs;
+  return pairs > 0 ? hits / pairs : NAN;
+}
+}  // namespace
+
+RankerScaling choose_ranker_scaling(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                    const std::vector<int>& selected, std::pair<double, double>* accuracy) {
+  MotionModelTrainer global = trainer, zscore = trainer;
+  global.ranker_scaling = RankerScaling::Global;
+  zscore.ranker_scaling = RankerScaling::PerActionZScore;
+  const auto global_trials = action_out_trials(takes, features, scale, global, selected);
+  const double g = global_trials.size() >= 2 ? pooled_accuracy(global_trials) : NAN;
+  const double z = global_trials.size() >= 2 ? pooled_accuracy(action_out_trials(takes, features, scale, zscore, selected))
+                                             : NAN;
+  if (accuracy) *accuracy = {g, z};
+  return z > g ? RankerScaling::PerActionZScore : RankerScaling::Global;
+}
+
 std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                                 const EmotionScale& scale, const MotionModelTrainer& trainer) {
   std::vector<RankingResult> results;
   std::vector<int> on_scale;
   for (int i = 0; i < static_cast<int>(takes.size()); ++i)
     if (scale.level(takes[i].style) >= 0) on_scale.push_back(i);
-  double model_hits = 0, baseline_hits = 0;
-  int total_pairs = 0;
-  for (const auto& action : actions_of(takes, scale)) {
+  const auto model_trials = action_out_trials(takes, features, scale, trainer, on_scale);
+  std::vector<std::pair<std::string, Trial>> baseline_trials;
+  for (const auto& [action, model] : model_trials) {
     std::vector<int> train, test;
     for (int i : on_scale) (takes[i].action == action ? test : train).push_back(i);
-    const Trial model = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
-    if (model.pairs == 0 || std::isnan(model.accuracy)) continue;  // no pairs, or nothing else to train on
-    const Trial baseline = baseline_trial(takes, scale, train, test);
+    baseline_trials.emplace_back(action, baseline_trial(takes, scale, train, test));
     results.push_back(summarize(action, scale, "ranker pooled", features_label(trainer), 1.0, {model}));
-    results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, {baseline}));
-    model_hits += model.accuracy * model.pairs;
-    baseline_hits += baseline.accuracy * baseline.pairs;
-    total_pairs += model.pairs;
+    results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, {baseline_trials.back().second}));
   }
-  if (total_pairs > 0) {
-    Trial m{model_hits / total_pairs, total_pairs, 0.0}, b{baseline_hits / total_pairs, total_pairs, 0.0};
+  if (!model_trials.empty()) {
+    const int pairs = std::accumulate(model_trials.begin(), model_trials.end(), 0,
+                                      [](int n, const auto& t) { return n + t.second.pairs; });
+    std::vector<Trial> model_all, baseline_all;
+    for (const auto& [action, t] : model_trials) model_all.push_back(t);
+    Trial m{pooled_accuracy(model_trials), pairs, 0.0, summarize("", scale, "", "", 1.0, model_all).scaling};
+    Trial b{pooled_accuracy(baseline_trials), pairs, 0.0, ""};
     results.push_back(summarize("all", scale, "ranker pooled", features_label(trainer), 1.0, {m}));
     results.push_back(summarize("all", scale, "baseline ridge", "rotation statistics", 1.0, {b}));
   }

@@ -9,6 +9,7 @@
 #include "emotune/core/pairs.h"
 #include "emotune/core/parallel.h"
 #include "emotune/motion/keyframes.h"
+#include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_features.h"
 
 namespace emotune::motion {
@@ -74,6 +75,39 @@ const char* ranker_input_name(RankerInput input) {
     case RankerInput::Statistics: return "statistics";
   }
   return "";
+}
+
+const char* ranker_scaling_name(RankerScaling scaling) {
+  switch (scaling) {
+    case RankerScaling::Global: return "global";
+    case RankerScaling::PerActionZScore: return "per-action z-score";
+    case RankerScaling::Chosen: return "chosen";
+  }
+  return "";
+}
+
+void ActionScales::fit(const Matrix& rows, const std::vector<std::string>& actions) {
+  std::map<std::string, std::vector<Eigen::Index>> members;
+  for (std::size_t i = 0; i < actions.size(); ++i)
+    if (!mean.count(actions[i])) members[actions[i]].push_back(static_cast<Eigen::Index>(i));
+  for (const auto& [action, idx] : members) {
+    Matrix own(static_cast<Eigen::Index>(idx.size()), rows.cols());
+    for (std::size_t k = 0; k < idx.size(); ++k) own.row(k) = rows.row(idx[k]);
+    const Vector m = own.colwise().mean().transpose();
+    const Vector sd = ((own.rowwise() - m.transpose()).colwise().squaredNorm() / own.rows()).cwiseSqrt().transpose();
+    mean[action] = m;
+    scale[action] = sd.unaryExpr([](double x) { return x > 1e-12 ? x : 1.0; });
+  }
+}
+
+Matrix ActionScales::apply(const Matrix& rows, const std::vector<std::string>& actions) const {
+  Matrix out(rows.rows(), rows.cols());
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    const auto m = mean.find(actions.at(i));
+    if (m == mean.end()) throw std::invalid_argument("no ranker input scales for action '" + actions[i] + "'");
+    out.row(i) = (rows.row(i) - m->second.transpose()).cwiseQuotient(scale.at(actions[i]).transpose());
+  }
+  return out;
 }
 
 namespace {
@@ -210,6 +244,19 @@ Matrix MotionModelTrainer::ranking_vectors(const std::vector<Take>& takes, const
   return out;
 }
 
+Matrix MotionModelTrainer::scaled_ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                                  const std::vector<int>& selected, const emotune::Pca* pca,
+                                                  ActionScales* scales) const {
+  if (ranker_scaling == RankerScaling::Chosen)
+    throw std::logic_error("scaled_ranking_vectors: resolve RankerScaling::Chosen first");
+  const Matrix rows = ranking_vectors(takes, features, selected, pca);
+  if (ranker_scaling == RankerScaling::Global) return rows;
+  std::vector<std::string> actions;
+  for (int i : selected) actions.push_back(takes[i].action);
+  scales->fit(rows, actions);
+  return scales->apply(rows, actions);
+}
+
 emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, const std::vector<int>& levels,
                                                        double pair_fraction, std::uint64_t seed) const {
   emotune::PairSampling sampling;
@@ -259,9 +306,18 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   const auto ranker_start = std::chrono::steady_clock::now();
   model.pca = fit_pca(features, ranked);
   const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
-  model.ranker = train_ranker(ranking_vectors(takes, features, ranked, pca), ranked_levels);
+  MotionModelTrainer resolved = *this;
+  if (ranker_scope != "pooled") resolved.ranker_scaling = RankerScaling::Global;
+  if (resolved.ranker_scaling == RankerScaling::Chosen)
+    resolved.ranker_scaling = choose_ranker_scaling(takes, features, scale, *this, ranked);
+  ActionScales scales;
+  model.ranker = train_ranker(resolved.scaled_ranking_vectors(takes, features, ranked, pca, &scales), ranked_levels);
   if (model.ranker.weights.size() == 0)
     throw std::invalid_argument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
+  // Scores on this action's own scale; its mean shift is a constant, which the strength
+  // units (neutral and strongest class means) cancel.
+  if (resolved.ranker_scaling == RankerScaling::PerActionZScore)
+    model.ranker.weights = model.ranker.weights.cwiseQuotient(scales.scale.at(action));
 
   if (times) times->ranker = std::chrono::duration<double>(std::chrono::steady_clock::now() - ranker_start).count();
   const Matrix own_vectors = motion_vectors(features, own, pca);
@@ -270,6 +326,10 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   for (std::size_t k = 0; k < own.size(); ++k) {
     if (all_levels[own[k]] == neutral) neutral_sum += own_scores[k];
     if (all_levels[own[k]] == strongest) strongest_sum += own_scores[k];
+  }
+  if (resolved.ranker_scaling == RankerScaling::PerActionZScore) {  // the score statistics on the folded weights
+    model.ranker.score_mean = own_scores.mean();
+    model.ranker.score_std = std::max(std::sqrt((own_scores.array() - own_scores.mean()).square().mean()), 1e-12);
   }
   model.neutral_score = neutral_sum / neutral_count;
   model.strongest_score = strongest_sum / strongest_count;

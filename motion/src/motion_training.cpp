@@ -23,13 +23,20 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
     if (actions.empty()) continue;
     ScopeChoice choice;
     choice.emotion = scale.name;
+    MotionModelTrainer resolved = trainer;
+    if (trainer.ranker_scaling == RankerScaling::Chosen) {
+      std::pair<double, double> loao;
+      resolved.ranker_scaling = choose_ranker_scaling(takes, features, scale, trainer, on_scale, &loao);
+      if (!std::isnan(loao.first)) choice.global_loao_accuracy = loao.first, choice.zscore_loao_accuracy = loao.second;
+    }
+    choice.scaling = ranker_scaling_name(resolved.ranker_scaling);
     // Held-out comparison on half splits, PCA and pair settings of the trainer.
     RankingProtocol protocol;
     protocol.pair_fractions = {1.0};
     protocol.pca_components = {trainer.pca_components};
     double per_action = 0, pooled = 0;
     int n = 0;
-    for (const auto& r : heldout_ranking(takes, features, scale, trainer, protocol)) {
+    for (const auto& r : heldout_ranking(takes, features, scale, resolved, protocol)) {
       if (std::isnan(r.accuracy)) continue;
       if (r.method == "ranker per-action") per_action += r.accuracy, ++n;
       if (r.method == "ranker pooled") pooled += r.accuracy;
@@ -48,7 +55,7 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
         if (choice.scope == "pooled" || takes[i].action == action) ranker_takes.push_back(i);
       try {
         MotionModelTrainer::Times times;
-        result.models.push_back(trainer.train(takes, features, scale, action, ranker_takes, choice.scope, &times));
+        result.models.push_back(resolved.train(takes, features, scale, action, ranker_takes, choice.scope, &times));
         result.times.push_back(times);
         choice.actions.push_back(action);
       } catch (const std::invalid_argument& e) {

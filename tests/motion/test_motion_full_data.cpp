@@ -65,3 +65,25 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
     EXPECT_GT(r.rho_wrist_speed, 0.5) << m.action;
   }
 }
+
+// Issue 5: leave one action out on bandai1, the pooled ranker's scaling chosen on the nine
+// training actions only: Happiness >= 95 % of the held-out action's pairs, Anger 100 %.
+TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  std::vector<LoadFailure> failures;
+  const auto takes = load_takes({(emotune::test::shared_data_dir() / "mocap/bandai1").string()}, 0, &failures);
+  ASSERT_EQ(takes.size(), 53u);
+  const MotionModelTrainer trainer;
+  ASSERT_EQ(trainer.ranker_scaling, RankerScaling::Chosen);
+  const auto features = trainer.features(takes);
+  for (const auto& [emotion, goal, pairs] : {std::tuple{"happiness", 0.95, 39}, std::tuple{"anger", 1.0, 13}}) {
+    const auto rows = leave_one_action_out(takes, features, *find_emotion_scale(emotion), trainer);
+    ASSERT_FALSE(rows.empty());
+    const RankingResult* all = nullptr;
+    for (const auto& r : rows)
+      if (r.action == "all" && r.method == "ranker pooled") all = &r;
+    ASSERT_NE(all, nullptr) << emotion;
+    EXPECT_EQ(all->test_pairs, pairs) << emotion;
+    EXPECT_GE(all->accuracy, goal) << emotion;
+  }
+}

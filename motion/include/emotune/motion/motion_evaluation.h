@@ -32,6 +32,8 @@ struct RankingResult {
   std::string action, emotion;
   std::string method;          // "ranker per-action", "ranker pooled", "baseline ridge"
   std::string features;        // "PCA 40", "PCA 80", "no PCA", "rotation statistics"
+  std::string scaling;         // pooled rankers: the RankerScaling used ("global", "per-action
+                               // z-score"; "chosen: ..." when chosen, "mixed" when repeats differ)
   double pair_fraction = 1.0;  // share of training pairs used
   double accuracy = 0.0;       // mean over repeats of the held-out pairwise accuracy
   double worst = 0.0;          // lowest accuracy of the repeats
@@ -53,9 +55,19 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
                                            const RankingProtocol& protocol = {});
 
 // Train on every other action, test on this action's ordered pairs; one row per action for
-// the pooled ranker and the baseline, and a row with action "all" over all pairs.
+// the pooled ranker and the baseline, and a row with action "all" over all pairs. With
+// RankerScaling::Chosen the scaling is chosen on the training actions alone (a nested
+// leave-one-action-out), so the left-out action's labels play no part in it.
 std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                                 const EmotionScale& scale, const MotionModelTrainer& trainer);
+
+// Global or PerActionZScore for a pooled ranker on the `selected` takes: whichever orders
+// more pairs leaving one of their actions out at a time (Global on ties and when fewer than
+// two actions have ordered pairs). trainer.ranker_scaling is ignored; `accuracy`, when
+// given, receives the two accuracies (NaN when not measurable).
+RankerScaling choose_ranker_scaling(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
+                                    const std::vector<int>& selected, std::pair<double, double>* accuracy = nullptr);
 
 // Mean joint error (metres) of the spline through q keyframes, over all takes.
 double keyframe_reconstruction_error(const std::vector<Take>& takes, int q);

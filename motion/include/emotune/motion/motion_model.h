@@ -2,6 +2,7 @@
 // MotionModel: one (action, emotion) pair. A ranker scores a motion's emotion strength, a
 // regressor maps a strength back to a motion vector, and synthesis turns that vector into
 // frames on the source skeleton (paper section 4). MotionModelTrainer holds the settings.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,25 @@ namespace emotune::motion {
 // across actions; the phase-free motion_statistics do not (docs/EVALUATION.md).
 enum class RankerInput { MotionVector, MotionVectorAndStatistics, Statistics };
 const char* ranker_input_name(RankerInput input);  // "motion vector", ...
+
+// How a pooled ranker's inputs are scaled before training. Global: the trainer's column
+// standardization only. PerActionZScore: first each input z-scored over the takes of its
+// own action (labels unused), so the ranker learns how a take differs from its action's
+// typical take rather than how actions differ. Chosen: whichever of the two orders more
+// pairs leaving one training action out at a time (measured on the training takes only).
+enum class RankerScaling { Global, PerActionZScore, Chosen };
+const char* ranker_scaling_name(RankerScaling scaling);  // "global", ...
+
+// Column mean and standard deviation of ranker inputs, per action, from that action's rows
+// (no labels used).
+struct ActionScales {
+  std::map<std::string, Vector> mean, scale;  // scale: the std, 1 for a constant column
+  // Learns every action of `rows` (actions[i] is the action of row i) not learnt yet.
+  void fit(const Matrix& rows, const std::vector<std::string>& actions);
+  // Rows z-scored by their action's mean and scale; throws std::invalid_argument for an
+  // action not learnt.
+  Matrix apply(const Matrix& rows, const std::vector<std::string>& actions) const;
+};
 
 inline constexpr double kMinStrength = -0.5;
 inline constexpr double kMaxStrength = 1.5;
@@ -62,6 +82,7 @@ struct MotionModelTrainer {
   int keyframes = 13;
   int pca_components = 40;
   RankerInput ranker_input = RankerInput::Statistics;
+  RankerScaling ranker_scaling = RankerScaling::Chosen;  // pooled rankers only
   double ranker_C = 0.1;
   // The paper's MLP (10 tanh units, Levenberg-Marquardt) with weight decay 1 on the
   // standardized data: nearly unregularized, it overfits between the ~30 takes of an
@@ -86,6 +107,12 @@ struct MotionModelTrainer {
   // Ranker inputs (rows) of the selected takes, as ranker_input says.
   Matrix ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                          const std::vector<int>& selected, const emotune::Pca* pca) const;
+  // ranking_vectors, z-scored per action when ranker_scaling is PerActionZScore (`scales`
+  // first learns the actions it has not seen from these rows: the training takes' scales
+  // are used for their test takes, a left-out action's come from its own takes). Throws
+  // std::logic_error for Chosen: resolve it first (choose_ranker_scaling).
+  Matrix scaled_ranking_vectors(const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                const std::vector<int>& selected, const emotune::Pca* pca, ActionScales* scales) const;
   // A RankSVM on standardized columns (the scaling folded back into the weights) with
   // class levels per row and `pair_fraction` of the pairs; empty weights when the rows
   // form no ordered pair.
@@ -94,7 +121,9 @@ struct MotionModelTrainer {
 
   // The model for `action`: PCA and ranker trained on `ranker_takes` (the action's takes
   // for a per-action ranker, all actions' for a pooled one), the regressor on the action's
-  // takes. Throws std::invalid_argument when the action lacks the neutral or the
+  // takes. A per-action z-scored pooled ranker keeps its weights divided by the action's
+  // scales (the mean shift cancels in the strength units). Chosen is resolved on
+  // `ranker_takes` (choose_ranker_scaling); a per-action ranker is always Global. Throws std::invalid_argument when the action lacks the neutral or the
   // strongest class of `scale`.
   // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor.
   struct Times {

@@ -5,7 +5,9 @@
 // The ranker is per action or pooled over actions, whichever orders more held-out pairs
 // on half splits (mean over 3 seeds, the trainer's PCA and settings); per action needs
 // every action to have two takes in every class (else it cannot be measured, and a
-// ranker on one take per class is no ranker): otherwise, and on ties, pooled.
+// ranker on one take per class is no ranker): otherwise, and on ties, pooled. A pooled
+// ranker's RankerScaling, when Chosen, is chosen once per scale by leave-one-action-out
+// over the scale's takes (choose_ranker_scaling).
 #include <string>
 #include <vector>
 
@@ -19,6 +21,8 @@ struct ScopeChoice {
   double per_action_accuracy = -1;  // -1 when not measurable
   double pooled_accuracy = -1;
   int measured_actions = 0;         // actions the two were compared on
+  std::string scaling;              // pooled: the RankerScaling used ("global", "per-action z-score")
+  double global_loao_accuracy = -1, zscore_loao_accuracy = -1;  // -1 when not measured
   std::vector<std::string> actions;  // the models trained
 };
 
