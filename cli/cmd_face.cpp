@@ -92,6 +92,7 @@ struct DataOptions {
   double cluster_prior = FaceModelTrainer{}.cluster_prior;
   double ranker_c = FaceModelTrainer{}.ranker.C;
   std::size_t max_pairs = FaceModelTrainer{}.max_pairs;
+  int appearance_components = FaceModelTrainer{}.appearance_components;
   std::string zscores = FaceModelTrainer{}.cluster_statistics ? "cluster" : "all";
 
   void add_to(CLI::App& cmd) {
@@ -114,6 +115,10 @@ struct DataOptions {
         ->check(CLI::IsMember({"cluster", "all"}))
         ->capture_default_str();
     cmd.add_option("--max-pairs", max_pairs, "cap on training pairs per kind and source")->capture_default_str();
+    cmd.add_option("--appearance-components", appearance_components,
+                   "principal components of the mouth's appearance the rankers read (0: landmarks only)")
+        ->check(CLI::Range(0, 200))
+        ->capture_default_str();
     cmd.add_option("--cache", cache, "landmark cache file (default: $XDG_CACHE_HOME/emotune/landmarks-<hash>.yml)");
     cmd.add_option("--landmarks", landmarks, "dlib 68-point model (default: $EMOTUNE_LANDMARKS or libdlib-data's)");
     cmd.add_option("--jobs", jobs, "threads for landmark extraction (0: all cores)")->capture_default_str();
@@ -128,6 +133,7 @@ struct DataOptions {
     t.cluster_prior = cluster_prior;
     t.ranker.C = ranker_c;
     t.max_pairs = max_pairs;
+    t.appearance_components = appearance_components;
     t.cluster_statistics = zscores == "cluster";
     return t;
   }
@@ -149,10 +155,12 @@ struct DataOptions {
     detector_options.model_path = landmarks;
     const std::string cache_path = cache.empty() ? default_landmark_cache_path(images) : cache;
     ProgressBar bar("landmarks");
-    const LandmarkCache landmarks_found = cached_landmarks(images, files, cache_path, detector_options, jobs,
-                                                           [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+    const LandmarkCache landmarks_found =
+        cached_landmarks(images, files, cache_path, detector_options, jobs,
+                         [&](std::size_t d, std::size_t t) { bar.update(d, t); },
+                         [&](const std::string& note) { std::fprintf(stderr, "%s\n", note.c_str()); });
     bar.finish();
-    const FaceDataset data = make_face_dataset(landmarks_found, values, labels);
+    const FaceDataset data = make_face_dataset(landmarks_found, values, labels, jobs);
     std::fprintf(stderr, "faces found: %zu of %zu images (%.2f%%); misses are left out. Labelled faces used: %d\n",
                  landmarks_found.found_count(), files.size(), 100.0 * landmarks_found.found_count() / files.size(),
                  data.size());

@@ -15,7 +15,7 @@ find_package(OpenCV 4 QUIET COMPONENTS core)
 emotune_require(OpenCV_FOUND "OpenCV 4 (core)" libopencv-dev)
 
 if(NOT EMOTUNE_CORE_ONLY)
-  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs optflow ximgproc shape calib3d)
+  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect optflow ximgproc shape calib3d)
   emotune_require(OpenCV_FOUND "OpenCV 4 with contrib modules optflow, ximgproc" "libopencv-dev libopencv-contrib-dev")
 
   find_package(dlib QUIET)

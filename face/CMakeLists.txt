@@ -2,6 +2,7 @@
 add_library(emotune_face
   src/landmark_detector.cpp
   src/face_features.cpp
+  src/mouth_appearance.cpp
   src/pose_clusters.cpp
   src/face_model.cpp
   src/lfw_dataset.cpp
@@ -15,7 +16,7 @@ add_library(emotune_face
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_face
   PUBLIC emotune_core opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE dlib::dlib opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2)
+  PRIVATE dlib::dlib opencv_objdetect opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2)
 # FaceModel's last place to look for the shipped model: the source tree (out-of-tree builds).
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 emotune_target_warnings(emotune_face)

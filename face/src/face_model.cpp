@@ -1,9 +1,12 @@
 #include "emotune/face/face_model.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 
 #include "emotune/core/model_io.h"
+#include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
 namespace fs = std::filesystem;
@@ -18,18 +21,34 @@ const FaceClusterModel& model_for(const FaceModel& m, int cluster) {
 
 int FaceModel::cluster_of(const Landmarks& landmarks) const { return clusters.nearest(pose_features(landmarks)); }
 
-FaceScore FaceModel::score(const Landmarks& landmarks) const {
+FaceScore FaceModel::score_measured(const Vector& pose, const Vector& geometry, const Vector& mouth) const {
   FaceScore s;
-  s.cluster = cluster_of(landmarks);
+  s.cluster = clusters.nearest(pose);
   const LinearRanker& ranker = model_for(*this, s.cluster).ranker;
-  const Vector x = face_features(landmarks);
-  s.score = ranker.score(Eigen::Ref<const Vector>(x));  // Ref: a plain Vector also matches score(Matrix)
+  if (uses_appearance()) {
+    if (mouth.size() != appearance.input_dimension())
+      throw InvalidArgument("FaceModel::score: expected a mouth descriptor of " +
+                            std::to_string(appearance.input_dimension()) + " values");
+    Vector x(geometry.size() + appearance.output_dimension());
+    x << geometry, appearance.project(mouth);
+    s.score = ranker.score(Eigen::Ref<const Vector>(x));
+  } else {
+    s.score = ranker.score(Eigen::Ref<const Vector>(geometry));  // Ref: a plain Vector also matches score(Matrix)
+  }
   s.strength = (s.score - ranker.score_mean) / ranker.score_std;
+  if (!std::isfinite(s.strength)) throw InvalidArgument("FaceModel::score: non-finite score (bad features)");
   return s;
 }
 
-FaceScore FaceModel::score(const cv::Mat& /*image: no appearance part yet*/, const Landmarks& landmarks) const {
-  return score(landmarks);
+FaceScore FaceModel::score(const Landmarks& landmarks) const {
+  if (uses_appearance())
+    throw std::logic_error("FaceModel::score: this model reads the mouth's pixels: pass the image too");
+  return score_measured(pose_features(landmarks), face_features(landmarks), Vector());
+}
+
+FaceScore FaceModel::score(const cv::Mat& image, const Landmarks& landmarks) const {
+  const Vector mouth = uses_appearance() ? mouth_descriptor(mouth_patch(image, landmarks)) : Vector();
+  return score_measured(pose_features(landmarks), face_features(landmarks), mouth);
 }
 
 Landmarks FaceModel::moved_landmarks(const Landmarks& landmarks, double delta) const {
@@ -40,7 +59,12 @@ Landmarks FaceModel::moved_landmarks(const Landmarks& landmarks, const FaceScore
   if (delta == 0.0) return landmarks;
   const FaceClusterModel& m = model_for(*this, s.cluster);
   const double target = s.score + delta * m.ranker.score_std;
-  return apply_feature_change(landmarks, m.regressor.predict(target) - m.regressor.predict(s.score));
+  if (!std::isfinite(target)) throw InvalidArgument("FaceModel::moved_landmarks: non-finite score or change");
+  const Landmarks moved = apply_feature_change(landmarks, m.regressor.predict(target) - m.regressor.predict(s.score));
+  for (const auto& p : moved)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      throw InvalidArgument("FaceModel::moved_landmarks: the change is too large to represent");
+  return moved;
 }
 
 void save_face_model(const std::string& path, const FaceModel& model) {
@@ -49,6 +73,11 @@ void save_face_model(const std::string& path, const FaceModel& model) {
   save_model_file(path, kFaceModelFormat, kFaceModelVersion, [&](cv::FileStorage& fs) {
     fs << "attribute" << model.attribute;
     write_pose_clusters(fs, "clusters", model.clusters);
+    fs << "appearance_components" << model.appearance.output_dimension();
+    if (model.uses_appearance()) {
+      fs << "appearance_layout" << mouth_appearance_layout();
+      write_pca(fs, "appearance", model.appearance);
+    }
     fs << "models" << "[";
     for (const auto& m : model.models) {
       fs << "{";
@@ -63,9 +92,21 @@ void save_face_model(const std::string& path, const FaceModel& model) {
 
 FaceModel load_face_model(const std::string& path) {
   FaceModel model;
-  load_model_file(path, kFaceModelFormat, kFaceModelVersion, [&](const ModelReader& root, int) {
+  load_model_file(path, kFaceModelFormat, kFaceModelVersion, [&](const ModelReader& root, int version) {
     model.attribute = root.text("attribute");
     model.clusters = read_pose_clusters(root.child("clusters"), kPoseFeatureDimension);
+    const int components = version >= 2 ? root.integer("appearance_components") : 0;
+    if (components < 0) root.fail("appearance_components", "must not be negative");
+    if (components > 0) {
+      if (root.text("appearance_layout") != mouth_appearance_layout())
+        root.fail("appearance_layout", "made for another mouth descriptor; this build uses '" +
+                                           std::string(mouth_appearance_layout()) + "'");
+      model.appearance = read_pca(root.child("appearance"));
+      if (model.appearance.input_dimension() != kMouthDescriptorDimension ||
+          model.appearance.output_dimension() != components)
+        root.fail("appearance", "expected " + std::to_string(kMouthDescriptorDimension) + " inputs and " +
+                                    std::to_string(components) + " components");
+    }
     const ModelReader models = root.child("models");
     if (models.size() != model.clusters.size())
       root.fail("models", "expected " + std::to_string(model.clusters.size()) + " cluster models, found " +
@@ -74,7 +115,7 @@ FaceModel load_face_model(const std::string& path) {
       const ModelReader e = models.element(k);
       FaceClusterModel m;
       m.training_faces = e.integer("training_faces");
-      m.ranker = read_ranker(e.child("ranker"), kFaceFeatureDimension);
+      m.ranker = read_ranker(e.child("ranker"), kFaceFeatureDimension + components);
       m.regressor = read_regressor(e.child("regressor"), kFaceFeatureDimension);
       if (!(m.ranker.score_std > 0)) e.fail("ranker.score_std", "must be positive");
       model.models.push_back(std::move(m));

@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "emotune/core/metrics.h"
+#include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
 
@@ -88,9 +89,10 @@ std::vector<int> local_members(const std::vector<int>& cluster, int k) {
 }  // namespace
 
 FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_map<std::string, double>& attribute,
-                              const std::unordered_map<std::string, std::string>& expressions) {
+                              const std::unordered_map<std::string, std::string>& expressions, int jobs) {
   FaceDataset d;
   std::vector<Vector> features, poses;
+  std::vector<const cv::Mat*> patches;
   for (std::size_t i = 0; i < cache.files.size(); ++i) {
     if (!cache.records[i].found) continue;
     const std::string& file = cache.files[i];
@@ -105,12 +107,19 @@ FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_m
     d.expression.push_back(level);
     features.push_back(face_features(cache.records[i].landmarks));
     poses.push_back(pose_features(cache.records[i].landmarks));
+    patches.push_back(&cache.records[i].mouth_patch);
   }
   d.features.resize(static_cast<Eigen::Index>(features.size()), kFaceFeatureDimension);
   d.poses.resize(static_cast<Eigen::Index>(poses.size()), kPoseFeatureDimension);
   for (std::size_t i = 0; i < features.size(); ++i) {
     d.features.row(static_cast<Eigen::Index>(i)) = features[i].transpose();
     d.poses.row(static_cast<Eigen::Index>(i)) = poses[i].transpose();
+  }
+  if (!patches.empty() && std::all_of(patches.begin(), patches.end(), [](const cv::Mat* p) { return !p->empty(); })) {
+    d.mouths.resize(static_cast<Eigen::Index>(patches.size()), kMouthDescriptorDimension);
+    parallel_for(patches.size(), jobs, [&](std::size_t i) {
+      d.mouths.row(static_cast<Eigen::Index>(i)) = mouth_descriptor(*patches[i]).transpose();
+    });
   }
   return d;
 }
@@ -132,10 +141,20 @@ FaceModel FaceModelTrainer::train(const FaceDataset& data, const std::vector<int
   const int K = model.clusters.size();
   const std::vector<int> cluster = model.clusters.assign(rows_of(data.poses, rows));
 
-  const Matrix X = rows_of(data.features, rows);
+  // Ranker inputs: the geometric features, then the mouth's principal components.
+  Matrix X = rows_of(data.features, rows);
+  if (appearance_components > 0) {
+    if (data.mouths.rows() != data.size())
+      throw InvalidArgument("FaceModelTrainer: the faces have no mouth crops (appearance_components = 0 trains on "
+                            "geometry alone)");
+    const Matrix mouths = rows_of(data.mouths, rows);
+    model.appearance = PcaTrainer{appearance_components, 0.0}.train(mouths);
+    X.conservativeResize(Eigen::NoChange, X.cols() + model.appearance.output_dimension());
+    X.rightCols(model.appearance.output_dimension()) = model.appearance.project(mouths);
+  }
   const Standardizer standardize(X);
   const Matrix Z = standardize.apply(X);
-  const int D = kFaceFeatureDimension;
+  const Eigen::Index D = X.cols();
   // Unit-length directions on standardized features, one column per cluster: the
   // cluster's own ranker shrunk towards the ranker of all faces, with weight
   // n_k / (n_k + cluster_prior) on its own (n_k = the cluster's training faces).
@@ -176,7 +195,7 @@ FaceModel FaceModelTrainer::train(const FaceDataset& data, const std::vector<int
     m.ranker.score_std = std::max(
         std::sqrt((reference.array() - reference.mean()).square().sum() / std::max<Eigen::Index>(1, reference.size() - 1)),
         1e-12);
-    m.regressor = train_strength_regressor(s, Xk, regressor);
+    m.regressor = train_strength_regressor(s, Xk.leftCols(kFaceFeatureDimension), regressor);
     model.models.push_back(std::move(m));
   }
   return model;
@@ -318,10 +337,10 @@ FaceEvaluation evaluate_face_model(const FaceDataset& data, const FaceModelTrain
         Vector strength = Vector::Zero(data.size());
         std::vector<int> cluster(static_cast<std::size_t>(data.size()), -1);
         for (int r : test) {
-          const int k = model.clusters.nearest(data.poses.row(r).transpose());
-          const LinearRanker& ranker = model.models[static_cast<std::size_t>(k)].ranker;
-          strength[r] = ranker.zscore(data.features.row(r).transpose());
-          cluster[static_cast<std::size_t>(r)] = k;
+          const FaceScore s = model.score_measured(data.poses.row(r).transpose(), data.features.row(r).transpose(),
+                                                   model.uses_appearance() ? Vector(data.mouths.row(r).transpose()) : Vector());
+          strength[r] = s.strength;
+          cluster[static_cast<std::size_t>(r)] = s.cluster;
         }
         model_mean[f].add(accuracies(strength, pairs));
         baseline_mean[f].add(baseline);

@@ -1,5 +1,6 @@
 #include "emotune/face/landmark_cache.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,16 +10,20 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include <sstream>
+
+#include <dlib/base64.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "emotune/core/model_io.h"
+#include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
 namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kCacheFormat = "emotune-landmark-cache";
-constexpr int kCacheVersion = 1;
+constexpr int kCacheVersion = 2;  // 2: mouth crops
 // Per record row: found, faces_detected, box x y w h, then 68 x (x, y).
 constexpr int kRecordWidth = 6 + 2 * kLandmarkCount;
 
@@ -38,10 +43,49 @@ LandmarkRecord detect_centre_face(LandmarkDetector& detector, const std::string&
   const DetectedFace* best = &faces.front();
   for (const auto& f : faces)
     if (distance(f) < distance(*best)) best = &f;
+  try {
+    record.mouth_patch = mouth_patch(image, best->landmarks);
+  } catch (const InvalidArgument&) {
+    return record;  // no usable mouth: counted as a miss
+  }
   record.found = true;
   record.box = best->box;
   record.landmarks = best->landmarks;
   return record;
+}
+
+// Crops the mouth of a face found before (older caches), from the image read again.
+void add_mouth_patch(LandmarkRecord& record, const std::string& path) {
+  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  try {
+    if (!image.empty()) record.mouth_patch = mouth_patch(image, record.landmarks);
+  } catch (const InvalidArgument&) {
+  }
+  if (record.mouth_patch.empty()) record.found = false;
+}
+
+// One crop as one base64 string: short enough for cv::FileStorage (4096 characters per
+// string), and a 13,000-face cache stays a few tens of megabytes.
+std::string encode_patch(const cv::Mat& patch) {
+  if (patch.empty()) return {};
+  std::istringstream in(std::string(reinterpret_cast<const char*>(patch.data), patch.total()));
+  std::ostringstream out;
+  dlib::base64().encode(in, out);
+  std::string text = out.str();
+  text.erase(std::remove(text.begin(), text.end(), '\n'), text.end());
+  return text;
+}
+
+cv::Mat decode_patch(const std::string& text) {
+  if (text.empty()) return {};
+  std::istringstream in(text);
+  std::ostringstream out;
+  dlib::base64().decode(in, out);
+  const std::string bytes = out.str();
+  if (bytes.size() != static_cast<std::size_t>(kMouthPatchWidth * kMouthPatchHeight)) return {};
+  cv::Mat patch(kMouthPatchHeight, kMouthPatchWidth, CV_8U);
+  std::copy(bytes.begin(), bytes.end(), patch.data);
+  return patch;
 }
 }  // namespace
 
@@ -106,12 +150,16 @@ void save_landmark_cache(const std::string& path, const LandmarkCache& cache) {
     fs << "detector" << cache.detector;
     fs << "files" << cache.files;
     fs << "records" << data;
+    fs << "appearance_layout" << mouth_appearance_layout();
+    fs << "patches" << "[";
+    for (const LandmarkRecord& r : cache.records) fs << encode_patch(r.found ? r.mouth_patch : cv::Mat());
+    fs << "]";
   });
 }
 
 LandmarkCache load_landmark_cache(const std::string& path) {
   LandmarkCache cache;
-  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int) {
+  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int version) {
     cache.detector = root.text("detector");
     const cv::FileNode files = root.child("files").node();
     if (!files.isSeq()) root.fail("files", "expected a sequence of file names");
@@ -134,6 +182,23 @@ LandmarkCache load_landmark_cache(const std::string& path) {
         if (r.found && !(std::isfinite(row[6 + 2 * p]) && std::isfinite(row[7 + 2 * p])))
           root.fail("records", "non-finite landmark in row " + std::to_string(i));
       }
+    }
+    if (version < 2 || root.text("appearance_layout") != mouth_appearance_layout()) return;  // crops made again
+    const cv::FileNode patches = root.child("patches").node();
+    if (!patches.isSeq() || static_cast<int>(patches.size()) != data.rows)
+      root.fail("patches", "expected " + std::to_string(data.rows) + " mouth crops");
+    int i = 0;
+    for (const auto& p : patches) {
+      const std::string text = static_cast<std::string>(p);
+      LandmarkRecord& r = cache.records[static_cast<std::size_t>(i)];
+      try {
+        r.mouth_patch = decode_patch(text);
+      } catch (const std::exception&) {
+        r.mouth_patch = cv::Mat();
+      }
+      if (!text.empty() && r.mouth_patch.empty())
+        root.fail("patches", "crop " + std::to_string(i) + " is not a base64 48 x 32 grey image");
+      ++i;
     }
   });
   return cache;
@@ -158,7 +223,7 @@ namespace {
 LandmarkCache cached_landmarks_with(const std::string& root, const std::vector<std::string>& files,
                                     const std::string& cache_path, const std::string& key,
                                     const std::function<LandmarkDetector()>& detector, int jobs,
-                                    const ProgressCallback& progress) {
+                                    const ProgressCallback& progress, const CacheNote& note) {
   std::unordered_map<std::string, const LandmarkRecord*> known;
   LandmarkCache previous;
   if (fs::exists(cache_path)) {
@@ -181,7 +246,19 @@ LandmarkCache cached_landmarks_with(const std::string& root, const std::vector<s
   result.detector = key;
   result.files = files;
   for (const auto& f : files) result.records.push_back(*known.at(f));
-  if (!missing.empty()) {
+  std::vector<std::size_t> uncropped;
+  for (std::size_t i = 0; i < files.size(); ++i)
+    if (result.records[i].found && result.records[i].mouth_patch.empty()) uncropped.push_back(i);
+  if (!uncropped.empty()) {
+    if (note)
+      note(cache_path + " has no mouth crops for " + std::to_string(uncropped.size()) +
+           " faces (an older cache): reading those images again to add them (no detection)");
+    parallel_for(uncropped.size(), jobs, [&](std::size_t k) {
+      const std::size_t i = uncropped[k];
+      add_mouth_patch(result.records[i], (fs::path(root) / files[i]).string());
+    }, progress);
+  }
+  if (!missing.empty() || !uncropped.empty()) {
     // Keep what the old cache knew about other files, so subsets never shrink it.
     LandmarkCache merged = result;
     const std::unordered_set<std::string> wanted(files.begin(), files.end());
@@ -200,16 +277,16 @@ LandmarkCache cached_landmarks_with(const std::string& root, const std::vector<s
 
 LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
                                const std::string& cache_path, const LandmarkDetectorOptions& detector, int jobs,
-                               const ProgressCallback& progress) {
+                               const ProgressCallback& progress, const CacheNote& note) {
   return cached_landmarks_with(root, files, cache_path, describe_detector(detector),
-                               [&] { return LandmarkDetector(detector); }, jobs, progress);
+                               [&] { return LandmarkDetector(detector); }, jobs, progress, note);
 }
 
 LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
                                const std::string& cache_path, const LandmarkDetector& detector, int jobs,
-                               const ProgressCallback& progress) {
+                               const ProgressCallback& progress, const CacheNote& note) {
   return cached_landmarks_with(root, files, cache_path, describe_detector(detector.options()),
-                               [&] { return detector; }, jobs, progress);
+                               [&] { return detector; }, jobs, progress, note);
 }
 
 }  // namespace emotune

@@ -1,4 +1,4 @@
-// Face model speed: loading the shipped model, scoring and moving a face's landmarks,
+// Face model speed: loading the shipped model, scoring (with the mouth crop) and moving a face's landmarks,
 // training from cached landmarks, and landmark detection on an LFW photo.
 #include <benchmark/benchmark.h>
 
@@ -32,17 +32,20 @@ void BM_LoadFaceModel(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadFaceModel)->Unit(benchmark::kMillisecond);
 
+// The canonical score: cluster, geometry and (shipped model) the mouth crop's descriptor.
 void BM_ScoreFace(benchmark::State& state) {
   const FaceModel model = load_face_model(kModel);
+  const cv::Mat image = lfw_photo();
   const Landmarks face = lfw_face();
-  for (auto _ : state) benchmark::DoNotOptimize(model.score(face));
+  for (auto _ : state) benchmark::DoNotOptimize(model.score(image, face));
 }
 BENCHMARK(BM_ScoreFace)->Unit(benchmark::kMicrosecond);
 
 void BM_MovedLandmarks(benchmark::State& state) {
   const FaceModel model = load_face_model(kModel);
   const Landmarks face = lfw_face();
-  for (auto _ : state) benchmark::DoNotOptimize(model.moved_landmarks(face, 1.0));
+  const FaceScore before = model.score(lfw_photo(), face);
+  for (auto _ : state) benchmark::DoNotOptimize(model.moved_landmarks(face, before, 1.0));
 }
 BENCHMARK(BM_MovedLandmarks)->Unit(benchmark::kMicrosecond);
 

@@ -15,6 +15,7 @@ emotune_add_test(emotune_face_model_tests
     test_face_features.cpp
     test_pose_clusters.cpp
     test_face_model.cpp
+    test_mouth_appearance.cpp
     test_lfw_data.cpp
     test_landmark_detector.cpp
     test_face_model_lfw.cpp

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include "emotune/core/metrics.h"
 #include "emotune/core/model_io.h"
@@ -33,6 +34,7 @@ FaceModelTrainer small_trainer() {
   t.ordered_threshold = 0.2;
   t.similar_threshold = 0.02;
   t.regressor.max_iterations = 50;
+  t.appearance_components = 0;  // synthetic landmarks come without pictures
   return t;
 }
 
@@ -212,6 +214,167 @@ TEST(FaceModelEvaluation, ReportsEveryFractionAndCluster) {
     EXPECT_EQ(row.per_cluster.size(), 3u);
     EXPECT_GT(row.model.attribute_05_pairs, 0u);
   }
+}
+
+// --- appearance models: the smile is only in the pixels (teeth), not in the landmarks ---
+
+struct TeethData {
+  LandmarkCache cache;
+  FaceDataset data;
+  std::vector<double> teeth;
+};
+
+TeethData teeth_data(int n, std::uint64_t seed) {
+  TeethData t;
+  t.cache = test::teeth_cache(n, t.teeth, seed);
+  std::unordered_map<std::string, double> attribute;
+  for (int i = 0; i < n; ++i) attribute[t.cache.files[i]] = t.teeth[i];
+  t.data = make_face_dataset(t.cache, attribute, {});
+  return t;
+}
+
+class AppearanceModelTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    train_ = new TeethData(teeth_data(150, 21));
+    FaceModelTrainer t = small_trainer();
+    t.appearance_components = 6;
+    model_ = new FaceModel(t.train(train_->data));
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete train_;
+  }
+  // The held-out faces' pictures and their model scores.
+  static std::vector<cv::Mat> pictures(const TeethData& d) {
+    std::vector<cv::Mat> out;
+    for (std::size_t i = 0; i < d.cache.records.size(); ++i)
+      out.push_back(test::synthetic_face_image(d.cache.records[i].landmarks, d.teeth[i]));
+    return out;
+  }
+  static TeethData* train_;
+  static FaceModel* model_;
+};
+TeethData* AppearanceModelTest::train_ = nullptr;
+FaceModel* AppearanceModelTest::model_ = nullptr;
+
+TEST_F(AppearanceModelTest, RanksWhatOnlyThePixelsShow) {
+  ASSERT_TRUE(model_->uses_appearance());
+  ASSERT_EQ(train_->data.mouths.rows(), 150);
+  const TeethData held_out = teeth_data(90, 22);
+  const std::vector<cv::Mat> images = pictures(held_out);
+  Vector strength(90);
+  for (int i = 0; i < 90; ++i) strength[i] = model_->score(images[i], held_out.cache.records[i].landmarks).strength;
+  const PairSet pairs = pairs_from_scores(held_out.teeth, 0.2, 0.0, {1.0, 0, 1, false});
+  EXPECT_GT(pairwise_accuracy(strength, pairs.ordered), 0.9);
+  // landmarks alone cannot: a geometry-only model on the same faces is near chance
+  const FaceModel geometry = small_trainer().train(train_->data);
+  Vector g(90);
+  for (int i = 0; i < 90; ++i) g[i] = geometry.score(held_out.cache.records[i].landmarks).strength;
+  EXPECT_LT(pairwise_accuracy(g, pairs.ordered), 0.75);
+}
+
+TEST_F(AppearanceModelTest, NeedsThePixels) {
+  std::mt19937_64 rng(1);
+  const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  EXPECT_THROW(model_->score(face), std::logic_error);
+  EXPECT_THROW(model_->moved_landmarks(face, 1.0), std::logic_error);
+  const cv::Mat image = test::synthetic_face_image(face, 0.5);
+  const FaceScore s = model_->score(image, face);
+  cv::Mat colour;
+  cv::cvtColor(image, colour, cv::COLOR_GRAY2BGR);
+  EXPECT_NEAR(model_->score(colour, face).strength, s.strength, 0.05);
+  // the edit still moves the geometry, from the stored score
+  const Landmarks moved = model_->moved_landmarks(face, s, 1.0);
+  EXPECT_TRUE(std::all_of(moved.begin(), moved.end(), [](const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }));
+  EXPECT_EQ(model_->moved_landmarks(face, s, 0.0), face);
+}
+
+TEST_F(AppearanceModelTest, HugeOrNonFiniteChangesAreErrorsNotNaNLandmarks) {
+  std::mt19937_64 rng(2);
+  const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  const FaceScore s = model_->score(test::synthetic_face_image(face, 0.5), face);
+  EXPECT_THROW(model_->moved_landmarks(face, s, std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
+  EXPECT_THROW(model_->moved_landmarks(face, s, 1e300), InvalidArgument);
+  FaceScore bad = s;
+  bad.score = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(model_->moved_landmarks(face, bad, 1.0), InvalidArgument);
+  // a black picture still scores (a flat mouth crop describes as zeros)
+  EXPECT_TRUE(std::isfinite(model_->score(cv::Mat(250, 250, CV_8UC1, cv::Scalar(0)), face).strength));
+}
+
+TEST_F(AppearanceModelTest, ScoresTheSameFromManyThreads) {
+  const TeethData faces = teeth_data(24, 23);
+  const std::vector<cv::Mat> images = pictures(faces);
+  std::vector<double> serial;
+  for (std::size_t i = 0; i < images.size(); ++i) serial.push_back(model_->score(images[i], faces.cache.records[i].landmarks).score);
+  const FaceModel copy = *model_;  // copies share nothing mutable either
+  std::vector<std::thread> threads;
+  std::vector<int> mismatches(4, 0);
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      const FaceModel& m = t % 2 ? copy : *model_;
+      for (int round = 0; round < 20; ++round)
+        for (std::size_t i = 0; i < images.size(); ++i)
+          mismatches[t] += m.score(images[i], faces.cache.records[i].landmarks).score != serial[i];
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(mismatches[t], 0) << "thread " << t;
+}
+
+TEST_F(AppearanceModelTest, SavesLoadsAndReadsVersionOneFilesAsGeometryOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("emotune_face_appearance_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "appearance.yml";
+  save_face_model(file.string(), *model_);
+  const FaceModel loaded = load_face_model(file.string());
+  ASSERT_TRUE(loaded.uses_appearance());
+  EXPECT_EQ(loaded.appearance.output_dimension(), 6);
+  const std::vector<cv::Mat> images = pictures(*train_);
+  for (int i = 0; i < 10; ++i) {
+    const Landmarks& face = train_->cache.records[i].landmarks;
+    EXPECT_NEAR(loaded.score(images[i], face).strength, model_->score(images[i], face).strength, 1e-9);
+  }
+
+  // A version-1 file is a geometry-only model without the appearance_components field.
+  const fs::path v2 = dir / "geometry.yml", v1 = dir / "geometry_v1.yml";
+  const FaceModel geometry = small_trainer().train(train_->data);
+  save_face_model(v2.string(), geometry);
+  std::ifstream in(v2);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const std::string from : {"version: 2\n", "appearance_components: 0\n"}) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), from[0] == 'v' ? "version: 1\n" : "");
+  }
+  std::ofstream(v1) << text;
+  const FaceModel old = load_face_model(v1.string());
+  EXPECT_FALSE(old.uses_appearance());
+  const Landmarks& face = train_->cache.records[0].landmarks;
+  EXPECT_NEAR(old.score(face).strength, geometry.score(face).strength, 1e-9);
+
+  // an appearance part made for another descriptor layout is refused, naming the field
+  std::ifstream in2(file);
+  std::string other((std::istreambuf_iterator<char>(in2)), {});
+  const auto at = other.find("HOG 8px");
+  ASSERT_NE(at, std::string::npos);
+  other.replace(at, 7, "HOG 6px");
+  std::ofstream(dir / "other.yml") << other;
+  try {
+    load_face_model((dir / "other.yml").string());
+    FAIL() << "a model for another mouth layout loaded";
+  } catch (const ModelFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("appearance_layout"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(FaceModelTraining, AppearanceWithoutMouthCropsIsAnError) {
+  const SyntheticData data = synthetic_data(60, 5);
+  EXPECT_EQ(data.data.mouths.rows(), 0);
+  FaceModelTrainer t = small_trainer();
+  t.appearance_components = 4;
+  EXPECT_THROW(t.train(data.data), InvalidArgument);
 }
 
 }  // namespace

@@ -52,6 +52,12 @@ class LfwSample : public ::testing::Test {
     EMOTUNE_REQUIRE_LANDMARK_MODEL();
     ASSERT_NE(data_, nullptr);
   }
+  // Face i's strength from its cached measurements.
+  static double measured_strength(const FaceModel& m, int i) {
+    return m.score_measured(data_->poses.row(i).transpose(), data_->features.row(i).transpose(),
+                            m.uses_appearance() ? Vector(data_->mouths.row(i).transpose()) : Vector())
+        .strength;
+  }
   static FaceDataset* data_;
   static std::string cache_;
 };
@@ -65,10 +71,7 @@ TEST_F(LfwSample, ShippedModelOrdersKumarPairs) {
   // (eval-face measures that; figures in docs/EVALUATION.md).
   const FaceModel m = load_face_model(kShippedModel.string());
   Vector strength(data_->size());
-  for (int i = 0; i < data_->size(); ++i) {
-    const int k = m.clusters.nearest(data_->poses.row(i).transpose());
-    strength[i] = m.models[k].ranker.zscore(data_->features.row(i).transpose());
-  }
+  for (int i = 0; i < data_->size(); ++i) strength[i] = measured_strength(m, i);
   const PairSet pairs = pairs_from_scores(data_->attribute, 1.0, 0.0, {1.0, 0, 1, false});
   EXPECT_GT(pairwise_accuracy(strength, pairs.ordered), 0.93);
 }
@@ -87,8 +90,7 @@ TEST_F(LfwSample, TrainedOnHalfThePeopleRanksTheOtherHalf) {
   Vector strength = Vector::Zero(data_->size());
   std::vector<double> labels(data_->attribute.size(), std::nan(""));
   for (int i : test) {
-    const int k = m.clusters.nearest(data_->poses.row(i).transpose());
-    strength[i] = m.models[k].ranker.zscore(data_->features.row(i).transpose());
+    strength[i] = measured_strength(m, i);
     labels[i] = data_->attribute[i];
   }
   const PairSet pairs = pairs_from_scores(labels, 1.0, 0.0, {1.0, 0, 1, false});

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "emotune/core/model_io.h"
 #include "emotune/face/landmark_cache.h"
 #include "emotune/face/lfw_dataset.h"
@@ -125,6 +127,65 @@ TEST_F(LfwFiles, CachedLandmarksExtractOnceThenReuse) {
   ASSERT_EQ(again.records.size(), 2u);
   EXPECT_EQ(again.records[1].landmarks, first.records[3].landmarks);
   EXPECT_EQ(load_landmark_cache(cache).files.size(), files.size());  // the subset never shrinks the cache
+}
+
+TEST_F(LfwFiles, CacheKeepsEachFacesMouthCrop) {
+  std::vector<double> teeth;
+  LandmarkCache cache = test::teeth_cache(4, teeth);
+  cache.detector = "test";
+  cache.records[1].found = false;
+  cache.records[1].mouth_patch = cv::Mat();
+  const fs::path file = dir / "cache.yml";
+  save_landmark_cache(file.string(), cache);
+  const LandmarkCache back = load_landmark_cache(file.string());
+  ASSERT_EQ(back.records.size(), 4u);
+  EXPECT_TRUE(back.records[1].mouth_patch.empty());
+  for (std::size_t i : {0u, 2u, 3u}) {
+    ASSERT_EQ(back.records[i].mouth_patch.size(), cv::Size(kMouthPatchWidth, kMouthPatchHeight));
+    EXPECT_EQ(cv::norm(back.records[i].mouth_patch, cache.records[i].mouth_patch, cv::NORM_INF), 0.0);
+  }
+}
+
+// An older cache (found faces without mouth crops, e.g. a version-1 file) gets its crops
+// from the images, with a note first and no detection (no landmark model is needed).
+TEST_F(LfwFiles, AnOldCacheGetsItsMouthCropsAdded) {
+  std::vector<double> teeth;
+  LandmarkCache cache = test::teeth_cache(3, teeth);
+  const fs::path root = dir / "images";
+  std::vector<cv::Mat> crops;
+  for (std::size_t i = 0; i < cache.files.size(); ++i) {
+    fs::create_directories((root / cache.files[i]).parent_path());
+    cv::imwrite((root / cache.files[i]).string(), test::synthetic_face_image(cache.records[i].landmarks, teeth[i]));
+    crops.push_back(cache.records[i].mouth_patch);
+    cache.records[i].mouth_patch = cv::Mat();
+  }
+  LandmarkDetectorOptions options;
+  options.model_path = (dir / "no-such-model.dat").string();  // never loaded: nothing is detected
+  cache.detector = describe_detector(options);
+  const std::string path = (dir / "old.yml").string();
+  save_landmark_cache(path, cache);
+  {  // the same records as a version-1 file, which never had crops
+    std::ifstream in(path);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("version: 2"), 10, "version: 1");
+    std::ofstream(dir / "v1.yml") << text;
+    EXPECT_EQ(load_landmark_cache((dir / "v1.yml").string()).found_count(), 3u);
+  }
+  std::vector<std::string> notes;
+  const LandmarkCache upgraded = cached_landmarks(root.string(), cache.files, (dir / "v1.yml").string(), options, 2, {},
+                                                  [&](const std::string& n) { notes.push_back(n); });
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("no mouth crops for 3 faces"), std::string::npos) << notes[0];
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_FALSE(upgraded.records[i].mouth_patch.empty());
+    EXPECT_LT(cv::norm(upgraded.records[i].mouth_patch, crops[i], cv::NORM_L1) / crops[i].total(), 3.0);  // JPEG
+  }
+  // written back: the next run has nothing to add
+  notes.clear();
+  const LandmarkCache again = cached_landmarks(root.string(), cache.files, (dir / "v1.yml").string(), options, 2, {},
+                                               [&](const std::string& n) { notes.push_back(n); });
+  EXPECT_TRUE(notes.empty());
+  EXPECT_EQ(cv::norm(again.records[2].mouth_patch, upgraded.records[2].mouth_patch, cv::NORM_INF), 0.0);
 }
 
 }  // namespace

@@ -1,11 +1,14 @@
 #pragma once
 // FaceModel: one attribute (e.g. happiness) learned per pose cluster. Per cluster a
-// LinearRanker (features -> score) and a StrengthRegressor (score -> features).
+// LinearRanker (features -> score) and a StrengthRegressor (score -> the 98 geometric
+// features). The ranker reads the 98 geometric features and, in an appearance model, a few
+// principal components of the mouth's appearance (mouth_appearance.h) after them.
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/pca.h"
 #include "emotune/core/rank_svm.h"
 #include "emotune/core/strength_regressor.h"
 #include "emotune/face/face_features.h"
@@ -15,7 +18,8 @@ namespace emotune {
 
 struct FaceClusterModel {
   LinearRanker ranker;           // score_mean / score_std: the z-score statistics (see FaceModelTrainer)
-  StrengthRegressor regressor;   // ranker score -> 98 face features
+                                 // weights: 98 geometric, then appearance.output_dimension() values
+  StrengthRegressor regressor;   // ranker score -> 98 geometric face features
   int training_faces = 0;
 };
 
@@ -30,33 +34,45 @@ struct FaceScore {
 struct FaceModel {
   std::string attribute;                 // what the strength measures, e.g. "happiness"
   PoseClusters clusters;
+  Pca appearance;                        // mouth_descriptor -> appearance features; empty
+                                         // (no components) in a geometry-only model
   std::vector<FaceClusterModel> models;  // one per cluster
+
+  // True when the rankers read the mouth's pixels (score needs the image).
+  bool uses_appearance() const { return appearance.output_dimension() > 0; }
 
   // Requires clusters.size() == models.size() > 0 (a loaded or trained model).
   int cluster_of(const Landmarks& landmarks) const;
   // The canonical score. `image` is the 8-bit picture the landmarks were found in
-  // (detection_image of the photo, 1, 3 or 4 channels): a model that also looks at the
-  // face's pixels reads them there; a geometry-only model ignores it.
+  // (detection_image of the photo, 1, 3 or 4 channels): an appearance model reads the
+  // mouth's pixels there (mouth_patch; its errors are InvalidArgument); a geometry-only
+  // model ignores it. The result is finite (else InvalidArgument).
   FaceScore score(const cv::Mat& image, const Landmarks& landmarks) const;
-  // From the landmarks alone: for geometry-only models.
+  // From the landmarks alone: geometry-only models; std::logic_error for an appearance model.
   FaceScore score(const Landmarks& landmarks) const;
+  // From measurements made before (training and evaluation): pose_features, face_features
+  // and, for an appearance model, mouth_descriptor of the face (ignored otherwise).
+  FaceScore score_measured(const Vector& pose, const Vector& geometry, const Vector& mouth) const;
 
   // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = std_k (the
   // ranker's score_std), returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
   // mapped back to image coordinates. delta = 0 returns `landmarks` unchanged; only inner
   // points move, the jaw stays. delta is in z-score units (strength changes by delta).
   // `before` is the face's score (as score() gave it): its cluster and raw score are s0.
+  // Throws InvalidArgument if the result would not be finite (a non-finite score or delta).
   Landmarks moved_landmarks(const Landmarks& landmarks, const FaceScore& before, double delta) const;
-  // The same with before = score(landmarks) (geometry-only models).
+  // The same with before = score(landmarks) (geometry-only models; std::logic_error otherwise).
   Landmarks moved_landmarks(const Landmarks& landmarks, double delta) const;
 };
 
 inline constexpr const char* kFaceModelFormat = "emotune-face-model";
-inline constexpr int kFaceModelVersion = 1;
+// Version 2 added the appearance part; version-1 files load as geometry-only models.
+inline constexpr int kFaceModelVersion = 2;
 
 // YAML / JSON by extension (.yml, .yml.gz, .json), written atomically via core model_io.
 void save_face_model(const std::string& path, const FaceModel& model);
-// Throws ModelFormatError naming the file and the bad field.
+// Throws ModelFormatError naming the file and the bad field (also for an appearance part
+// made with another mouth_appearance_layout()).
 FaceModel load_face_model(const std::string& path);
 
 // The shipped happiness model, looked up beside the running executable:

@@ -21,6 +21,8 @@ struct FaceDataset {
   std::vector<std::string> persons;  // identity of each face (LFW folder)
   Matrix features;                   // n x 98 face features
   Matrix poses;                      // n x 34 pose features
+  Matrix mouths;                     // n x 924 mouth_descriptor values; no columns when a
+                                     // face has no mouth crop (e.g. a synthetic cache)
   std::vector<double> attribute;     // real-valued attribute (Kumar), NaN when unlabelled
   std::vector<int> expression;       // 1 happiness, 0 neutral, -1 other or unlabelled
 
@@ -28,9 +30,10 @@ struct FaceDataset {
 };
 
 // Keeps the faces of `cache` that were found and carry at least one label (a finite
-// `attribute` value or a happiness / neutral expression). Either map may be empty.
+// `attribute` value or a happiness / neutral expression). Either map may be empty. Mouth
+// descriptors are computed (on `jobs` threads) when every kept face has a mouth crop.
 FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_map<std::string, double>& attribute,
-                              const std::unordered_map<std::string, std::string>& expressions);
+                              const std::unordered_map<std::string, std::string>& expressions, int jobs = 0);
 
 // The recipe (documented in docs/face-model.md). Training pairs come from two sources on
 // the same faces: real-valued attribute pairs (|a_i - a_j| >= ordered_threshold ordered,
@@ -40,7 +43,9 @@ FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_m
 // shrunk towards the ranker of all faces: direction n_k/(n_k + cluster_prior) own, the rest
 // global (n_k = the cluster's training faces). cluster_prior = 0 trains each cluster alone
 // (the paper); infinity gives every cluster the global ranker (clusters then only set the
-// z-score statistics and the regressors).
+// z-score statistics and the regressors). With appearance_components > 0 the rankers
+// also read that many principal components of the mouth descriptors (PCA fitted on the
+// training faces); the regressors always map to the 98 geometric features.
 struct FaceModelTrainer {
   std::string attribute = "happiness";
   PoseClusterTrainer clustering;
@@ -51,12 +56,13 @@ struct FaceModelTrainer {
   double pair_fraction = 1.0;
   std::size_t max_pairs = 1500000;
   double cluster_prior = 1000.0;
+  int appearance_components = 12;
   bool cluster_statistics = false;  // z-scores over all training faces (true: the cluster's faces only)
   MlpRegressorTrainer regressor;
   std::uint64_t seed = 1;
 
   // rows: the faces of `data` to train on (all when empty). Throws InvalidArgument when
-  // there are no training pairs.
+  // there are no training pairs, or appearance_components > 0 and `data` has no mouths.
   FaceModel train(const FaceDataset& data, const std::vector<int>& rows = {}) const;
 };
 

@@ -1,6 +1,8 @@
 #pragma once
 // Landmarks of a whole image collection, extracted once (in parallel) and kept in a cache
-// file so that training and evaluation rerun in seconds.
+// file with each face's aligned mouth crop, so that training and evaluation rerun in
+// seconds without decoding an image.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@ struct LandmarkRecord {
   int faces_detected = 0;   // how many faces the detector saw
   cv::Rect box;             // the face used: the one nearest the image centre
   Landmarks landmarks{};
+  cv::Mat mouth_patch;      // mouth_patch() of the face (48 x 32 grey); empty for misses
 };
 
 struct LandmarkCache {
@@ -28,29 +31,38 @@ struct LandmarkCache {
 std::string describe_detector(const LandmarkDetectorOptions& options);
 
 // Detects the face nearest the image centre in each <root>/<file> on `jobs` threads (one
-// detector clone per thread). Unreadable images count as misses.
+// detector clone per thread) and crops its mouth. Unreadable images count as misses, and
+// so does a face whose mouth cannot be cropped (mouth_patch throws).
 LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,
                                 const LandmarkDetector& detector, int jobs,
                                 const ProgressCallback& progress = {});
 
-// Binary-safe cv::FileStorage file (base64 data), written atomically.
+// cv::FileStorage file (landmarks as numbers, each mouth crop as one base64 string),
+// written atomically.
 void save_landmark_cache(const std::string& path, const LandmarkCache& cache);
-// Throws ModelFormatError naming the file on a bad cache.
+// Throws ModelFormatError naming the file on a bad cache. A version-1 cache (from before
+// mouth crops) or one whose crops have another mouth_appearance_layout() loads with empty
+// mouth_patch fields.
 LandmarkCache load_landmark_cache(const std::string& path);
 
 // $XDG_CACHE_HOME/emotune (else ~/.cache/emotune, else the temp dir) /
 // landmarks-<hash of root>.yml: outside the source tree.
 std::string default_landmark_cache_path(const std::string& root);
 
+// A one-line note on a long step a cache update is about to take (for the user).
+using CacheNote = std::function<void(const std::string&)>;
+
 // Loads `cache_path` and reuses every record whose file and detector match, extracts the
-// rest (loading the landmark model only then), and rewrites the cache if anything was
-// extracted. A bad cache file is replaced. Throws LandmarkModelError as LandmarkDetector.
+// rest (loading the landmark model only then), crops the mouths of reused faces that have
+// no crop yet (an older cache: the images are read again, no detection; `note` says so
+// first), and rewrites the cache if anything was added. A bad cache file is replaced.
+// Throws LandmarkModelError as LandmarkDetector.
 LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
                                const std::string& cache_path, const LandmarkDetectorOptions& detector,
-                               int jobs, const ProgressCallback& progress = {});
+                               int jobs, const ProgressCallback& progress = {}, const CacheNote& note = {});
 // The same with an already loaded detector.
 LandmarkCache cached_landmarks(const std::string& root, const std::vector<std::string>& files,
                                const std::string& cache_path, const LandmarkDetector& detector,
-                               int jobs, const ProgressCallback& progress = {});
+                               int jobs, const ProgressCallback& progress = {}, const CacheNote& note = {});
 
 }  // namespace emotune
