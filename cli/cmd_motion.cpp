@@ -194,10 +194,12 @@ int run_eval(const EvalOptions& o) {
     if (heldout.empty() && loao.empty()) continue;
     for (const auto& r : heldout) section["heldout"].push_back(ranking_json(r));
     for (const auto& r : loao) section["leave_one_action_out"].push_back(ranking_json(r));
-    for (const auto& e : heldout_synthesis_error(takes, features, scale, trainer))
-      section["synthesis_error_cm"].push_back({{"action", e.action}, {"model", 100 * e.model},
-                                               {"class_mean", 100 * e.class_mean}, {"takes", e.takes},
-                                               {"beats_baseline", e.model < e.class_mean}});
+    // The first split is the headline figure; the other repeats show how much it moves.
+    for (int seed = 1; seed <= o.repeats; ++seed)
+      for (const auto& e : heldout_synthesis_error(takes, features, scale, trainer, seed))
+        section["synthesis_error_cm"].push_back({{"action", e.action}, {"split_seed", seed}, {"model", 100 * e.model},
+                                                 {"class_mean", 100 * e.class_mean}, {"takes", e.takes},
+                                                 {"beats_baseline", e.model < e.class_mean}});
     report["emotions"][scale.name] = section;
     if (o.json) continue;
     std::printf("\n== %s ==\n", scale.name.c_str());
@@ -219,8 +221,9 @@ int run_eval(const EvalOptions& o) {
     if (section.contains("synthesis_error_cm")) {
       std::printf("Held-out synthesis, mean joint error after DTW (cm):\n");
       for (const auto& e : section["synthesis_error_cm"])
-        std::printf("  %-20s model %6.2f   class mean %6.2f   (%d takes)%s\n", e["action"].get<std::string>().c_str(),
-                    e["model"].get<double>(), e["class_mean"].get<double>(), e["takes"].get<int>(),
+        std::printf("  %-20s split %d  model %6.2f   class mean %6.2f   (%d takes)%s\n",
+                    e["action"].get<std::string>().c_str(), e["split_seed"].get<int>(), e["model"].get<double>(),
+                    e["class_mean"].get<double>(), e["takes"].get<int>(),
                     e["beats_baseline"].get<bool>() ? "" : "   NOT better than the class mean");
     }
   }
@@ -232,7 +235,12 @@ int run_eval(const EvalOptions& o) {
   for (std::size_t i = 0; i < trained.models.size(); ++i) {
     const MotionModel& m = trained.models[i];
     const StrengthResponse r = strength_response(m);
+    const ClassMotion data = class_motion(takes, *find_emotion_scale(m.emotion), m.action);
     report["models"].push_back({{"action", m.action},
+                                {"data_neutral_wrist_speed", finite_or_null(data.neutral_wrist_speed)},
+                                {"data_strongest_wrist_speed", finite_or_null(data.strongest_wrist_speed)},
+                                {"data_neutral_duration", finite_or_null(data.neutral_duration)},
+                                {"data_strongest_duration", finite_or_null(data.strongest_duration)},
                                 {"emotion", m.emotion},
                                 {"ranker_scope", m.ranker_scope},
                                 {"ranker_seconds", trained.times[i].ranker},
@@ -245,10 +253,12 @@ int run_eval(const EvalOptions& o) {
                                 {"finite", r.finite}});
     if (!o.json)
       std::printf("  %-10s %-20s %-10s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
-                  "bones %.2g %%  peak speed %.2f m/s (limit %.2f)%s\n",
+                  "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
+                  "%.2f s%s\n",
                   m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(), trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
-                  r.peak_joint_speed, r.speed_limit, r.finite ? "" : "  NON-FINITE");
+                  r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
+                  data.neutral_duration, data.strongest_duration, r.finite ? "" : "  NON-FINITE");
   }
   report["seconds"] = seconds_since(start);
   if (o.json) std::cout << report.dump(2) << "\n";

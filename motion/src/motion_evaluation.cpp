@@ -338,20 +338,44 @@ std::vector<int> wrist_joints(const Skeleton& skeleton) {
   return out;
 }
 
+namespace {
+double mean_wrist_speed(const Motion& metres) {
+  const std::vector<int> wrists = wrist_joints(metres.skeleton);
+  const Matrix speeds = joint_speeds(metres);
+  double wrist = 0.0;
+  for (int j : wrists) wrist += speeds.col(j).mean() / wrists.size();
+  return wrist;
+}
+}  // namespace
+
+ClassMotion class_motion(const std::vector<Take>& takes, const EmotionScale& scale, const std::string& action) {
+  ClassMotion c;
+  double speed[2] = {0, 0}, duration[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const auto& t : takes) {
+    if (t.action != action) continue;
+    const int k = t.style == scale.neutral ? 0 : t.style == scale.strongest() ? 1 : -1;
+    if (k < 0) continue;
+    speed[k] += mean_wrist_speed(t.motion);  // takes are normalized: metres
+    duration[k] += t.motion.duration();
+    ++count[k];
+  }
+  if (count[0] > 0) c.neutral_wrist_speed = speed[0] / count[0], c.neutral_duration = duration[0] / count[0];
+  if (count[1] > 0) c.strongest_wrist_speed = speed[1] / count[1], c.strongest_duration = duration[1] / count[1];
+  return c;
+}
+
 StrengthResponse strength_response(const MotionModel& model) {
   StrengthResponse r;
   r.speed_limit = 1.2 * model.max_joint_speed;
-  const std::vector<int> wrists = wrist_joints(model.skeleton);
   for (int step = 0; step <= 20; ++step) {
     const double s = kMinStrength + step * 0.1;
     Motion m = model.synthesize(s);
     m.positions *= model.metres_per_unit;  // metres from here on
     r.finite = r.finite && m.positions.allFinite();
     const Matrix speeds = joint_speeds(m);
-    double wrist = 0.0;
-    for (int j : wrists) wrist += speeds.col(j).mean() / wrists.size();
     r.strengths.push_back(s);
-    r.wrist_speed.push_back(wrist);
+    r.wrist_speed.push_back(mean_wrist_speed(m));
     r.duration.push_back(m.duration());
     if (speeds.size() > 0) r.peak_joint_speed = std::max(r.peak_joint_speed, speeds.maxCoeff());
     const Matrix lengths = bone_lengths(m);

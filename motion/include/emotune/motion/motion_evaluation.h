@@ -4,6 +4,7 @@
 // crude baseline (ridge regression on raw rotation-channel statistics), keyframe
 // reconstruction error, held-out synthesis error with DTW against the class-mean motion,
 // and how synthesized motions respond to strength.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -101,5 +102,14 @@ struct StrengthResponse {
 std::vector<int> wrist_joints(const Skeleton& skeleton);
 
 StrengthResponse strength_response(const MotionModel& model);
+
+// What the data say for one action on one scale: the mean over takes of the mean wrist
+// speed (m/s) and of the duration (s), for its neutral and its strongest-class takes
+// (NaN when the action has none of a class).
+struct ClassMotion {
+  double neutral_wrist_speed = NAN, strongest_wrist_speed = NAN;
+  double neutral_duration = NAN, strongest_duration = NAN;
+};
+ClassMotion class_motion(const std::vector<Take>& takes, const EmotionScale& scale, const std::string& action);
 
 }  // namespace emotune::motion
