@@ -181,7 +181,9 @@ int run_batch_command(const BatchOptions& o) {
 
 struct EvalEditOptions {
   std::string lfw, cache, landmarks, sheet, model, save_model;
-  int limit = 400, jobs = 0;
+  double max_gain = EditCalibration{}.max_gain, max_shift = -1;
+  int max_steps = EditCalibration{}.max_steps;
+  int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
   std::uint64_t seed = 1;
   bool json = false;
 };
@@ -209,13 +211,88 @@ const DetectedFace* same_face(const std::vector<DetectedFace>& faces, const cv::
 
 constexpr double kEvalDeltas[] = {-2.0, -1.0, 1.0, 2.0};
 
+// One face's figures for one way of editing (closed or open loop).
 struct FaceFidelity {
-  bool measured = false;                 // all four edits re-detected
-  double before = 0;                     // strength of the unedited face
-  double achieved[4] = {0, 0, 0, 0};     // re-detected strength - before, per kEvalDeltas
-  double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - intended| / eye distance
-  double intended[4] = {0, 0, 0, 0};  // strength of the intended landmarks - before (the model alone)
+  bool measured = false;                    // all four edits re-detected
+  double achieved[4] = {0, 0, 0, 0};        // re-detected strength - before, per kEvalDeltas
+  double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - targeted| / eye distance
+  double intended[4] = {0, 0, 0, 0};        // strength of the targeted landmarks - before
+  double gain[4] = {1, 1, 1, 1};            // the editor's factor on the model's displacement
 };
+
+// Edits face 0 of `editor` by each of kEvalDeltas, re-detects the edited photo with the
+// full detector (HOG and shape predictor) and re-scores it.
+FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, LandmarkDetector& detector) {
+  FaceFidelity r;
+  const EditorFace& face = editor.faces()[0];
+  const double before = face.score.strength;
+  const double eyes = face_frame(face.detected.landmarks).scale;  // eye distance in pixels
+  for (int d = 0; d < 4; ++d) {
+    const Landmarks targeted = editor.moved_landmarks(0, kEvalDeltas[d]);
+    r.gain[d] = editor.gain(0, kEvalDeltas[d]);
+    const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
+    r.intended[d] = model.score(edited, targeted).strength - before;
+    const DetectedFace* again = same_face(detector.detect(edited), face.detected.box);
+    if (!again) return r;  // lost: the face is left out of the figures (counted below)
+    r.achieved[d] = model.score(edited, again->landmarks).strength - before;
+    std::vector<double> errors;
+    for (int i = 0; i < kLandmarkCount; ++i)
+      if (is_moved_point(i)) errors.push_back(cv::norm(again->landmarks[i] - targeted[i]) / eyes);
+    r.landmark_error[d] = median(errors);
+  }
+  r.measured = true;
+  return r;
+}
+
+// The figures over the faces measured in both loops (the same faces for both).
+nlohmann::json fidelity_summary(const std::vector<FaceFidelity>& results, const std::vector<bool>& use) {
+  std::size_t measured = 0, monotonic = 0, sign_ok = 0;
+  std::vector<double> ratio[4], error[4], intended[4], gain[4], all_ratio, all_error, all_intended;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    if (!use[k]) continue;
+    const FaceFidelity& r = results[k];
+    ++measured;
+    const double s[5] = {r.achieved[0], r.achieved[1], 0.0, r.achieved[2], r.achieved[3]};
+    monotonic += s[0] < s[1] && s[1] < s[2] && s[2] < s[3] && s[3] < s[4];
+    for (int d = 0; d < 4; ++d) {
+      sign_ok += r.achieved[d] * kEvalDeltas[d] > 0;
+      ratio[d].push_back(r.achieved[d] / kEvalDeltas[d]);
+      error[d].push_back(r.landmark_error[d]);
+      intended[d].push_back(r.intended[d] / kEvalDeltas[d]);
+      gain[d].push_back(r.gain[d]);
+      all_intended.push_back(intended[d].back());
+      all_ratio.push_back(ratio[d].back());
+      all_error.push_back(error[d].back());
+    }
+  }
+  nlohmann::json per_delta = nlohmann::json::array();
+  for (int d = 0; d < 4; ++d)
+    per_delta.push_back({{"delta", kEvalDeltas[d]},
+                         {"median_achieved_over_requested", rounded(median(ratio[d]), 3)},
+                         {"median_intended_over_requested", rounded(median(intended[d]), 3)},
+                         {"median_landmark_error", rounded(median(error[d]), 4)},
+                         {"median_gain", rounded(median(gain[d]), 3)}});
+  return {{"measured", measured},
+          {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 4) : 0.0},
+          {"median_achieved_over_requested", rounded(median(all_ratio), 3)},
+          {"median_intended_over_requested", rounded(median(all_intended), 3)},
+          {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 4) : 0.0},
+          {"median_landmark_error", rounded(median(all_error), 4)},
+          {"per_delta", per_delta}};
+}
+
+void print_fidelity(const char* title, const nlohmann::json& f) {
+  std::printf("%s\n", title);
+  std::printf("  sign of achieved change = sign of D: %.1f %%\n", 100.0 * f["sign_agreement"].get<double>());
+  std::printf("  median achieved / requested:         %.3f\n", f["median_achieved_over_requested"].get<double>());
+  std::printf("  (the targeted landmarks alone:       %.3f)\n", f["median_intended_over_requested"].get<double>());
+  std::printf("  monotonic in D (-2 < -1 < 0 < 1 < 2): %.1f %%\n", 100.0 * f["monotonic"].get<double>());
+  std::printf("  median landmark error / eye distance: %.4f\n", f["median_landmark_error"].get<double>());
+  for (const auto& row : f["per_delta"])
+    std::printf("  D = %+.0f: median ratio %.3f, landmark error %.4f, gain %.2f\n", row["delta"].get<double>(),
+                row["median_achieved_over_requested"].get<double>(), row["median_landmark_error"].get<double>(),
+                row["median_gain"].get<double>());
+}
 
 cv::Mat sheet_cell(const cv::Mat& image, const cv::Rect& box, int size) {
   const int side = static_cast<int>(std::max(box.width, box.height) * 1.5);
@@ -226,6 +303,14 @@ cv::Mat sheet_cell(const cv::Mat& image, const cv::Rect& box, int size) {
   cv::resize(image(crop), cell, cv::Size(size, size), 0, 0, cv::INTER_AREA);
   if (cell.channels() == 1) cv::cvtColor(cell, cell, cv::COLOR_GRAY2BGR);
   return cell;
+}
+
+void configure(FaceEditor& editor, const EvalEditOptions& o) {
+  EditCalibration calibration = editor.calibration();
+  calibration.max_gain = o.max_gain;
+  calibration.max_steps = o.max_steps;
+  editor.set_calibration(calibration);
+  if (o.max_shift >= 0) editor.set_max_shift(o.max_shift);
 }
 
 int run_eval_edit(const EvalEditOptions& o) {
@@ -254,7 +339,9 @@ int run_eval_edit(const EvalEditOptions& o) {
   std::fprintf(stderr, "training on %zu faces of %zu people; testing edits on the other %zu people's faces\n",
                train_rows.size(), training_people.size(), people.size() - training_people.size());
   // --model: a model trained before on the same training half (eval-edit --save-model).
-  const auto model = o.model.empty() ? std::make_shared<const FaceModel>(FaceModelTrainer{}.train(data, train_rows))
+  FaceModelTrainer trainer;
+  trainer.appearance_components = o.appearance_components;
+  const auto model = o.model.empty() ? std::make_shared<const FaceModel>(trainer.train(data, train_rows))
                                      : load_model(o.model);
   if (!o.save_model.empty()) save_face_model(o.save_model, *model);
 
@@ -265,7 +352,8 @@ int run_eval_edit(const EvalEditOptions& o) {
   std::unordered_map<std::string, const LandmarkRecord*> records;
   for (std::size_t i = 0; i < cache.files.size(); ++i) records[cache.files[i]] = &cache.records[i];
 
-  std::vector<FaceFidelity> results(sample.size());
+  // Each face edited twice: closed loop (the editor's default) and open loop (no calibration).
+  std::vector<FaceFidelity> closed(sample.size()), open(sample.size());
   const int jobs = resolve_jobs(o.jobs);
   DetectorPool pool(detector, jobs);
   ProgressBar bar("edits");
@@ -274,79 +362,39 @@ int run_eval_edit(const EvalEditOptions& o) {
       [&](std::size_t k) {
         const std::string& file = data.files[sample[k]];
         const LandmarkRecord& record = *records.at(file);
-        DetectedFace face;
-        face.box = record.box;
-        face.landmarks = record.landmarks;
-        const FaceEditor editor(read_photo(fs::path(images) / file), model, {face});
-        FaceFidelity& r = results[k];
-        r.before = editor.faces()[0].score.strength;
-        const double eyes = face_frame(face.landmarks).scale;  // eye distance in pixels
+        FaceEditor editor(read_photo(fs::path(images) / file), model, {DetectedFace{record.box, record.landmarks, 0.0}},
+                          detector);
+        configure(editor, o);
         DetectorPool::Lease lease(pool);
-        for (int d = 0; d < 4; ++d) {
-          const Landmarks intended = editor.moved_landmarks(0, kEvalDeltas[d]);
-          const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
-          // The intended landmarks scored on the edited pixels: what the model alone asked for.
-          r.intended[d] = model->score(edited, intended).strength - r.before;
-          const DetectedFace* again = same_face(lease.detector().detect(edited), face.box);
-          if (!again) return;  // lost: the face is left out of the figures (counted below)
-          r.achieved[d] = model->score(edited, again->landmarks).strength - r.before;
-          std::vector<double> errors;
-          for (int i = 0; i < kLandmarkCount; ++i)
-            if (is_moved_point(i)) errors.push_back(cv::norm(again->landmarks[i] - intended[i]) / eyes);
-          r.landmark_error[d] = median(errors);
+        try {
+          closed[k] = measure_fidelity(editor, *model, lease.detector());
+          EditCalibration off = editor.calibration();
+          off.enabled = false;
+          editor.set_calibration(off);
+          open[k] = measure_fidelity(editor, *model, lease.detector());
+        } catch (const std::exception& e) {  // counted as lost, like a face not found again
+          std::fprintf(stderr, "%s: %s\n", file.c_str(), e.what());
+          closed[k].measured = open[k].measured = false;
         }
-        r.measured = true;
       },
       [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   bar.finish();
 
-  std::size_t measured = 0, monotonic = 0, sign_ok = 0;
-  std::vector<double> ratio[4], error[4], intended[4], all_ratio, all_error, all_intended;
-  for (const FaceFidelity& r : results) {
-    if (!r.measured) continue;
-    ++measured;
-    const double s[5] = {r.achieved[0], r.achieved[1], 0.0, r.achieved[2], r.achieved[3]};
-    monotonic += s[0] < s[1] && s[1] < s[2] && s[2] < s[3] && s[3] < s[4];
-    for (int d = 0; d < 4; ++d) {
-      sign_ok += r.achieved[d] * kEvalDeltas[d] > 0;
-      ratio[d].push_back(r.achieved[d] / kEvalDeltas[d]);
-      error[d].push_back(r.landmark_error[d]);
-      intended[d].push_back(r.intended[d] / kEvalDeltas[d]);
-      all_intended.push_back(intended[d].back());
-      all_ratio.push_back(ratio[d].back());
-      all_error.push_back(error[d].back());
-    }
-  }
-  nlohmann::json per_delta = nlohmann::json::array();
-  for (int d = 0; d < 4; ++d)
-    per_delta.push_back({{"delta", kEvalDeltas[d]},
-                         {"median_achieved_over_requested", rounded(median(ratio[d]), 3)},
-                         {"median_intended_over_requested", rounded(median(intended[d]), 3)},
-                         {"median_landmark_error", rounded(median(error[d]), 4)}});
-  const nlohmann::json summary = {
-      {"test_faces", sample.size()},
-      {"measured", measured},
-      {"lost", sample.size() - measured},
-      {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 4) : 0.0},
-      {"median_achieved_over_requested", rounded(median(all_ratio), 3)},
-      {"median_intended_over_requested", rounded(median(all_intended), 3)},
-      {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 4) : 0.0},
-      {"median_landmark_error", rounded(median(all_error), 4)},
-      {"per_delta", per_delta},
-      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1)}};
+  std::vector<bool> use(sample.size());
+  for (std::size_t k = 0; k < sample.size(); ++k) use[k] = closed[k].measured && open[k].measured;
+  nlohmann::json summary = fidelity_summary(closed, use);
+  const std::size_t measured = summary["measured"].get<std::size_t>();
+  summary["test_faces"] = sample.size();
+  summary["lost"] = sample.size() - measured;
+  summary["open_loop"] = fidelity_summary(open, use);
+  summary["seconds"] = rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1);
   if (o.json) {
     std::cout << summary.dump(2) << "\n";
   } else {
-    std::printf("Edit fidelity on %zu identity-disjoint test faces (%zu re-detected after all four edits)\n",
+    std::printf("Edit fidelity on %zu identity-disjoint test faces (%zu re-detected after all eight edits)\n",
                 sample.size(), measured);
-    std::printf("  sign of achieved change = sign of D: %.1f %%\n", 100.0 * summary["sign_agreement"].get<double>());
-    std::printf("  median achieved / requested:         %.3f\n", median(all_ratio));
-    std::printf("  (the intended landmarks alone:       %.3f)\n", median(all_intended));
-    std::printf("  monotonic in D (-2 < -1 < 0 < 1 < 2): %.1f %%\n", 100.0 * summary["monotonic"].get<double>());
-    std::printf("  median landmark error / eye distance: %.4f\n", median(all_error));
-    for (const auto& row : per_delta)
-      std::printf("  D = %+.0f: median ratio %.3f, landmark error %.4f\n", row["delta"].get<double>(),
-                  row["median_achieved_over_requested"].get<double>(), row["median_landmark_error"].get<double>());
+    print_fidelity("closed loop (the editor's default: gain calibrated with the shape predictor)", summary);
+    print_fidelity("open loop (calibration off: the model's displacement as it is)", summary["open_loop"]);
   }
 
   if (!o.sheet.empty()) {
@@ -357,7 +405,9 @@ int run_eval_edit(const EvalEditOptions& o) {
     for (int k = 0; k < count; ++k) {
       const std::string& file = data.files[sample[k]];
       const LandmarkRecord& record = *records.at(file);
-      const FaceEditor editor(read_photo(fs::path(images) / file), model, {DetectedFace{record.box, record.landmarks, 0.0}});
+      FaceEditor editor(read_photo(fs::path(images) / file), model, {DetectedFace{record.box, record.landmarks, 0.0}},
+                        detector);
+      configure(editor, o);
       const double deltas[3] = {-2.0, 0.0, 2.0};
       for (int j = 0; j < 3; ++j) {
         const int x = (k % per_row) * (3 * cell + 8) + j * cell, y = (k / per_row) * cell;
@@ -383,6 +433,14 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->capture_default_str();
   cmd->add_option("--model", o->model, "use this model (trained on the same training half) instead of training");
   cmd->add_option("--save-model", o->save_model, "save the model trained on the training half");
+  cmd->add_option("--max-gain", o->max_gain, "the editor's largest calibration gain (EditCalibration)")
+      ->capture_default_str();
+  cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
+      ->capture_default_str();
+  cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
+  cmd->add_option("--appearance-components", o->appearance_components,
+                  "mouth-appearance components of the trained model (0: landmarks only)")
+      ->capture_default_str();
   cmd->add_option("--sheet", o->sheet, "also write a before/after sheet of 20 test faces (PNG)");
   cmd->add_flag("--json", o->json, "machine-readable results");
   cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });

@@ -1,6 +1,8 @@
 #include "emotune/face/face_editor.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -17,6 +19,25 @@ FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Si
   return warp;
 }
 
+void keep_eyes_open(const Landmarks& detected, Landmarks& moved) {
+  // Upper and lower lid points facing each other (iBUG 37-41, 38-40, 43-47, 44-46).
+  constexpr int kLids[4][2] = {{37, 41}, {38, 40}, {43, 47}, {44, 46}};
+  constexpr double kLeast = 0.7, kMost = 1.3;
+  for (const auto& lid : kLids) {
+    const cv::Point2f across = detected[lid[1]] - detected[lid[0]];
+    const double before = cv::norm(across);
+    if (before <= 0) continue;
+    const cv::Point2f unit = across * static_cast<float>(1.0 / before);
+    // The opening along the detected upper-to-lower direction: negative once the lids cross.
+    const double after = (moved[lid[1]] - moved[lid[0]]).dot(unit);
+    const double wanted = std::clamp(after, kLeast * before, kMost * before);
+    if (wanted == after) continue;
+    const cv::Point2f correction = unit * static_cast<float>(0.5 * (wanted - after));
+    moved[lid[0]] -= correction;
+    moved[lid[1]] += correction;
+  }
+}
+
 cv::Mat detection_image(const cv::Mat& image) {
   if (image.depth() == CV_8U) return image;
   cv::Mat eight_bit;
@@ -25,14 +46,22 @@ cv::Mat detection_image(const cv::Mat& image) {
 }
 
 FaceEditor::FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, LandmarkDetector& detector)
-    : photo_(std::move(photo)), model_(std::move(model)) {
-  score_faces(detector.detect(detection_image(photo_.pixels)));
+    : photo_(std::move(photo)), model_(std::move(model)), verifier_(detector), cache_(std::make_unique<GainCache>()) {
+  detection_ = detection_image(photo_.pixels);
+  score_faces(detector.detect(detection_));
 }
 
-FaceEditor::FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces)
-    : photo_(std::move(photo)), model_(std::move(model)) {
+FaceEditor::FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces,
+                       std::optional<LandmarkDetector> verifier)
+    : photo_(std::move(photo)), model_(std::move(model)), verifier_(std::move(verifier)),
+      cache_(std::make_unique<GainCache>()) {
+  detection_ = detection_image(photo_.pixels);
   score_faces(std::move(faces));
 }
+
+FaceEditor::FaceEditor(FaceEditor&&) noexcept = default;
+FaceEditor& FaceEditor::operator=(FaceEditor&&) noexcept = default;
+FaceEditor::~FaceEditor() = default;
 
 FaceEditor FaceEditor::open(const std::filesystem::path& file, std::shared_ptr<const FaceModel> model,
                             LandmarkDetector& detector, const PhotoReadSettings& settings) {
@@ -41,31 +70,140 @@ FaceEditor FaceEditor::open(const std::filesystem::path& file, std::shared_ptr<c
 
 void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
   faces_.clear();
-  const cv::Mat image = faces.empty() || !model_ ? cv::Mat() : detection_image(photo_.pixels);
   for (DetectedFace& face : faces) {
     EditorFace f;
-    if (model_) f.score = model_->score(image, face.landmarks);
+    if (model_) f.score = model_->score(detection_, face.landmarks);
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
+  cache_->gains.assign(faces_.size(), {});
 }
 
-Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
+void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
+  warp_settings_ = settings;
+  cache_->gains.assign(faces_.size(), {});
+}
+
+void FaceEditor::set_max_shift(double eye_distances) {
+  max_shift_ = eye_distances;
+  cache_->gains.assign(faces_.size(), {});
+}
+
+void FaceEditor::set_calibration(const EditCalibration& calibration) {
+  calibration_ = calibration;
+  std::sort(calibration_.nodes.begin(), calibration_.nodes.end());
+  calibration_.nodes.erase(std::remove(calibration_.nodes.begin(), calibration_.nodes.end(), 0.0),
+                           calibration_.nodes.end());
+  cache_->gains.assign(faces_.size(), {});
+}
+
+Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) const {
   if (!model_) throw std::logic_error("FaceEditor: no face model, so no strength edit");
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
   const EditorFace& f = faces_[static_cast<std::size_t>(face)];
   const Landmarks& detected = f.detected.landmarks;
   Landmarks moved = model_->moved_landmarks(detected, f.score, delta);
+  double factor = gain;
   if (max_shift_ > 0) {
     double largest = 0;
-    for (int i = 0; i < kLandmarkCount; ++i) largest = std::max(largest, cv::norm(moved[i] - detected[i]));
+    for (int i = 0; i < kLandmarkCount; ++i) largest = std::max(largest, gain * cv::norm(moved[i] - detected[i]));
     const double bound = max_shift_ * face_frame(detected).scale;
-    if (largest > bound) {
-      const float keep = static_cast<float>(bound / largest);
-      for (int i = 0; i < kLandmarkCount; ++i) moved[i] = detected[i] + (moved[i] - detected[i]) * keep;
+    if (largest > 0) factor = gain * bound * std::tanh(largest / bound) / largest;
+  }
+  for (int i = 0; i < kLandmarkCount; ++i) moved[i] = detected[i] + (moved[i] - detected[i]) * static_cast<float>(factor);
+  keep_eyes_open(detected, moved);
+  return moved;
+}
+
+Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
+  if (delta == 0.0) return scaled_landmarks(face, 0.0, 1.0);
+  return scaled_landmarks(face, delta, gain(face, delta));
+}
+
+double FaceEditor::verified_change(int face, const Landmarks& moved) const {
+  if (!verifier_) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
+  if (!model_) throw std::logic_error("FaceEditor: no face model to score the edit with");
+  const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
+  const cv::Rect bounds(0, 0, detection_.cols, detection_.rows);
+  FaceWarp warp = landmark_warp(f.detected.landmarks, moved, detection_.size());
+  // Only the neighbourhood of the face is warped, re-fitted and scored (fit reads at most
+  // one box size around the box; the score is the same for shifted landmarks and pixels).
+  const cv::Rect& box = f.detected.box;
+  const cv::Rect crop =
+      (warp.region | cv::Rect(box.x - box.width, box.y - box.height, 3 * box.width, 3 * box.height)) & bounds;
+  const cv::Point2f origin(static_cast<float>(crop.x), static_cast<float>(crop.y));
+  warp.region -= crop.tl();
+  for (auto* points : {&warp.source, &warp.target})
+    for (cv::Point2f& p : *points) p -= origin;
+  const cv::Mat before = detection_(crop);
+  cv::Mat warped = before.clone();
+  warp_faces_into(before, {warp}, warp_settings_, warped);
+  const Landmarks fitted = verifier_->fit(warped, box - crop.tl());
+  return model_->score(warped, fitted).strength - f.score.strength;
+}
+
+// The re-fitted change is a jumpy, roughly linear function of the gain (the predictor's
+// regression trees respond in steps): fit achieved = k * g by least squares through the
+// origin (an unwarped face re-fits to itself) over the gains tried so far, try delta / k
+// next, and keep the tried gain whose verified change came closest: what the editor
+// returns is always a gain it has checked.
+double FaceEditor::calibrate(int face, double delta) const {
+  double sum_ag = 0, sum_gg = 0, g = 1.0, best_gain = 1.0, best_error = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
+    double a;
+    try {
+      a = verified_change(face, scaled_landmarks(face, delta, g));
+    } catch (const std::exception&) {
+      break;  // the re-fit came out degenerate (no eyes apart, no mouth to crop): warp no further
+    }
+    const double error = std::abs(a - delta);
+    if (error < best_error) best_error = error, best_gain = g;
+    if (error <= calibration_.tolerance * std::abs(delta)) break;
+    sum_ag += a * g;
+    sum_gg += g * g;
+    const double slope = sum_ag / sum_gg;
+    // A slope of the wrong sign or tiny: the face barely responds; try more displacement.
+    const double next = std::clamp(slope * delta > 0 ? delta / slope : 2.0 * g, 0.25, calibration_.max_gain);
+    if (std::abs(next - g) < 0.02) break;  // the same gain again: nothing new to learn
+    g = next;
+  }
+  return best_gain;
+}
+
+double FaceEditor::node_gain(int face, double node) const {
+  {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const auto& gains = cache_->gains.at(static_cast<std::size_t>(face));
+    if (const auto it = gains.find(node); it != gains.end()) return it->second;
+  }
+  // Calibrated outside the lock (other faces and nodes go on); two threads asking for the
+  // same node compute the same gain.
+  const double g = calibrate(face, node);
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  cache_->gains[static_cast<std::size_t>(face)][node] = g;
+  return g;
+}
+
+double FaceEditor::gain(int face, double delta) const {
+  if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
+  if (!calibration_.enabled || !verifier_ || !model_ || delta == 0.0) return 1.0;
+  // The nodes on delta's side of zero, innermost first.
+  std::vector<double> side;
+  for (double n : calibration_.nodes)
+    if (n * delta > 0) side.push_back(n);
+  if (delta < 0) std::reverse(side.begin(), side.end());
+  if (side.empty()) return node_gain(face, delta);  // no nodes: every change calibrated exactly
+  const double magnitude = std::abs(delta);
+  if (magnitude <= std::abs(side.front())) return node_gain(face, side.front());
+  for (std::size_t k = 1; k < side.size(); ++k) {
+    const double inner = std::abs(side[k - 1]), outer = std::abs(side[k]);
+    if (magnitude <= outer) {
+      if (magnitude == outer) return node_gain(face, side[k]);
+      const double t = (magnitude - inner) / (outer - inner);
+      return (1 - t) * node_gain(face, side[k - 1]) + t * node_gain(face, side[k]);
     }
   }
-  return moved;
+  return node_gain(face, side.back());
 }
 
 cv::Mat FaceEditor::render(double delta) const {

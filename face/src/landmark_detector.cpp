@@ -57,13 +57,15 @@ cv::Mat to_grey(const cv::Mat& image) {
   return grey.isContinuous() ? grey : grey.clone();
 }
 
-Landmarks fit_grey(const dlib::shape_predictor& predictor, const cv::Mat& grey, const cv::Rect& box) {
+Landmarks fit_grey(const dlib::shape_predictor& predictor, const cv::Mat& grey, const cv::Rect& box,
+                   cv::Point origin = {0, 0}) {
   const dlib::cv_image<unsigned char> img(grey);
-  const dlib::rectangle rect(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
+  const dlib::rectangle rect(box.x - origin.x, box.y - origin.y, box.x - origin.x + box.width - 1,
+                             box.y - origin.y + box.height - 1);
   const dlib::full_object_detection shape = predictor(img, rect);
   Landmarks out;
   for (int i = 0; i < kLandmarkCount; ++i)
-    out[i] = cv::Point2f(static_cast<float>(shape.part(i).x()), static_cast<float>(shape.part(i).y()));
+    out[i] = cv::Point2f(static_cast<float>(shape.part(i).x() + origin.x), static_cast<float>(shape.part(i).y() + origin.y));
   return out;
 }
 
@@ -73,7 +75,8 @@ struct LandmarkDetector::Impl {
   LandmarkDetectorOptions options;
   std::string model_path;
   std::shared_ptr<const dlib::shape_predictor> predictor;
-  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  // Built on the first detect(): copies that only fit() (FaceEditor's verifier) stay cheap.
+  std::unique_ptr<dlib::frontal_face_detector> detector;
 };
 
 LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -103,7 +106,12 @@ const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_-
 const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
 
 Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
-  return fit_grey(*impl_->predictor, to_grey(image), box);
+  // Only the box grown by its size on every side is converted: the predictor samples
+  // pixels near the face, and a 12 MP photo need not be turned grey for one face.
+  const cv::Rect around = cv::Rect(box.x - box.width, box.y - box.height, 3 * box.width, 3 * box.height) &
+                          cv::Rect(0, 0, image.cols, image.rows);
+  if (around.empty()) return fit_grey(*impl_->predictor, to_grey(image), box);
+  return fit_grey(*impl_->predictor, to_grey(image(around)), box, around.tl());
 }
 
 std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
@@ -123,8 +131,9 @@ std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
   if (scale != 1.0)
     cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
 
+  if (!impl_->detector) impl_->detector = std::make_unique<dlib::frontal_face_detector>(dlib::get_frontal_face_detector());
   std::vector<dlib::rect_detection> detections;
-  impl_->detector(dlib::cv_image<unsigned char>(work), detections);
+  (*impl_->detector)(dlib::cv_image<unsigned char>(work), detections);
   for (const auto& d : detections) {
     const dlib::rectangle& r = d.rect;
     const cv::Rect box(static_cast<int>(std::lround(r.left() / scale)), static_cast<int>(std::lround(r.top() / scale)),

@@ -125,6 +125,51 @@ void BM_EditLfwPhoto(benchmark::State& state) {
 }
 BENCHMARK(BM_EditLfwPhoto)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Where an LFW photo's time goes, stage by stage (one thread, 50 photos in turn): 0 read
+// (file, decode, metadata), 1 detect (HOG detection and shape predictor), 2 shape predictor
+// alone on the found box, 3 FaceEditor from the found face (score) plus the edit (calibration
+// and warp), 4 encode as JPEG with the metadata. Together about BM_EditLfwPhoto.
+void BM_LfwStage(benchmark::State& state) {
+  cv::setNumThreads(1);
+  if (lfw_photo().empty() || test::landmark_model().empty()) {
+    state.SkipWithError("SKIPPED: needs ../shared/data/lfw and the dlib landmark model");
+    return;
+  }
+  std::vector<Photo> photos;
+  std::vector<fs::path> files;
+  LandmarkDetector detector;
+  std::vector<DetectedFace> faces;
+  for (const auto& person : fs::directory_iterator(lfw_photo().parent_path().parent_path())) {
+    const fs::path file = person.path() / (person.path().filename().string() + "_0001.jpg");
+    Photo photo = read_photo(file);
+    const std::vector<DetectedFace> found = detector.detect(photo.pixels);
+    if (found.empty()) continue;
+    files.push_back(file);
+    photos.push_back(std::move(photo));
+    faces.push_back(found[0]);
+    if (photos.size() == 50) break;
+  }
+  const auto model = bench_model();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % photos.size();
+    switch (state.range(0)) {
+      case 0: benchmark::DoNotOptimize(read_photo(files[k]).pixels.data); break;
+      case 1: benchmark::DoNotOptimize(detector.detect(photos[k].pixels).size()); break;
+      case 2: benchmark::DoNotOptimize(detector.fit(photos[k].pixels, faces[k].box)[0].x); break;
+      case 3: {
+        const FaceEditor editor(photos[k], model, {faces[k]});
+        benchmark::DoNotOptimize(editor.render(1.0).data);
+        break;
+      }
+      default: benchmark::DoNotOptimize(encode_photo(photos[k], ".jpg").data()); break;
+    }
+  }
+  const char* names[] = {"read", "detect", "shape predictor", "score + edit", "encode"};
+  state.SetLabel(names[std::min<int64_t>(state.range(0), 4)]);
+}
+BENCHMARK(BM_LfwStage)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // A batch with 2 jobs: 200 LFW photos (arg 0) or 10 generated 12 MP JPEG portraits
 // (arg 12); items_per_second is photos per second. Outputs are rewritten each iteration.
 void BM_Batch(benchmark::State& state) {

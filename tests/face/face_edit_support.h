@@ -73,6 +73,7 @@ inline FaceModel synthetic_smile_model() {
   }
   FaceModelTrainer trainer;
   trainer.clustering.clusters = 1;
+  trainer.appearance_components = 0;  // synthetic landmarks have no pixels
   trainer.ordered_threshold = 0.3;
   return trainer.train(data);
 }

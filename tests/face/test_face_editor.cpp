@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/face_editor.h"
+#include "emotune/face/flow_warp.h"
 #include "face_edit_support.h"
 
 using namespace emotune;
@@ -144,4 +145,133 @@ TEST(FaceEditor, SixteenBitPhotosAreDetectedAndStaySixteenBit) {
   const FaceEditor editor(photo, smile_model(), detector);
   ASSERT_EQ(editor.face_count(), 1);
   EXPECT_EQ(editor.render(1.0).type(), CV_16UC3);
+}
+
+TEST(FaceEditor, EyesStayOpen) {
+  const Landmarks detected = astronaut_landmarks();
+  Landmarks squint = detected, wide = detected;
+  for (int i : {40, 41, 46, 47}) squint[i].y -= 12;  // lower lids above the upper ones: closed and crossed
+  for (int i : {37, 38, 43, 44}) wide[i].y -= 6;     // upper lids far up
+  keep_eyes_open(detected, squint);
+  keep_eyes_open(detected, wide);
+  for (const auto& lid : {std::pair{37, 41}, std::pair{38, 40}, std::pair{43, 47}, std::pair{44, 46}}) {
+    const cv::Point2f across = detected[lid.second] - detected[lid.first];
+    const double before = cv::norm(across);
+    const cv::Point2f unit = across * static_cast<float>(1.0 / before);
+    EXPECT_NEAR((squint[lid.second] - squint[lid.first]).dot(unit), 0.7 * before, 1e-3) << lid.first;
+    EXPECT_NEAR((wide[lid.second] - wide[lid.first]).dot(unit), 1.3 * before, 1e-3) << lid.first;
+  }
+  Landmarks unchanged = detected;
+  keep_eyes_open(detected, unchanged);
+  EXPECT_EQ(unchanged, detected);
+}
+
+TEST(FaceEditor, WithoutAVerifierOrWithCalibrationOffTheGainIsOne) {
+  FaceEditor open_loop(astronaut_photo(), smile_model(), {astronaut_face()});
+  EXPECT_FALSE(open_loop.can_verify());
+  EXPECT_EQ(open_loop.gain(0, 1.0), 1.0);
+  EXPECT_THROW(open_loop.verified_change(0, astronaut_landmarks()), std::logic_error);
+  EMOTUNE_REQUIRE_LANDMARK_MODEL();
+  FaceEditor editor(astronaut_photo(), smile_model(), {astronaut_face()}, LandmarkDetector());
+  EditCalibration off;
+  off.enabled = false;
+  editor.set_calibration(off);
+  EXPECT_EQ(editor.gain(0, 1.0), 1.0);
+  EXPECT_EQ(editor.moved_landmarks(0, 1.0), open_loop.moved_landmarks(0, 1.0));
+}
+
+// The closed loop on the sample photo with the real landmark detector: what the detector
+// finds again on the edited pixels moves the score by about the request, more faithfully
+// than the open loop, in order of the request; the gains between nodes are interpolated.
+class ClosedLoop : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (test::landmark_model().empty()) return;
+    detector_ = new LandmarkDetector();
+    editor_ = new FaceEditor(astronaut_photo(), smile_model(), *detector_);
+  }
+  static void TearDownTestSuite() {
+    delete editor_;
+    delete detector_;
+  }
+  void SetUp() override { EMOTUNE_REQUIRE_LANDMARK_MODEL(); }
+  static LandmarkDetector* detector_;
+  static FaceEditor* editor_;
+};
+LandmarkDetector* ClosedLoop::detector_ = nullptr;
+FaceEditor* ClosedLoop::editor_ = nullptr;
+
+TEST_F(ClosedLoop, TheDetectorSeesTheRequestedChange) {
+  ASSERT_EQ(editor_->face_count(), 1);
+  EXPECT_TRUE(editor_->can_verify());
+  // An unwarped face re-fits to itself.
+  EXPECT_NEAR(editor_->verified_change(0, editor_->faces()[0].detected.landmarks), 0.0, 1e-9);
+  FaceEditor open_loop(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
+  EditCalibration off;
+  off.enabled = false;
+  open_loop.set_calibration(off);
+  for (double d : {-2.0, -1.0, 1.0, 2.0}) {
+    const double closed = editor_->verified_change(0, editor_->moved_landmarks(0, d));
+    const double open = open_loop.verified_change(0, open_loop.moved_landmarks(0, d));
+    EXPECT_NEAR(closed / d, 1.0, 0.35) << "D = " << d << " (open loop: " << open / d << ")";
+    EXPECT_LE(std::abs(closed - d), std::abs(open - d) + 1e-9) << "D = " << d;
+  }
+  // And the full detector (HOG box and shape predictor) run again on the rendered photo.
+  for (double d : {-1.0, 1.0}) {
+    const cv::Mat edited = detection_image(editor_->render(d));
+    const auto found = LandmarkDetector(*detector_).detect(edited);
+    ASSERT_EQ(found.size(), 1u);
+    const double achieved = smile_model()->score(edited, found[0].landmarks).strength - editor_->faces()[0].score.strength;
+    EXPECT_NEAR(achieved / d, 1.0, 0.3) << "D = " << d;
+  }
+}
+
+TEST_F(ClosedLoop, MonotoneInTheRequest) {
+  double previous = -1e9;
+  for (double d : {-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0}) {
+    const double achieved = d == 0 ? 0.0 : editor_->verified_change(0, editor_->moved_landmarks(0, d));
+    EXPECT_GT(achieved, previous) << "D = " << d;
+    previous = achieved;
+  }
+}
+
+TEST_F(ClosedLoop, GainsBetweenNodesAreInterpolated) {
+  const double g1 = editor_->gain(0, 1.0), g2 = editor_->gain(0, 1.5);  // neighbouring nodes
+  EXPECT_NEAR(editor_->gain(0, 1.125), 0.75 * g1 + 0.25 * g2, 1e-12);
+  EXPECT_EQ(editor_->gain(0, 7.0), editor_->gain(0, 3.0));  // beyond the outer node: its gain
+  EXPECT_EQ(editor_->gain(0, 0.1), editor_->gain(0, 0.5));  // inside the inner node: its gain
+  EXPECT_EQ(editor_->gain(0, 0.0), 1.0);
+}
+
+TEST_F(ClosedLoop, ZeroIsExactAndOnlyTheFaceChanges) {
+  const cv::Mat& input = editor_->photo().pixels;
+  EXPECT_EQ(cv::norm(editor_->render(0.0), input, cv::NORM_INF), 0);
+  const cv::Rect region =
+      landmark_warp(editor_->faces()[0].detected.landmarks, editor_->faces()[0].detected.landmarks, input.size()).region;
+  for (double d : {-2.0, 2.0}) {
+    cv::Mat outside_in = input.clone(), outside_out = editor_->render(d);
+    EXPECT_GT(cv::norm(outside_out, input, cv::NORM_INF), 0);
+    outside_in(region).setTo(0);
+    outside_out(region).setTo(0);
+    EXPECT_EQ(cv::norm(outside_in, outside_out, cv::NORM_INF), 0) << "D = " << d;
+  }
+}
+
+TEST_F(ClosedLoop, NeverFoldsUpToThree) {
+  const Landmarks& detected = editor_->faces()[0].detected.landmarks;
+  const cv::Size size = editor_->photo().pixels.size();
+  for (double d = -3.0; d <= 3.0; d += 0.5) {
+    const FaceWarp warp = landmark_warp(detected, editor_->moved_landmarks(0, d), size);
+    const cv::Mat coarse = coarse_backward_flow(warp, size, editor_->warp_settings(), editor_->photo().pixels);
+    EXPECT_GT(min_flow_jacobian(dense_flow(coarse, warp.region.size())), 0.0) << "D = " << d;
+  }
+}
+
+TEST_F(ClosedLoop, ConcurrentFirstRendersAgree) {
+  // Fresh gains, calibrated by whichever thread asks first.
+  const FaceEditor editor(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
+  std::vector<std::future<cv::Mat>> renders;
+  for (int t = 0; t < 3; ++t) renders.push_back(std::async(std::launch::async, [&] { return editor.render(1.5); }));
+  const cv::Mat expected = editor_->render(1.5);
+  for (auto& r : renders) EXPECT_EQ(cv::norm(r.get(), expected, cv::NORM_INF), 0);
 }

@@ -110,6 +110,20 @@ TEST_F(Detector, WholeImageFaceAndFitUseTheGivenBox) {
   EXPECT_EQ(whole.fit(crop, cv::Rect(0, 0, 130, 130)), faces[0].landmarks);
 }
 
+TEST_F(Detector, FitOnTheFoundBoxGivesTheFoundLandmarksOnAnyCanvas) {
+  const cv::Mat image = lfw_face();
+  const auto faces = detector_->detect(image);
+  ASSERT_EQ(faces.size(), 1u);
+  EXPECT_EQ(detector_->fit(image, faces[0].box), faces[0].landmarks);
+  // fit reads only the face's neighbourhood: the same face on a large canvas fits alike.
+  cv::Mat canvas(2000, 3000, CV_8UC3, cv::Scalar(40, 90, 160));
+  const cv::Point at(1700, 900);
+  image.copyTo(canvas(cv::Rect(at, image.size())));
+  const Landmarks moved = detector_->fit(canvas, faces[0].box + at);
+  for (int i = 0; i < kLandmarkCount; ++i)
+    EXPECT_LT(cv::norm(moved[i] - (faces[0].landmarks[i] + cv::Point2f(at))), 1e-3) << "landmark " << i;
+}
+
 TEST_F(Detector, NoFaceAndWrongTypes) {
   EXPECT_TRUE(detector_->detect(cv::imread(test::fixture("face/no_face.png").string())).empty());
   EXPECT_THROW(detector_->detect(cv::Mat()), std::invalid_argument);

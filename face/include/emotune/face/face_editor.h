@@ -2,12 +2,22 @@
 // FaceEditor (DESIGN.md "FaceEditor"): one photo, decoded once, its faces detected and
 // scored once; a new slider value only recomputes the moved landmarks and the warp.
 //
+// Closed loop (docs/editing.md "Closed loop"): the model's landmark displacement is
+// scaled per face by a gain chosen so that the landmark detector, run again on the warped
+// pixels (its shape predictor, in the face's box), and FaceModel::score on them see the
+// requested change. dlib's predictor sees only about half of a warp's shift (its shape
+// prior pulls towards the mean), so the open-loop edit falls short by about half.
+//
 // Thread safety: construction does the slow work (decode, detect, score). After that,
 // every const member may be called from many threads at once (a GUI thread pool rendering
-// previews, say): they read the cached state and return fresh images. The FaceModel is
-// shared read-only. Non-const members (the setters) must not race with renders.
+// previews, say): they read the cached state and return fresh images; gains are
+// calibrated on first use and cached under a lock. The FaceModel is shared read-only.
+// Non-const members (the setters) must not race with renders.
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "emotune/face/face_model.h"
@@ -23,6 +33,12 @@ namespace emotune {
 // face_warp_region(all 68 points) clipped to `image_size`.
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size);
 
+// Keeps each eye's opening (facing lid points, measured along their detected direction)
+// within 0.7-1.3 times its `detected` opening by moving both lid points of `moved` along
+// that direction about their middle: the
+// models' happiest faces squint, which a warp can only render as crushed eyes.
+void keep_eyes_open(const Landmarks& detected, Landmarks& moved);
+
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
 
@@ -31,15 +47,33 @@ struct EditorFace {
   FaceScore score;        // cluster and strength before any edit
 };
 
+// How the closed loop picks a face's gain for a change `delta`. Deltas on `nodes` are
+// calibrated exactly (a few secant steps, each a warp of the face region, a re-fit and a
+// re-score); between nodes the gain is interpolated linearly, beyond the outer nodes the
+// outer gain is kept, so a slider calibrates each node once and then only interpolates.
+struct EditCalibration {
+  bool enabled = true;      // false: open loop (gain 1, the model's displacement as it is)
+  double tolerance = 0.1;   // stop when a gain's |achieved - delta| <= tolerance * |delta|
+  int max_steps = 4;        // re-fits per node at most
+  double max_gain = 2.0;    // the largest factor on the model's displacement (more looks wrong)
+  std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};  // sorted, non-zero
+};
+
 class FaceEditor {
  public:
   // Detects every face of `photo` with `detector` (not thread safe: one per thread) and
-  // scores each with `model`. A photo without a face is valid: it has face_count() == 0
-  // and renders unchanged. With a null model the faces are not scored and only
-  // render_landmarks works (moved_landmarks/render throw std::logic_error).
+  // scores each with `model`; a clone of `detector` verifies edits (closed loop). A photo
+  // without a face is valid: it has face_count() == 0 and renders unchanged. With a null
+  // model the faces are not scored and only render_landmarks works (moved_landmarks/render
+  // throw std::logic_error).
   FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, LandmarkDetector& detector);
   // With faces found elsewhere (a landmark cache, another detector run): scores them.
-  FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces);
+  // Without `verifier` there is nothing to close the loop with: edits are open loop.
+  FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces,
+             std::optional<LandmarkDetector> verifier = std::nullopt);
+  FaceEditor(FaceEditor&&) noexcept;
+  FaceEditor& operator=(FaceEditor&&) noexcept;
+  ~FaceEditor();
   // Reads `file` (read_photo, PhotoError on failure) and detects, as the first form.
   static FaceEditor open(const std::filesystem::path& file, std::shared_ptr<const FaceModel> model,
                          LandmarkDetector& detector, const PhotoReadSettings& settings = {});
@@ -49,10 +83,21 @@ class FaceEditor {
   const std::vector<EditorFace>& faces() const { return faces_; }
   bool has_model() const { return model_ != nullptr; }
 
-  // Face `face`'s landmarks for a strength change of `delta` (cluster standard deviations;
-  // FaceModel::moved_landmarks), the change scaled down as a whole when a point would move
-  // more than max_shift() eye distances. delta = 0 gives the detected landmarks.
+  // The landmarks the edit of face `face` by `delta` (cluster standard deviations) warps
+  // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
+  // gain(face, delta), bounded softly by max_shift(), eyes kept open (keep_eyes_open).
+  // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
+  // The factor on the model's displacement for `delta` (1 when calibration is off, there
+  // is no verifier or delta = 0). The first call for a node calibrates it (slow: a few
+  // warps and re-fits of the face); later calls read the cache.
+  double gain(int face, double delta) const;
+  // The strength change the landmark detector finds when face `face` alone is warped to
+  // `moved`: the shape predictor re-fitted in the face's box on the warped 8-bit pixels,
+  // scored with FaceModel::score, minus the face's score. Needs a verifier
+  // (std::logic_error otherwise).
+  double verified_change(int face, const Landmarks& moved) const;
+  bool can_verify() const { return verifier_.has_value(); }
 
   // The photo's pixels with every face changed by `delta`; delta = 0 returns them exactly.
   cv::Mat render(double delta) const;
@@ -70,22 +115,38 @@ class FaceEditor {
   Photo edited_photo(const std::vector<double>& deltas) const;
 
   const FlowWarpSettings& warp_settings() const { return warp_settings_; }
-  void set_warp_settings(const FlowWarpSettings& settings) { warp_settings_ = settings; }
+  void set_warp_settings(const FlowWarpSettings& settings);  // forgets the calibrated gains
   // Far outside its training range a model can ask to move the mouth by half an eye
-  // distance, which no warp makes look natural: larger changes are bounded to this
-  // (in eye distances; default 0.15; <= 0: no bound).
+  // distance, which no warp makes look natural: the largest point shift s (in eye
+  // distances) becomes max_shift * tanh(s / max_shift), the whole change scaled alike.
+  // Smooth and increasing, so a larger delta always moves more (default 0.25; <= 0: no bound).
   double max_shift() const { return max_shift_; }
-  void set_max_shift(double eye_distances) { max_shift_ = eye_distances; }
+  void set_max_shift(double eye_distances);  // forgets the calibrated gains
+
+  const EditCalibration& calibration() const { return calibration_; }
+  // Forgets every calibrated gain.
+  void set_calibration(const EditCalibration& calibration);
 
  private:
+  struct GainCache {
+    std::mutex mutex;
+    std::vector<std::map<double, double>> gains;  // per face: node -> gain
+  };
   void score_faces(std::vector<DetectedFace> faces);
   std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
+  Landmarks scaled_landmarks(int face, double delta, double gain) const;
+  double node_gain(int face, double node) const;
+  double calibrate(int face, double delta) const;
 
   Photo photo_;
   std::shared_ptr<const FaceModel> model_;
   std::vector<EditorFace> faces_;
+  std::optional<LandmarkDetector> verifier_;
+  cv::Mat detection_;  // detection_image(photo_.pixels): what the verifier fits and scores
   FlowWarpSettings warp_settings_;
-  double max_shift_ = 0.15;
+  double max_shift_ = 0.25;
+  EditCalibration calibration_;
+  std::unique_ptr<GainCache> cache_;
 };
 
 }  // namespace emotune

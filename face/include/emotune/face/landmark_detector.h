@@ -46,7 +46,8 @@ std::string resolve_landmark_model_path(const std::string& model_path);
 // Thread safety: fit() is const and safe to call from many threads at once (the shape
 // predictor is read-only). detect() is not: dlib's frontal detector keeps scratch state,
 // so use one LandmarkDetector per thread. Copies are cheap clones for that purpose: they
-// share the (large, read-only) shape predictor and own a fresh detector.
+// share the (large, read-only) shape predictor and build their own detector on their
+// first detect().
 class LandmarkDetector {
  public:
   // Loads the shape predictor. Throws LandmarkModelError naming the path when it is
@@ -64,7 +65,9 @@ class LandmarkDetector {
   // An empty result means no face was found.
   std::vector<DetectedFace> detect(const cv::Mat& image);
 
-  // The shape predictor alone on a given face box, at full resolution. Same image types.
+  // The shape predictor alone on a given face box (what detect() runs after the HOG
+  // detector), at full resolution. Same image types. Reads only the pixels within one box
+  // size around the box, so its cost does not grow with the photo.
   Landmarks fit(const cv::Mat& image, const cv::Rect& box) const;
 
   const LandmarkDetectorOptions& options() const;
