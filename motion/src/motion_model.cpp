@@ -21,23 +21,53 @@ constexpr const char* kModelFormat = "emotune-motion-model";
 // a few suffice, the cap only bounds the time.
 constexpr int kMaxSpeedPasses = 20;
 
-// Keyframe poses -> frames. Rigid bones are splined as directions and rebuilt with their
-// training lengths down the hierarchy: splining positions would shrink a limb that
-// turns between keyframes (a raised arm passes through the shoulder) and make it whip
-// when its length is restored. Other joints are splined as positions; joints above the
-// moving root (a BVH reference root) stay at their first-frame position.
+// A unit direction as the rotation vector (axis x angle) that turns `reference` onto it the
+// shortest way, and back (Rodrigues' formula).
+Eigen::Vector3d rotation_from(const Eigen::Vector3d& reference, const Eigen::Vector3d& direction) {
+  const Eigen::Vector3d axis = reference.cross(direction);
+  const double sine = axis.norm(), cosine = reference.dot(direction);
+  if (sine < 1e-12) return cosine > 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(M_PI * reference.unitOrthogonal());
+  return axis / sine * std::atan2(sine, cosine);
+}
+
+Eigen::Vector3d rotated(const Eigen::Vector3d& reference, const Eigen::Vector3d& rotation) {
+  const double angle = rotation.norm();
+  if (angle < 1e-12) return reference;
+  const Eigen::Vector3d axis = rotation / angle;
+  return reference * std::cos(angle) + axis.cross(reference) * std::sin(angle) +
+         axis * axis.dot(reference) * (1 - std::cos(angle));
+}
+
+// Keyframe poses -> frames. Rigid bones are splined as rotations and rebuilt with their
+// training lengths down the hierarchy: splining positions would shrink a limb that turns
+// between keyframes (a raised arm passes through the shoulder), and so would splining its
+// direction's x, y, z, which whips the limb round where that short vector is renormalized
+// (a running arm swinging 120 degrees in 4 frames: hands at 1.6 x the training speed).
+// Each bone's direction is the rotation vector from its mean direction over the keyframes,
+// so the spline turns it about an axis at a steady rate. Other joints are splined as
+// positions; joints above the moving root (a BVH reference root) stay at their
+// first-frame position.
 Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid, int root,
                           const DecodedKeyframes& keys, double frame_rate) {
   const int J = skeleton.joint_count();
-  DecodedKeyframes directions = keys;
-  for (Eigen::Index k = 0; k < keys.poses.rows(); ++k)
-    for (int j = 0; j < J; ++j) {
-      if (!rigid[j]) continue;
-      const Eigen::Vector3d bone =
-          (keys.poses.block<1, 3>(k, 3 * j) - keys.poses.block<1, 3>(k, 3 * skeleton.joints[j].parent)).transpose();
-      directions.poses.block<1, 3>(k, 3 * j) = bone.normalized().transpose();
+  const Eigen::Index q = keys.poses.rows();
+  DecodedKeyframes rotations = keys;
+  std::vector<Eigen::Vector3d> reference(J, Eigen::Vector3d::UnitY());
+  std::vector<Eigen::Vector3d> directions(q);
+  for (int j = 0; j < J; ++j) {
+    if (!rigid[j]) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (Eigen::Index k = 0; k < q; ++k) {
+      directions[k] = (keys.poses.block<1, 3>(k, 3 * j) - keys.poses.block<1, 3>(k, 3 * skeleton.joints[j].parent))
+                          .transpose()
+                          .normalized();
+      sum += directions[k];
     }
-  const Matrix splined = frames_from_keyframes(directions, frame_rate);
+    reference[j] = sum.norm() > 1e-6 ? sum.normalized() : directions[0];
+    for (Eigen::Index k = 0; k < q; ++k)
+      rotations.poses.block<1, 3>(k, 3 * j) = rotation_from(reference[j], directions[k]).transpose();
+  }
+  const Matrix splined = frames_from_keyframes(rotations, frame_rate);
   std::vector<bool> above_root(J, false);
   for (int a = skeleton.joints[root].parent; a >= 0; a = skeleton.joints[a].parent) above_root[a] = true;
   Matrix positions = splined;
@@ -46,9 +76,9 @@ Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const
       if (above_root[j]) {
         positions.block<1, 3>(f, 3 * j) = splined.block<1, 3>(0, 3 * j);
       } else if (rigid[j]) {
-        const Eigen::RowVector3d d = splined.block<1, 3>(f, 3 * j);
+        const Eigen::Vector3d d = rotated(reference[j], splined.block<1, 3>(f, 3 * j).transpose());
         positions.block<1, 3>(f, 3 * j) =
-            positions.block<1, 3>(f, 3 * skeleton.joints[j].parent) + lengths[j] * d / std::max(d.norm(), 1e-12);
+            positions.block<1, 3>(f, 3 * skeleton.joints[j].parent) + lengths[j] * d.transpose();
       }
     }
   return positions;
