@@ -87,3 +87,38 @@ TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
     EXPECT_GE(all->accuracy, goal) << emotion;
   }
 }
+
+// Synthesis follows the data: energy models' wrist speed rises with strength; for anger,
+// going from strength 0 (normal) to 1 (angry) changes the wrist speed the way the action's
+// takes do for at least 9 of the 10 bandai1 actions (walk is flat: its two angry takes
+// disagree, 3.03 and 1.06 m/s against 1.41 and 1.61; docs/EVALUATION.md).
+TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  const fs::path mocap = emotune::test::shared_data_dir() / "mocap";
+  int anger_models = 0, anger_agree = 0;
+  for (const char* set : {"bandai1", "bandai2-energy"}) {  // one training set per folder, as train-motion
+    std::vector<LoadFailure> failures;
+    const auto takes = load_takes({(mocap / set).string()}, 0, &failures);
+    ASSERT_TRUE(failures.empty());
+    const TrainingResult result = train_motion_models(takes, MotionModelTrainer{});
+    for (const auto& m : result.models) {
+      if (m.emotion == "happiness") continue;
+      const StrengthResponse r = strength_response(m);
+      EXPECT_TRUE(r.finite) << m.action;
+      EXPECT_LT(r.worst_bone_error, 0.01) << m.action;
+      EXPECT_LE(r.peak_joint_speed, r.speed_limit) << m.emotion << " " << m.action;
+      if (m.emotion == "energy") {
+        EXPECT_GT(r.rho_wrist_speed, 0.85) << m.action;
+        continue;
+      }
+      const ClassMotion data = class_motion(takes, *find_emotion_scale("anger"), m.action);
+      const double at0 = r.wrist_speed[5], at1 = r.wrist_speed[15];  // strengths -0.5 + 0.1 i
+      ASSERT_NEAR(r.strengths[5], 0.0, 1e-9);
+      ASSERT_NEAR(r.strengths[15], 1.0, 1e-9);
+      ++anger_models;
+      anger_agree += (at1 - at0) * (data.strongest_wrist_speed - data.neutral_wrist_speed) > 0;
+    }
+  }
+  EXPECT_EQ(anger_models, 10);
+  EXPECT_GE(anger_agree, 9);
+}

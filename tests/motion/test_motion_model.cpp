@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 
 #include "emotune/core/model_io.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -147,4 +148,42 @@ TEST(MotionEvaluation, RidgeBaselineOrdersALinearTrend) {
   const Vector s = ridge_scores(X, {0, 0, 1, 1, 2, 2}, X, 0.1);
   for (int i = 1; i < 6; ++i) EXPECT_GT(s[i], s[i - 1] - 0.2);
   EXPECT_GT(s[5], s[0]);
+}
+
+TEST(MotionModel, PerActionZScoreScalesEachActionByItsOwnTakes) {
+  ActionScales scales;
+  Matrix rows(4, 2);
+  rows << 0, 10, 2, 10, 100, 0, 104, 0;
+  scales.fit(rows, {"a", "a", "b", "b"});
+  const Matrix z = scales.apply(rows, {"a", "a", "b", "b"});
+  EXPECT_NEAR(z(0, 0), -1.0, 1e-12);
+  EXPECT_NEAR(z(3, 0), 1.0, 1e-12);
+  EXPECT_NEAR(z(1, 1), 0.0, 1e-12);  // a constant column stays 0 (scale 1)
+  Matrix other(1, 2);
+  other << 1, 1;
+  EXPECT_THROW(scales.apply(other, {"c"}), std::invalid_argument);
+  scales.fit(rows.topRows(2), {"b", "b"});  // an action learnt once keeps its scales
+  EXPECT_NEAR(scales.apply(rows.bottomRows(1), {"b"})(0, 0), 1.0, 1e-12);
+
+  // A pooled ranker on z-scored inputs still gives each action's classes in order, with
+  // 0 and 1 on its neutral and strongest means; Chosen resolves to one of the two.
+  MotionModelTrainer trainer;
+  trainer.ranker_scaling = RankerScaling::PerActionZScore;
+  const auto features = trainer.features(takes());
+  std::vector<int> all(takes().size());
+  std::iota(all.begin(), all.end(), 0);
+  const EmotionScale& energy = *find_emotion_scale("energy");
+  const MotionModel model = trainer.train(takes(), features, energy, "walk", all, "pooled");
+  double sum[3] = {0, 0, 0};
+  for (const auto& t : takes())
+    if (t.action == "walk") sum[energy.level(t.style)] += model.strength(t.motion) / 8;
+  EXPECT_LT(sum[0], sum[1]);
+  EXPECT_NEAR(sum[1], 0.0, 1e-6);
+  EXPECT_NEAR(sum[2], 1.0, 1e-6);
+  std::pair<double, double> accuracy;
+  const RankerScaling chosen = choose_ranker_scaling(takes(), features, energy, trainer, all, &accuracy);
+  EXPECT_NE(chosen, RankerScaling::Chosen);
+  EXPECT_GT(accuracy.first, 0.5);
+  EXPECT_GT(accuracy.second, 0.5);
+  EXPECT_THROW(MotionModelTrainer{}.scaled_ranking_vectors(takes(), features, all, nullptr, nullptr), std::logic_error);
 }
