@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kCacheFormat = "emotune-landmark-cache";
-constexpr int kCacheVersion = 2;  // 2: mouth crops
+// Mouth crops were added as optional fields, so readers from before them still read the
+// landmarks of a newer cache (and a newer reader adds the crops an older cache lacks).
+constexpr int kCacheVersion = 1;
 // Per record row: found, faces_detected, box x y w h, then 68 x (x, y).
 constexpr int kRecordWidth = 6 + 2 * kLandmarkCount;
 
@@ -159,7 +161,7 @@ void save_landmark_cache(const std::string& path, const LandmarkCache& cache) {
 
 LandmarkCache load_landmark_cache(const std::string& path) {
   LandmarkCache cache;
-  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int version) {
+  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int) {
     cache.detector = root.text("detector");
     const cv::FileNode files = root.child("files").node();
     if (!files.isSeq()) root.fail("files", "expected a sequence of file names");
@@ -183,7 +185,9 @@ LandmarkCache load_landmark_cache(const std::string& path) {
           root.fail("records", "non-finite landmark in row " + std::to_string(i));
       }
     }
-    if (version < 2 || root.text("appearance_layout") != mouth_appearance_layout()) return;  // crops made again
+    // Crops missing, or made for another layout: left empty, to be made again.
+    if (!root.has("patches") || !root.has("appearance_layout") || root.text("appearance_layout") != mouth_appearance_layout())
+      return;
     const cv::FileNode patches = root.child("patches").node();
     if (!patches.isSeq() || static_cast<int>(patches.size()) != data.rows)
       root.fail("patches", "expected " + std::to_string(data.rows) + " mouth crops");

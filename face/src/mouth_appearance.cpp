@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -88,10 +89,16 @@ cv::Mat mouth_patch(const cv::Mat& image, const Landmarks& landmarks) {
 Vector mouth_descriptor(const cv::Mat& patch) {
   if (patch.type() != CV_8UC1 || patch.cols != kMouthPatchWidth || patch.rows != kMouthPatchHeight)
     throw InvalidArgument("mouth_descriptor: expected a 48 x 32 8-bit grey crop from mouth_patch");
-  // A local descriptor object per call: cheap to make, and no state shared between threads.
   const cv::HOGDescriptor hog(patch.size(), cv::Size(16, 16), cv::Size(8, 8), cv::Size(8, 8), 9);
   std::vector<float> gradients;
-  hog.compute(patch, gradients);
+  {
+    // OpenCV 4.6's HOGDescriptor::compute writes a static variable of libopencv_objdetect
+    // even for separate descriptor objects (valgrind --tool=helgrind reports the race), so
+    // calls are serialised here; a 48 x 32 crop takes microseconds.
+    static std::mutex hog_mutex;
+    std::lock_guard<std::mutex> lock(hog_mutex);
+    hog.compute(patch, gradients);
+  }
   cv::Mat small;
   cv::resize(patch, small, kGreySize, 0, 0, cv::INTER_AREA);
   cv::Scalar mean, deviation;

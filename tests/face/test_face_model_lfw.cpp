@@ -6,7 +6,10 @@
 #include <unordered_set>
 
 #include "emotune/core/metrics.h"
+#include "emotune/core/parallel.h"
+#include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
+#include "emotune/face/photo_io.h"
 #include "emotune/face/lfw_dataset.h"
 #include "../test_support.h"
 
@@ -96,6 +99,62 @@ TEST_F(LfwSample, TrainedOnHalfThePeopleRanksTheOtherHalf) {
   const PairSet pairs = pairs_from_scores(labels, 1.0, 0.0, {1.0, 0, 1, false});
   ASSERT_GT(pairs.ordered.size(), 1000u);
   EXPECT_GT(pairwise_accuracy(strength, pairs.ordered), 0.9);
+}
+
+// The canonical score of real photos (colour, 250 x 250) is the same on many threads as
+// on one: the appearance part shares no mutable state.
+TEST_F(LfwSample, AppearanceScoresAreTheSameOnManyThreads) {
+  FaceModelTrainer trainer;
+  trainer.clustering.clusters = 3;
+  const FaceModel m = trainer.train(*data_);
+  ASSERT_TRUE(m.uses_appearance());
+  const fs::path images = test::shared_data_dir() / "lfw/images";
+  const LandmarkCache landmarks = load_landmark_cache(cache_);
+  std::vector<cv::Mat> photos;
+  std::vector<Landmarks> faces;
+  for (std::size_t i = 0; i < landmarks.files.size() && photos.size() < 120; ++i) {
+    if (!landmarks.records[i].found) continue;
+    photos.push_back(detection_image(read_photo(images / landmarks.files[i]).pixels));
+    faces.push_back(landmarks.records[i].landmarks);
+  }
+  std::vector<double> serial;
+  for (std::size_t i = 0; i < photos.size(); ++i) serial.push_back(m.score(photos[i], faces[i]).score);
+  std::vector<double> parallel(photos.size() * 8);
+  parallel_for(parallel.size(), 4, [&](std::size_t k) {
+    parallel[k] = m.score(photos[k % photos.size()], faces[k % photos.size()]).score;
+  });
+  int mismatches = 0;
+  for (std::size_t k = 0; k < parallel.size(); ++k) mismatches += parallel[k] != serial[k % photos.size()];
+  EXPECT_EQ(mismatches, 0);
+}
+
+// Issue 3's goals on all of LFW, identity-disjoint halves: eval-face's first split at 90 %
+// of the training pairs (`emotune eval-face --repeats 1 --fractions 0.9`; docs/EVALUATION.md
+// has the 3-split means). Uses the default landmark cache (built on first use, ~2 min).
+TEST(LfwGoals, IdentityDisjointAccuracyReachesTheGoals) {
+  EMOTUNE_REQUIRE_SHARED_DATA("lfw");
+  EMOTUNE_REQUIRE_LANDMARK_MODEL();
+  const fs::path lfw = test::shared_data_dir() / "lfw";
+  const std::string images = (lfw / "images").string();
+  LandmarkDetectorOptions o;
+  o.model_path = test::landmark_model().string();
+  const LandmarkCache landmarks =
+      cached_landmarks(images, list_lfw_images(lfw.string()), default_landmark_cache_path(images), o, 0);
+  const FaceDataset data = make_face_dataset(landmarks, read_kumar_attribute((lfw / "kumar_attributes_subset.tsv").string(), "Smiling"),
+                                             read_expressions((lfw / "expressions.csv").string()));
+  FaceEvaluationSettings settings;
+  settings.repeats = 1;
+  settings.fractions = {0.9};
+  const FaceEvaluationRow row = evaluate_face_model(data, FaceModelTrainer{}, settings).identity_split.at(0);
+  EXPECT_GE(row.model.attribute_05, 0.92);
+  EXPECT_GE(row.model.attribute_10, 0.97);
+  EXPECT_GE(row.model.expression, 0.965);
+  EXPECT_GE(row.model.attribute_05, row.baseline.attribute_05);
+  EXPECT_GE(row.model.attribute_10, row.baseline.attribute_10);
+  EXPECT_GE(row.model.expression, row.baseline.expression);
+  std::printf("identity-disjoint, one split, 90 %%: %.2f / %.2f / %.2f %% (ridge %.2f / %.2f / %.2f %%)\n",
+              100 * row.model.attribute_05, 100 * row.model.attribute_10, 100 * row.model.expression,
+              100 * row.baseline.attribute_05, 100 * row.baseline.attribute_10, 100 * row.baseline.expression);
 }
 
 }  // namespace

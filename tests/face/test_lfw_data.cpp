@@ -146,7 +146,7 @@ TEST_F(LfwFiles, CacheKeepsEachFacesMouthCrop) {
   }
 }
 
-// An older cache (found faces without mouth crops, e.g. a version-1 file) gets its crops
+// An older cache (found faces without mouth crops, e.g. written before crops existed) gets its crops
 // from the images, with a note first and no detection (no landmark model is needed).
 TEST_F(LfwFiles, AnOldCacheGetsItsMouthCropsAdded) {
   std::vector<double> teeth;
@@ -164,10 +164,12 @@ TEST_F(LfwFiles, AnOldCacheGetsItsMouthCropsAdded) {
   cache.detector = describe_detector(options);
   const std::string path = (dir / "old.yml").string();
   save_landmark_cache(path, cache);
-  {  // the same records as a version-1 file, which never had crops
+  {  // the same records as a cache written before crops existed: no crop fields at all
     std::ifstream in(path);
     std::string text((std::istreambuf_iterator<char>(in)), {});
-    text.replace(text.find("version: 2"), 10, "version: 1");
+    const auto from = text.find("appearance_layout:"), to = text.find("end_of_model:");
+    ASSERT_NE(from, std::string::npos);
+    text.erase(from, to - from);
     std::ofstream(dir / "v1.yml") << text;
     EXPECT_EQ(load_landmark_cache((dir / "v1.yml").string()).found_count(), 3u);
   }

@@ -40,9 +40,9 @@ LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::
 // cv::FileStorage file (landmarks as numbers, each mouth crop as one base64 string),
 // written atomically.
 void save_landmark_cache(const std::string& path, const LandmarkCache& cache);
-// Throws ModelFormatError naming the file on a bad cache. A version-1 cache (from before
-// mouth crops) or one whose crops have another mouth_appearance_layout() loads with empty
-// mouth_patch fields.
+// Throws ModelFormatError naming the file on a bad cache. A cache from before mouth crops
+// (no `patches`) or one whose crops have another mouth_appearance_layout() loads with
+// empty mouth_patch fields.
 LandmarkCache load_landmark_cache(const std::string& path);
 
 // $XDG_CACHE_HOME/emotune (else ~/.cache/emotune, else the temp dir) /

@@ -1,7 +1,7 @@
 #pragma once
 // The mouth's appearance, for rankers that look at pixels as well as landmarks: an aligned
 // grey crop of the mouth (small enough to cache for a whole data set) and a descriptor of it.
-// Free functions; nothing is shared between calls, so they may run on many threads at once.
+// Free functions; they may run on many threads at once.
 #include <opencv2/core.hpp>
 
 #include "emotune/core/types.h"
