@@ -84,6 +84,38 @@ Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const
   return positions;
 }
 
+// The weight decay of `candidates` with the least squared motion-vector error over
+// `folds` class-stratified folds (strengths -> vectors), trying every (candidate, fold)
+// in parallel.
+double cross_validated_weight_decay(const emotune::MlpRegressorTrainer& base, const std::vector<double>& candidates,
+                                    int folds, const Vector& strengths, const Matrix& vectors,
+                                    const std::vector<int>& levels) {
+  std::vector<int> fold(levels.size());
+  std::map<int, int> seen;
+  for (std::size_t i = 0; i < levels.size(); ++i) fold[i] = seen[levels[i]]++ % folds;
+  std::vector<double> error(candidates.size() * folds, 0.0);
+  emotune::parallel_for(error.size(), 0, [&](std::size_t task) {
+    const int f = static_cast<int>(task % folds);
+    std::vector<Eigen::Index> in, out;
+    for (std::size_t i = 0; i < fold.size(); ++i) (fold[i] == f ? out : in).push_back(static_cast<Eigen::Index>(i));
+    if (in.size() < 2 || out.empty()) return;
+    Vector s(static_cast<Eigen::Index>(in.size()));
+    Matrix Y(s.size(), vectors.cols());
+    for (std::size_t i = 0; i < in.size(); ++i) s[i] = strengths[in[i]], Y.row(i) = vectors.row(in[i]);
+    emotune::MlpRegressorTrainer trainer = base;
+    trainer.weight_decay = candidates[task / folds];
+    const emotune::StrengthRegressor regressor = trainer.train(s, Y);
+    for (Eigen::Index i : out) error[task] += (regressor.predict(strengths[i]) - vectors.row(i).transpose()).squaredNorm();
+  });
+  std::size_t best = 0;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    double sum = 0, best_sum = 0;
+    for (int f = 0; f < folds; ++f) sum += error[c * folds + f], best_sum += error[best * folds + f];
+    if (sum < best_sum) best = c;
+  }
+  return candidates[best];
+}
+
 std::vector<int> levels_of(const std::vector<Take>& takes, const EmotionScale& scale) {
   std::vector<int> levels;
   for (const auto& t : takes) levels.push_back(scale.level(t.style));
@@ -334,7 +366,11 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.use_pca = pca_components > 0;
   model.ranker_input = ranker_input;
   const auto ranker_start = std::chrono::steady_clock::now();
-  model.pca = fit_pca(features, ranked);
+  // The PCA shapes the regressor's output: fitted on the action's own takes, unless a pooled
+  // ranker scores motion vectors, which then need one basis for every action (a basis
+  // fitted on all actions spends its components on how they differ: held-out synthesis
+  // of run 28.7 cm against 21.1 with its own).
+  model.pca = fit_pca(features, ranker_input == RankerInput::Statistics ? own : ranked);
   const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
   MotionModelTrainer resolved = *this;
   if (ranker_scope != "pooled") resolved.ranker_scaling = RankerScaling::Global;
@@ -371,7 +407,14 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.min_training_strength = strengths.minCoeff();
   model.max_training_strength = strengths.maxCoeff();
   const auto regressor_start = std::chrono::steady_clock::now();
-  model.regressor = emotune::train_strength_regressor(strengths, own_vectors, regressor, min_samples_for_mlp);
+  emotune::MlpRegressorTrainer mlp = regressor;
+  if (!weight_decays.empty() && static_cast<int>(own.size()) >= min_samples_for_mlp) {
+    std::vector<int> own_levels;
+    for (int i : own) own_levels.push_back(all_levels[i]);
+    mlp.weight_decay =
+        cross_validated_weight_decay(regressor, weight_decays, regressor_folds, strengths, own_vectors, own_levels);
+  }
+  model.regressor = emotune::train_strength_regressor(strengths, own_vectors, mlp, min_samples_for_mlp);
   if (times)
     times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
 

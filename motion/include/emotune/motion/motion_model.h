@@ -89,6 +89,14 @@ struct MotionModelTrainer {
   // action and synthesized motions fly off (measured: held-out DTW error 2-10x worse).
   emotune::MlpRegressorTrainer regressor = regularized_mlp();
   int min_samples_for_mlp = 12;
+  // The MLP's weight decay: the one of these with the least motion-vector error over
+  // `regressor_folds` folds of the action's takes (stratified by class; the ranker's
+  // strengths as they are). How much an action's within-class strengths say about its
+  // motion differs: a pooled ranker spreads them more, and an MLP at weight decay 1 then
+  // fits that spread (held-out synthesis of run 27 cm against 21 for the class mean).
+  // Empty: regressor.weight_decay as is.
+  std::vector<double> weight_decays = {1, 3, 10, 30};
+  int regressor_folds = 5;
   static emotune::MlpRegressorTrainer regularized_mlp() {
     emotune::MlpRegressorTrainer t;
     t.weight_decay = 1.0;
