@@ -143,12 +143,14 @@ double FaceEditor::verified_change(int face, const Landmarks& moved) const {
 }
 
 // The re-fitted change is a jumpy, roughly linear function of the gain (the predictor's
-// regression trees respond in steps): fit achieved = k * g by least squares through the
-// origin (an unwarped face re-fits to itself) over the gains tried so far, try delta / k
-// next, and keep the tried gain whose verified change came closest: what the editor
-// returns is always a gain it has checked.
+// regression trees respond in steps): from first_gain, fit achieved = k * g by least
+// squares through the origin (an unwarped face re-fits to itself) over the gains tried so
+// far, try delta / k next, and keep the tried gain whose verified change came closest:
+// what the editor returns is always a gain it has checked. A face that falls short even
+// at max_gain costs one re-fit.
 double FaceEditor::calibrate(int face, double delta) const {
-  double sum_ag = 0, sum_gg = 0, g = 1.0, best_gain = 1.0, best_error = std::numeric_limits<double>::infinity();
+  double sum_ag = 0, sum_gg = 0, g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
+  double best_gain = g, best_error = std::numeric_limits<double>::infinity();
   for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
     double a;
     try {

@@ -25,20 +25,76 @@ const char* const kHowToGet =
     "install the Debian package libdlib-data (apt-get install libdlib-data), or point "
     "--landmarks / $EMOTUNE_LANDMARKS at dlib's shape_predictor_68_face_landmarks.dat";
 
-std::shared_ptr<const dlib::shape_predictor> load_predictor(const std::string& path) {
+// dlib's shape_predictor, read from its file and evaluated here (hand-written because
+// dlib's loop waits on each of its 7,500 scattered leaf reads, 3.6 ms per face on this
+// machine, and rounds the landmarks to whole pixels): the same cascade, the trees walked
+// first and their leaves summed with the next ones prefetched, sub-pixel results.
+struct ShapePredictor {
+  dlib::matrix<float, 0, 1> initial_shape;
+  std::vector<std::vector<dlib::impl::regression_tree>> forests;
+  std::vector<std::vector<unsigned long>> anchor_idx;
+  std::vector<std::vector<dlib::vector<float, 2>>> deltas;
+
+  std::size_t num_parts() const { return static_cast<std::size_t>(initial_shape.size() / 2); }
+
+  Landmarks operator()(const dlib::cv_image<unsigned char>& image, const dlib::rectangle& rect) const {
+    dlib::matrix<float, 0, 1> shape = initial_shape;
+    std::vector<float> pixels;
+    std::vector<const float*> leaves;
+    const long values = shape.size();
+    for (std::size_t level = 0; level < forests.size(); ++level) {
+      dlib::impl::extract_feature_pixel_values(image, rect, shape, initial_shape, anchor_idx[level], deltas[level],
+                                               pixels);
+      const std::vector<dlib::impl::regression_tree>& forest = forests[level];
+      leaves.resize(forest.size());
+      for (std::size_t t = 0; t < forest.size(); ++t) {
+        if (t + 4 < forest.size()) {
+          const auto& ahead = forest[t + 4].splits;
+          const char* bytes = reinterpret_cast<const char*>(ahead.data());
+          for (std::size_t b = 0; b < ahead.size() * sizeof(ahead[0]); b += 64) __builtin_prefetch(bytes + b);
+        }
+        const auto& splits = forest[t].splits;
+        std::size_t node = 0;
+        while (node < splits.size())
+          node = pixels[splits[node].idx1] - pixels[splits[node].idx2] > splits[node].thresh ? 2 * node + 1
+                                                                                                : 2 * node + 2;
+        leaves[t] = &forest[t].leaf_values[node - splits.size()](0);
+        for (long k = 0; k < values; k += 16) __builtin_prefetch(leaves[t] + k);
+      }
+      float* out = &shape(0);
+      for (const float* leaf : leaves)
+        for (long k = 0; k < values; ++k) out[k] += leaf[k];
+    }
+    const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(rect);
+    Landmarks landmarks;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const dlib::vector<double, 2> p = to_image(dlib::impl::location(shape, static_cast<unsigned long>(i)));
+      landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+    return landmarks;
+  }
+};
+
+std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw LandmarkModelError("landmark model '" + path + "' not found: " + kHowToGet);
-  auto predictor = std::make_shared<dlib::shape_predictor>();
+  auto predictor = std::make_shared<ShapePredictor>();
   try {
-    dlib::deserialize(path) >> *predictor;
+    int version = 0;  // the layout of dlib's deserialize(shape_predictor&)
+    dlib::deserialize(path) >> version >> predictor->initial_shape >> predictor->forests >> predictor->anchor_idx >>
+        predictor->deltas;
+    if (version != 1) throw dlib::serialization_error("unexpected shape_predictor version " + std::to_string(version));
+    if (predictor->forests.size() != predictor->anchor_idx.size() ||
+        predictor->forests.size() != predictor->deltas.size())
+      throw dlib::serialization_error("inconsistent cascade levels");
   } catch (const std::exception& e) {
     throw LandmarkModelError("landmark model '" + path + "' is not a readable dlib shape predictor (" +
                              e.what() + "): " + kHowToGet);
   }
-  if (predictor->num_parts() != static_cast<unsigned long>(kLandmarkCount))
-    throw LandmarkModelError("landmark model '" + path + "' predicts " +
-                             std::to_string(predictor->num_parts()) + " points, not 68: " + kHowToGet);
+  if (predictor->num_parts() != static_cast<std::size_t>(kLandmarkCount))
+    throw LandmarkModelError("landmark model '" + path + "' predicts " + std::to_string(predictor->num_parts()) +
+                             " points, not 68: " + kHowToGet);
   return predictor;
 }
 
@@ -57,15 +113,13 @@ cv::Mat to_grey(const cv::Mat& image) {
   return grey.isContinuous() ? grey : grey.clone();
 }
 
-Landmarks fit_grey(const dlib::shape_predictor& predictor, const cv::Mat& grey, const cv::Rect& box,
+Landmarks fit_grey(const ShapePredictor& predictor, const cv::Mat& grey, const cv::Rect& box,
                    cv::Point origin = {0, 0}) {
   const dlib::cv_image<unsigned char> img(grey);
   const dlib::rectangle rect(box.x - origin.x, box.y - origin.y, box.x - origin.x + box.width - 1,
                              box.y - origin.y + box.height - 1);
-  const dlib::full_object_detection shape = predictor(img, rect);
-  Landmarks out;
-  for (int i = 0; i < kLandmarkCount; ++i)
-    out[i] = cv::Point2f(static_cast<float>(shape.part(i).x() + origin.x), static_cast<float>(shape.part(i).y() + origin.y));
+  Landmarks out = predictor(img, rect);
+  for (cv::Point2f& p : out) p += cv::Point2f(static_cast<float>(origin.x), static_cast<float>(origin.y));
   return out;
 }
 
@@ -74,7 +128,7 @@ Landmarks fit_grey(const dlib::shape_predictor& predictor, const cv::Mat& grey, 
 struct LandmarkDetector::Impl {
   LandmarkDetectorOptions options;
   std::string model_path;
-  std::shared_ptr<const dlib::shape_predictor> predictor;
+  std::shared_ptr<const ShapePredictor> predictor;
   // Built on the first detect(): copies that only fit() (FaceEditor's verifier) stay cheap.
   std::unique_ptr<dlib::frontal_face_detector> detector;
 };

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <thread>
 
+#include <dlib/image_processing.h>
+#include <dlib/opencv/cv_image.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -122,6 +124,28 @@ TEST_F(Detector, FitOnTheFoundBoxGivesTheFoundLandmarksOnAnyCanvas) {
   const Landmarks moved = detector_->fit(canvas, faces[0].box + at);
   for (int i = 0; i < kLandmarkCount; ++i)
     EXPECT_LT(cv::norm(moved[i] - (faces[0].landmarks[i] + cv::Point2f(at))), 1e-3) << "landmark " << i;
+}
+
+TEST_F(Detector, SubPixelLandmarksRoundToDlibsOwn) {
+  // The detector evaluates dlib's cascade itself (faster, keeping the fractions): rounded,
+  // its landmarks are dlib::shape_predictor's.
+  dlib::shape_predictor reference;
+  dlib::deserialize(detector_->model_path()) >> reference;
+  cv::Mat grey;
+  cv::cvtColor(lfw_face(), grey, cv::COLOR_BGR2GRAY);
+  const auto faces = detector_->detect(grey);
+  ASSERT_EQ(faces.size(), 1u);
+  const cv::Rect& b = faces[0].box;
+  const dlib::full_object_detection shape =
+      reference(dlib::cv_image<unsigned char>(grey), dlib::rectangle(b.x, b.y, b.x + b.width - 1, b.y + b.height - 1));
+  int fractional = 0;
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    const cv::Point2f p = faces[0].landmarks[i];
+    EXPECT_LE(std::abs(p.x - shape.part(i).x()), 0.5f + 1e-3f) << "landmark " << i;
+    EXPECT_LE(std::abs(p.y - shape.part(i).y()), 0.5f + 1e-3f) << "landmark " << i;
+    fractional += p.x != std::round(p.x);
+  }
+  EXPECT_GT(fractional, 30);
 }
 
 TEST_F(Detector, NoFaceAndWrongTypes) {

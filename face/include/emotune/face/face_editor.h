@@ -56,6 +56,7 @@ struct EditCalibration {
   double tolerance = 0.1;   // stop when a gain's |achieved - delta| <= tolerance * |delta|
   int max_steps = 4;        // re-fits per node at most
   double max_gain = 2.0;    // the largest factor on the model's displacement (more looks wrong)
+  double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
   std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};  // sorted, non-zero
 };
 
