@@ -46,9 +46,11 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
       choice.per_action_accuracy = per_action / n;
       choice.pooled_accuracy = pooled / n;
     }
-    // Per action only when it was measured on every action and ordered more pairs.
+    // Per action when it was measured on every action and ordered at least as many pairs:
+    // on ties its strengths suit the action's own regressor better (held-out synthesis on
+    // bandai2-energy, docs/EVALUATION.md).
     const bool every_action = n == static_cast<int>(actions.size());
-    choice.scope = every_action && choice.per_action_accuracy > choice.pooled_accuracy ? "per-action" : "pooled";
+    choice.scope = every_action && choice.per_action_accuracy >= choice.pooled_accuracy ? "per-action" : "pooled";
     for (const auto& action : actions) {
       std::vector<int> ranker_takes;
       for (int i : on_scale)

@@ -5,9 +5,9 @@
 // The ranker is per action or pooled over actions, whichever orders more held-out pairs
 // on half splits (mean over 3 seeds, the trainer's PCA and settings); per action needs
 // every action to have two takes in every class (else it cannot be measured, and a
-// ranker on one take per class is no ranker): otherwise, and on ties, pooled. A pooled
-// ranker's RankerScaling, when Chosen, is chosen once per scale by leave-one-action-out
-// over the scale's takes (choose_ranker_scaling).
+// ranker on one take per class is no ranker): otherwise pooled. Ties go to per-action.
+// A pooled ranker's RankerScaling, when Chosen, is chosen once per scale by
+// leave-one-action-out over the scale's takes (choose_ranker_scaling).
 #include <string>
 #include <vector>
 
