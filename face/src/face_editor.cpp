@@ -126,11 +126,10 @@ double FaceEditor::verified_change(int face, const Landmarks& moved) const {
   const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
   const cv::Rect bounds(0, 0, detection_.cols, detection_.rows);
   FaceWarp warp = landmark_warp(f.detected.landmarks, moved, detection_.size());
-  // Only the neighbourhood of the face is warped, re-fitted and scored (fit reads at most
-  // one box size around the box; the score is the same for shifted landmarks and pixels).
+  // Only the neighbourhood of the face is warped, re-fitted and scored (the score is the
+  // same for shifted landmarks and pixels).
   const cv::Rect& box = f.detected.box;
-  const cv::Rect crop =
-      (warp.region | cv::Rect(box.x - box.width, box.y - box.height, 3 * box.width, 3 * box.height)) & bounds;
+  const cv::Rect crop = (warp.region | fit_neighbourhood(box)) & bounds;
   const cv::Point2f origin(static_cast<float>(crop.x), static_cast<float>(crop.y));
   warp.region -= crop.tl();
   for (auto* points : {&warp.source, &warp.target})

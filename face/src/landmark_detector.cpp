@@ -13,6 +13,10 @@
 
 namespace emotune {
 
+cv::Rect fit_neighbourhood(const cv::Rect& box) {
+  return {box.x - box.width / 2, box.y - box.height / 2, 2 * box.width, 2 * box.height};
+}
+
 std::string resolve_landmark_model_path(const std::string& model_path) {
   if (!model_path.empty()) return model_path;
   if (const char* env = std::getenv("EMOTUNE_LANDMARKS"); env && *env) return env;
@@ -160,10 +164,7 @@ const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_-
 const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
 
 Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
-  // Only the box grown by its size on every side is converted: the predictor samples
-  // pixels near the face, and a 12 MP photo need not be turned grey for one face.
-  const cv::Rect around = cv::Rect(box.x - box.width, box.y - box.height, 3 * box.width, 3 * box.height) &
-                          cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect around = fit_neighbourhood(box) & cv::Rect(0, 0, image.cols, image.rows);
   if (around.empty()) return fit_grey(*impl_->predictor, to_grey(image), box);
   return fit_grey(*impl_->predictor, to_grey(image(around)), box, around.tl());
 }

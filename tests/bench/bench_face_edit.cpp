@@ -51,21 +51,53 @@ ScaledSample scaled_sample(double megapixels) {
   return s;
 }
 
+// The editor of a scaled sample: closed loop when the landmark model is there (the
+// detector's fit verifies edits), else open loop.
+FaceEditor sample_editor(ScaledSample s) {
+  if (test::landmark_model().empty()) return FaceEditor(std::move(s.photo), bench_model(), {s.face});
+  static const LandmarkDetector verifier;
+  s.face.landmarks = verifier.fit(s.photo.pixels, s.face.box);  // the predictor's own landmarks
+  return FaceEditor(std::move(s.photo), bench_model(), {s.face}, verifier);
+}
+
+// A slider update once the gains of its nodes are calibrated (the first visit to a node
+// costs BM_CalibrateNode once).
 void BM_SliderUpdate(benchmark::State& state) {
   cv::setNumThreads(1);
-  ScaledSample s = scaled_sample(static_cast<double>(state.range(0)));
-  const FaceEditor editor(std::move(s.photo), bench_model(), {s.face});
+  const FaceEditor editor = sample_editor(scaled_sample(static_cast<double>(state.range(0))));
   double delta = 0.5;
   cv::Mat preview;  // reused between updates, as a GUI keeps its preview buffer
+  editor.render_into({1.0}, preview);
   editor.render_into({delta}, preview);
   for (auto _ : state) {
     delta = delta == 0.5 ? 1.0 : 0.5;  // a slider moving between two values
     editor.render_into({delta}, preview);
     benchmark::DoNotOptimize(preview.data);
   }
-  state.SetLabel(std::to_string(editor.photo().pixels.cols) + "x" + std::to_string(editor.photo().pixels.rows));
+  state.SetLabel(std::to_string(editor.photo().pixels.cols) + "x" + std::to_string(editor.photo().pixels.rows) +
+                 (editor.can_verify() ? ", closed loop" : ", open loop (no landmark model)"));
 }
 BENCHMARK(BM_SliderUpdate)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Calibrating one node of a face's gain curve (a fresh editor each time; its
+// construction is not timed). Counter: the gain found.
+void BM_CalibrateNode(benchmark::State& state) {
+  cv::setNumThreads(1);
+  if (test::landmark_model().empty()) {
+    state.SkipWithError("SKIPPED: needs the dlib landmark model");
+    return;
+  }
+  const ScaledSample s = scaled_sample(static_cast<double>(state.range(0)));
+  double gain = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const FaceEditor editor = sample_editor(s);
+    state.ResumeTiming();
+    gain = editor.gain(0, 1.0);
+  }
+  state.counters["gain"] = gain;
+}
+BENCHMARK(BM_CalibrateNode)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The coarse flow alone, per interpolator, on the 1 MP sample; counters: the flow's error
 // at the moved points (pixels) and its smallest Jacobian determinant.
@@ -115,6 +147,7 @@ void BM_EditLfwPhoto(benchmark::State& state) {
     return;
   }
   LandmarkDetector detector;
+  detector.detect(read_photo(photo).pixels);  // builds the HOG detector (start-up, not timed)
   const auto model = bench_model();
   for (auto _ : state) {
     const FaceEditor editor = FaceEditor::open(photo, model, detector);
@@ -158,7 +191,7 @@ void BM_LfwStage(benchmark::State& state) {
       case 1: benchmark::DoNotOptimize(detector.detect(photos[k].pixels).size()); break;
       case 2: benchmark::DoNotOptimize(detector.fit(photos[k].pixels, faces[k].box)[0].x); break;
       case 3: {
-        const FaceEditor editor(photos[k], model, {faces[k]});
+        const FaceEditor editor(photos[k], model, {faces[k]}, detector);
         benchmark::DoNotOptimize(editor.render(1.0).data);
         break;
       }

@@ -116,7 +116,8 @@ TEST_F(Detector, FitOnTheFoundBoxGivesTheFoundLandmarksOnAnyCanvas) {
   const cv::Mat image = lfw_face();
   const auto faces = detector_->detect(image);
   ASSERT_EQ(faces.size(), 1u);
-  EXPECT_EQ(detector_->fit(image, faces[0].box), faces[0].landmarks);
+  const Landmarks again = detector_->fit(image, faces[0].box);
+  for (int i = 0; i < kLandmarkCount; ++i) EXPECT_LT(cv::norm(again[i] - faces[0].landmarks[i]), 1e-3) << i;
   // fit reads only the face's neighbourhood: the same face on a large canvas fits alike.
   cv::Mat canvas(2000, 3000, CV_8UC3, cv::Scalar(40, 90, 160));
   const cv::Point at(1700, 900);

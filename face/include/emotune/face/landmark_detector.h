@@ -39,6 +39,10 @@ struct LandmarkDetectorOptions {
 inline constexpr const char* kDefaultLandmarkModel =
     "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
+// The pixels LandmarkDetector::fit reads for a face box: the box grown by half its size
+// on every side (the 68-point predictor samples near the face; may reach past the border).
+cv::Rect fit_neighbourhood(const cv::Rect& box);
+
 // The model path the options mean: options.model_path, else $EMOTUNE_LANDMARKS, else
 // kDefaultLandmarkModel. Does not check that the file exists.
 std::string resolve_landmark_model_path(const std::string& model_path);
@@ -66,8 +70,8 @@ class LandmarkDetector {
   std::vector<DetectedFace> detect(const cv::Mat& image);
 
   // The shape predictor alone on a given face box (what detect() runs after the HOG
-  // detector), at full resolution. Same image types. Reads only the pixels within one box
-  // size around the box, so its cost does not grow with the photo.
+  // detector), at full resolution. Same image types. Reads only the pixels within
+  // fit_neighbourhood(box), so its cost does not grow with the photo.
   Landmarks fit(const cv::Mat& image, const cv::Rect& box) const;
 
   const LandmarkDetectorOptions& options() const;
