@@ -121,7 +121,7 @@ struct DataOptions {
         ->capture_default_str();
     cmd.add_option("--cache", cache, "landmark cache file (default: $XDG_CACHE_HOME/emotune/landmarks-<hash>.yml)");
     cmd.add_option("--landmarks", landmarks, "dlib 68-point model (default: $EMOTUNE_LANDMARKS or libdlib-data's)");
-    cmd.add_option("--jobs", jobs, "threads for landmark extraction (0: all cores)")->capture_default_str();
+    cmd.add_option("--jobs", jobs, "threads for landmark extraction and training (0: all cores)")->capture_default_str();
   }
 
   bool uses_expressions() const { return sources != "attribute" && attribute == "Smiling"; }
@@ -134,6 +134,7 @@ struct DataOptions {
     t.ranker.C = ranker_c;
     t.max_pairs = max_pairs;
     t.appearance_components = appearance_components;
+    t.jobs = jobs;
     t.cluster_statistics = zscores == "cluster";
     return t;
   }

@@ -44,8 +44,9 @@ FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_m
 // global (n_k = the cluster's training faces). cluster_prior = 0 trains each cluster alone
 // (the paper); infinity gives every cluster the global ranker (clusters then only set the
 // z-score statistics and the regressors). With appearance_components > 0 the rankers
-// also read that many principal components of the mouth descriptors (PCA fitted on the
-// training faces); the regressors always map to the 98 geometric features.
+// also read that many principal components of the mouth descriptors (PCA fitted on
+// evenly spaced training faces, at least appearance_pca_faces of them when there are
+// that many); the regressors always map to the 98 geometric features.
 struct FaceModelTrainer {
   std::string attribute = "happiness";
   PoseClusterTrainer clustering;
@@ -57,9 +58,11 @@ struct FaceModelTrainer {
   std::size_t max_pairs = 1500000;
   double cluster_prior = 1000.0;
   int appearance_components = 12;
+  int appearance_pca_faces = 3000;  // the appearance PCA is fitted on about this many training faces
   bool cluster_statistics = false;  // z-scores over all training faces (true: the cluster's faces only)
   MlpRegressorTrainer regressor;
   std::uint64_t seed = 1;
+  int jobs = 0;  // threads for the per-cluster rankers and regressors (0: all cores); same result for any
 
   // rows: the faces of `data` to train on (all when empty). Throws InvalidArgument when
   // there are no training pairs, or appearance_components > 0 and `data` has no mouths.
