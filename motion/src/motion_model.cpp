@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "emotune/core/model_io.h"
 #include "emotune/core/pairs.h"
@@ -148,6 +149,15 @@ const char* ranker_scaling_name(RankerScaling scaling) {
   return "";
 }
 
+namespace {
+// Column means and (population) standard deviations, 1 for a constant column.
+std::pair<Vector, Vector> column_mean_and_scale(const Matrix& rows) {
+  const Vector mean = rows.colwise().mean().transpose();
+  const Vector sd = ((rows.rowwise() - mean.transpose()).colwise().squaredNorm() / rows.rows()).cwiseSqrt().transpose();
+  return {mean, sd.unaryExpr([](double x) { return x > 1e-12 ? x : 1.0; })};
+}
+}  // namespace
+
 void ActionScales::fit(const Matrix& rows, const std::vector<std::string>& actions) {
   std::map<std::string, std::vector<Eigen::Index>> members;
   for (std::size_t i = 0; i < actions.size(); ++i)
@@ -155,10 +165,7 @@ void ActionScales::fit(const Matrix& rows, const std::vector<std::string>& actio
   for (const auto& [action, idx] : members) {
     Matrix own(static_cast<Eigen::Index>(idx.size()), rows.cols());
     for (std::size_t k = 0; k < idx.size(); ++k) own.row(k) = rows.row(idx[k]);
-    const Vector m = own.colwise().mean().transpose();
-    const Vector sd = ((own.rowwise() - m.transpose()).colwise().squaredNorm() / own.rows()).cwiseSqrt().transpose();
-    mean[action] = m;
-    scale[action] = sd.unaryExpr([](double x) { return x > 1e-12 ? x : 1.0; });
+    std::tie(mean[action], scale[action]) = column_mean_and_scale(own);
   }
 }
 
@@ -330,9 +337,7 @@ emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, co
   trainer.C = ranker_C;
   // Standardized columns, so the margin weighs every component alike; the scaling is
   // folded back into the weights.
-  const Vector mean = vectors.colwise().mean().transpose();
-  Vector scale = ((vectors.rowwise() - mean.transpose()).colwise().squaredNorm() / vectors.rows()).cwiseSqrt().transpose();
-  scale = scale.unaryExpr([](double x) { return x > 1e-12 ? x : 1.0; });
+  const auto [mean, scale] = column_mean_and_scale(vectors);
   const Matrix Z = (vectors.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array();
   emotune::LinearRanker ranker = trainer.train(Z, pairs);
   ranker.weights = ranker.weights.cwiseQuotient(scale);
