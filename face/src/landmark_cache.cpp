@@ -103,9 +103,11 @@ std::string describe_detector(const LandmarkDetectorOptions& o) {
   const std::string model = resolve_landmark_model_path(o.model_path);
   std::error_code ec;
   const auto size = fs::file_size(model, ec);
+  // "fit 2": the shape predictor's sub-pixel evaluation (654f4df); caches of the whole-pixel
+  // one before it hold other landmarks and are extracted again.
   return fs::path(model).filename().string() + " size " + std::to_string(ec ? 0 : size) +
          " working_size " + std::to_string(o.working_size) + " upsample " + std::to_string(o.upsample) +
-         " whole_image_face " + std::to_string(o.whole_image_face);
+         " whole_image_face " + std::to_string(o.whole_image_face) + " fit 2";
 }
 
 LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,

@@ -27,7 +27,7 @@ struct LandmarkCache {
 };
 
 // What a detector with these options means for a cache key (model file name and size,
-// options). Needs no loaded model.
+// options, and the version of the landmark fit). Needs no loaded model.
 std::string describe_detector(const LandmarkDetectorOptions& options);
 
 // Detects the face nearest the image centre in each <root>/<file> on `jobs` threads (one
