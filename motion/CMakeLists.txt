@@ -16,6 +16,7 @@ add_library(emotune_motion
   src/motion_features.cpp
   src/emotion_scale.cpp
   src/motion_dataset.cpp
+  src/action_scales.cpp
   src/motion_model.cpp
   src/motion_library.cpp
   src/dynamic_time_warping.cpp

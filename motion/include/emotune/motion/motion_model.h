@@ -2,13 +2,13 @@
 // MotionModel: one (action, emotion) pair. A ranker scores a motion's emotion strength, a
 // regressor maps a strength back to a motion vector, and synthesis turns that vector into
 // frames on the source skeleton (paper section 4). MotionModelTrainer holds the settings.
-#include <map>
 #include <string>
 #include <vector>
 
 #include "emotune/core/pca.h"
 #include "emotune/core/rank_svm.h"
 #include "emotune/core/strength_regressor.h"
+#include "emotune/motion/action_scales.h"
 #include "emotune/motion/emotion_scale.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_dataset.h"
@@ -28,17 +28,6 @@ const char* ranker_input_name(RankerInput input);  // "motion vector", ...
 // pairs leaving one training action out at a time (measured on the training takes only).
 enum class RankerScaling { Global, PerActionZScore, Chosen };
 const char* ranker_scaling_name(RankerScaling scaling);  // "global", ...
-
-// Column mean and standard deviation of ranker inputs, per action, from that action's rows
-// (no labels used).
-struct ActionScales {
-  std::map<std::string, Vector> mean, scale;  // scale: the std, 1 for a constant column
-  // Learns every action of `rows` (actions[i] is the action of row i) not learnt yet.
-  void fit(const Matrix& rows, const std::vector<std::string>& actions);
-  // Rows z-scored by their action's mean and scale; throws std::invalid_argument for an
-  // action not learnt.
-  Matrix apply(const Matrix& rows, const std::vector<std::string>& actions) const;
-};
 
 inline constexpr double kMinStrength = -0.5;
 inline constexpr double kMaxStrength = 1.5;
@@ -127,12 +116,14 @@ struct MotionModelTrainer {
   emotune::LinearRanker train_ranker(const Matrix& vectors, const std::vector<int>& levels,
                                      double pair_fraction = 1.0, std::uint64_t seed = 1) const;
 
-  // The model for `action`: PCA and ranker trained on `ranker_takes` (the action's takes
-  // for a per-action ranker, all actions' for a pooled one), the regressor on the action's
-  // takes. A per-action z-scored pooled ranker keeps its weights divided by the action's
-  // scales (the mean shift cancels in the strength units). Chosen is resolved on
-  // `ranker_takes` (choose_ranker_scaling); a per-action ranker is always Global. Throws std::invalid_argument when the action lacks the neutral or the
-  // strongest class of `scale`.
+  // The model for `action`: ranker trained on `ranker_takes` (the action's takes for a
+  // per-action ranker, all actions' for a pooled one), PCA on the action's takes (on
+  // `ranker_takes` when the ranker scores motion vectors, which then share one basis),
+  // the regressor on the action's takes. A per-action z-scored pooled ranker keeps its
+  // weights divided by the action's scales (the mean shift cancels in the strength
+  // units). Chosen is resolved on `ranker_takes` (choose_ranker_scaling); a per-action
+  // ranker is always Global. Throws std::invalid_argument when the action lacks the
+  // neutral or the strongest class of `scale`.
   // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor.
   struct Times {
     double ranker = 0.0, regressor = 0.0;
