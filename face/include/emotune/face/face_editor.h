@@ -48,8 +48,8 @@ struct EditorFace {
 };
 
 // How the closed loop picks a face's gain for a change `delta`. Deltas on `nodes` are
-// calibrated exactly (a few secant steps, each a warp of the face region, a re-fit and a
-// re-score); between nodes the gain is interpolated linearly, beyond the outer nodes the
+// calibrated exactly (a few re-fits, each a warp of the face's neighbourhood, the shape
+// predictor in its box and a re-score; docs/editing.md "Closed loop"); between nodes the gain is interpolated linearly, beyond the outer nodes the
 // outer gain is kept, so a slider calibrates each node once and then only interpolates.
 struct EditCalibration {
   bool enabled = true;      // false: open loop (gain 1, the model's displacement as it is)
@@ -57,7 +57,9 @@ struct EditCalibration {
   int max_steps = 4;        // re-fits per node at most
   double max_gain = 2.0;    // the largest factor on the model's displacement (more looks wrong)
   double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
-  std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};  // sorted, non-zero
+  // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
+  // exactly (and cached).
+  std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
 };
 
 class FaceEditor {
