@@ -232,7 +232,8 @@ FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, 
     r.gain[d] = editor.gain(0, kEvalDeltas[d]);
     const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
     r.intended[d] = model.score(edited, targeted).strength - before;
-    const DetectedFace* again = same_face(detector.detect(edited), face.detected.box);
+    const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it
+    const DetectedFace* again = same_face(found, face.detected.box);
     if (!again) return r;  // lost: the face is left out of the figures (counted below)
     r.achieved[d] = model.score(edited, again->landmarks).strength - before;
     std::vector<double> errors;
