@@ -245,7 +245,7 @@ class AppearanceModelTest : public ::testing::Test {
     delete model_;
     delete train_;
   }
-  // The held-out faces' pictures and their model scores.
+  // The pictures of the faces of `d`.
   static std::vector<cv::Mat> pictures(const TeethData& d) {
     std::vector<cv::Mat> out;
     for (std::size_t i = 0; i < d.cache.records.size(); ++i)
