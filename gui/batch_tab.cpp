@@ -249,7 +249,16 @@ bool BatchTab::start() {
                                   if (self) self->on_progress(int(done), int(total));
                                 }, Qt::QueuedConnection);
                               },
-                              &run->cancel);
+                              &run->cancel,
+                              [self](const BatchItem& item) {
+                                // Failures are listed as they happen, not when the batch ends.
+                                if (item.status != BatchStatus::kFailed) return;
+                                const QString file = QString::fromStdString(item.input.string());
+                                const QString reason = QString::fromStdString(item.reason);
+                                QMetaObject::invokeMethod(self, [self, file, reason] {
+                                  if (self) self->on_failure(file, reason);
+                                }, Qt::QueuedConnection);
+                              });
     } catch (const std::exception& e) {
       run->error = QString::fromLocal8Bit(e.what());
     }
@@ -288,9 +297,7 @@ void BatchTab::on_finished(std::shared_ptr<Run> run) {
     emit finished(0, 0, 0, false);
     return;
   }
-  const BatchReport& report = run->report;
-  for (const BatchItem& item : report.items)
-    if (item.status == BatchStatus::kFailed) on_failure(QString::fromStdString(item.input.string()), QString::fromStdString(item.reason));
+  const BatchReport& report = run->report;  // its failures are listed already (queued before this call)
   const int done = int(report.count(BatchStatus::kDone)), failed = int(report.count(BatchStatus::kFailed)),
             skipped = int(report.count(BatchStatus::kSkipped));
   progress_->setRange(0, std::max<int>(1, int(report.items.size())));

@@ -1,6 +1,7 @@
 #include "emotune/face/batch_editor.h"
 
 #include <algorithm>
+#include <mutex>
 #include <stdexcept>
 
 #include "emotune/face/detector_pool.h"
@@ -129,7 +130,8 @@ void check_batch(const fs::path& input_dir, const fs::path& output_dir, const Ba
 
 BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, const BatchSettings& settings,
                       std::shared_ptr<const FaceModel> model, const LandmarkDetector& detector,
-                      const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+                      const ProgressCallback& progress, const std::atomic<bool>* cancel,
+                      const BatchItemCallback& finished) {
   check_batch(input_dir, output_dir, settings);
   if (!model) throw std::invalid_argument("run_batch: no face model");
   BatchReport report;
@@ -145,12 +147,17 @@ BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, con
   }
   const int jobs = std::max(1, std::min<int>(resolve_jobs(settings.jobs), static_cast<int>(report.items.size())));
   DetectorPool pool(detector, jobs);
+  std::mutex finished_mutex;  // `finished` is never called concurrently
   parallel_for(
       report.items.size(), jobs,
       [&](std::size_t i) {
         BatchItem& item = report.items[i];
         item.reason.clear();
         edit_one(item, settings, model, pool);
+        if (finished) {
+          const std::lock_guard<std::mutex> lock(finished_mutex);
+          finished(item);
+        }
       },
       progress, cancel);
   report.cancelled = cancel && cancel->load();

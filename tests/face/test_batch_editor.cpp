@@ -3,6 +3,7 @@
 // written and no input changed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -95,6 +96,30 @@ TEST_F(BatchEditor, MirrorsFoldersAndReportsEveryPhoto) {
   // Edited, not copied.
   EXPECT_GT(cv::norm(cv::imread((root / "out" / "a.png").string()), cv::imread((root / "in" / "a.png").string()),
                      cv::NORM_INF), 0);
+  fs::remove_all(root);
+}
+
+TEST_F(BatchEditor, ReportsEachPhotoAsItFinishes) {
+  const fs::path root = make_input_folder("finished");
+  BatchSettings settings;
+  settings.recursive = true;
+  settings.jobs = 2;
+  std::vector<BatchItem> finished;  // no lock: run_batch never calls `finished` concurrently
+  const BatchReport report = run_batch(root / "in", root / "out", settings, model, *detector, {}, nullptr,
+                                       [&](const BatchItem& item) { finished.push_back(item); });
+  ASSERT_EQ(finished.size(), report.items.size());
+  for (const BatchItem& item : report.items) {
+    const auto same = std::find_if(finished.begin(), finished.end(),
+                                   [&](const BatchItem& f) { return f.input == item.input; });
+    ASSERT_NE(same, finished.end()) << item.input << " was not reported while the batch ran";
+    EXPECT_EQ(same->status, item.status) << item.input;
+    EXPECT_EQ(same->reason, item.reason) << item.input;
+    EXPECT_EQ(std::count_if(finished.begin(), finished.end(), [&](const BatchItem& f) { return f.input == item.input; }), 1)
+        << item.input << " reported twice";
+  }
+  EXPECT_EQ(std::count_if(finished.begin(), finished.end(),
+                          [](const BatchItem& f) { return f.status == BatchStatus::kFailed; }),
+            2);
   fs::remove_all(root);
 }
 

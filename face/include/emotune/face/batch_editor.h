@@ -9,10 +9,12 @@
 // folder inside the input folder is never read as input; a failing photo is reported with
 // its reason and the batch goes on.
 //
-// Thread safety: run_batch may run on any thread (a GUI worker); it calls `progress` from
-// its worker threads, never concurrently with itself. The model is shared read-only.
+// Thread safety: run_batch may run on any thread (a GUI worker); it calls `progress` and
+// `finished` from its worker threads, never concurrently with themselves. The model is
+// shared read-only.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,14 +67,18 @@ std::vector<std::filesystem::path> list_batch_inputs(const std::filesystem::path
 void check_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
                  const BatchSettings& settings);
 
+// Called once per photo as soon as it is done, skipped or failed (a front end shows
+// failures while the batch still runs); the item is final and equals its report entry.
+using BatchItemCallback = std::function<void(const BatchItem& item)>;
+
 // Runs the batch (check_batch first): creates the output folders, edits this shard's photos
 // on settings.jobs threads with copies of `detector`, and reports every photo. `progress`
 // is called with (items finished, items in this shard). `cancel`, when set, stops new
-// photos from starting; photos in flight finish.
+// photos from starting; photos in flight finish (unstarted ones get no `finished` call).
 BatchReport run_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
                       const BatchSettings& settings, std::shared_ptr<const FaceModel> model,
                       const LandmarkDetector& detector, const ProgressCallback& progress = {},
-                      const std::atomic<bool>* cancel = nullptr);
+                      const std::atomic<bool>* cancel = nullptr, const BatchItemCallback& finished = {});
 
 const char* to_string(BatchStatus status);  // "done", "skipped", "failed"
 
