@@ -76,17 +76,19 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
-  cache_->gains.assign(faces_.size(), {});
+  forget_gains();
 }
+
+void FaceEditor::forget_gains() { cache_->gains.assign(faces_.size(), {}); }
 
 void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
   warp_settings_ = settings;
-  cache_->gains.assign(faces_.size(), {});
+  forget_gains();
 }
 
 void FaceEditor::set_max_shift(double eye_distances) {
   max_shift_ = eye_distances;
-  cache_->gains.assign(faces_.size(), {});
+  forget_gains();
 }
 
 void FaceEditor::set_calibration(const EditCalibration& calibration) {
@@ -94,7 +96,7 @@ void FaceEditor::set_calibration(const EditCalibration& calibration) {
   std::sort(calibration_.nodes.begin(), calibration_.nodes.end());
   calibration_.nodes.erase(std::remove(calibration_.nodes.begin(), calibration_.nodes.end(), 0.0),
                            calibration_.nodes.end());
-  cache_->gains.assign(faces_.size(), {});
+  forget_gains();
 }
 
 Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) const {

@@ -26,8 +26,6 @@ constexpr const char* kCacheFormat = "emotune-landmark-cache";
 // Mouth crops were added as optional fields, so readers from before them still read the
 // landmarks of a newer cache (and a newer reader adds the crops an older cache lacks).
 constexpr int kCacheVersion = 1;
-// Caches marked version 2 (one development build wrote that, with these same fields) are read too.
-constexpr int kReadableCacheVersion = 2;
 // Per record row: found, faces_detected, box x y w h, then 68 x (x, y).
 constexpr int kRecordWidth = 6 + 2 * kLandmarkCount;
 
@@ -165,7 +163,7 @@ void save_landmark_cache(const std::string& path, const LandmarkCache& cache) {
 
 LandmarkCache load_landmark_cache(const std::string& path) {
   LandmarkCache cache;
-  load_model_file(path, kCacheFormat, kReadableCacheVersion, [&](const ModelReader& root, int) {
+  load_model_file(path, kCacheFormat, kCacheVersion, [&](const ModelReader& root, int) {
     cache.detector = root.text("detector");
     const cv::FileNode files = root.child("files").node();
     if (!files.isSeq()) root.fail("files", "expected a sequence of file names");

@@ -136,6 +136,7 @@ class FaceEditor {
     std::vector<std::map<double, double>> gains;  // per face: node -> gain
   };
   void score_faces(std::vector<DetectedFace> faces);
+  void forget_gains();  // the calibrated gains depend on the faces and every setting
   std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
   Landmarks scaled_landmarks(int face, double delta, double gain) const;
   double node_gain(int face, double node) const;
