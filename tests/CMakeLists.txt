@@ -1,8 +1,10 @@
 include(GoogleTest)
 
-# emotune_add_test(NAME SOURCES... LIBS...): one GoogleTest program, each TEST a ctest test.
+# emotune_add_test(NAME SOURCES... LIBS... [LOCK resource]): one GoogleTest program, each
+# TEST a ctest test. LOCK: tests of programs naming the same resource never run at once
+# (ctest -j), e.g. the default LFW landmark cache, which the first of them builds (~2 min).
 function(emotune_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
@@ -11,7 +13,11 @@ function(emotune_add_test name)
     EMOTUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     EMOTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   emotune_target_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(lock)
+  if(ARG_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_LOCK})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${lock})
 endfunction()
 
 add_subdirectory(core)

@@ -16,3 +16,10 @@ emotune_add_test(emotune_cli_face_tests
   SOURCES test_cmd_face.cpp
   LIBS emotune_face nlohmann_json::nlohmann_json)
 add_dependencies(emotune_cli_face_tests emotune)
+
+# `emotune eval-edit` on a few LFW faces (full data; shares the default landmark cache).
+emotune_add_test(emotune_cli_eval_edit_tests
+  SOURCES test_cmd_eval_edit.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LOCK lfw_landmark_cache)
+add_dependencies(emotune_cli_eval_edit_tests emotune)

@@ -19,4 +19,5 @@ emotune_add_test(emotune_face_model_tests
     test_lfw_data.cpp
     test_landmark_detector.cpp
     test_face_model_lfw.cpp
-  LIBS emotune_face)
+  LIBS emotune_face
+  LOCK lfw_landmark_cache)
