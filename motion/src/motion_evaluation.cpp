@@ -313,7 +313,7 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
       const Take& t = takes[i];
       const double s = model.strength(t.motion);
       const Matrix target = t.motion.positions;
-      const Matrix synthesized = model.decode(model.regressor.predict(s)).positions * model.metres_per_unit;
+      const Matrix synthesized = model.synthesize_unchecked(s).positions * model.metres_per_unit;
       const auto& [sum, count] = class_sum.at(scale.level(t.style));
       const Matrix mean_motion = model.decode(sum / count).positions * model.metres_per_unit;
       e.model += dtw_mean_joint_error(synthesized, target);

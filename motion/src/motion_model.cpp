@@ -1,5 +1,6 @@
 #include "emotune/motion/motion_model.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -191,15 +192,34 @@ Vector MotionModel::motion_vector_at(double s) const {
         << "] (0 = neutral, 1 = the mean of the strongest class, '" << emotion << "')";
     throw std::out_of_range(msg.str());
   }
-  return regressor.predict(s);
+  return regressor.predict(std::clamp(s, min_training_strength, max_training_strength));
 }
 
-Motion MotionModel::decode(const Vector& vector) const {
+Motion MotionModel::decode(const Vector& vector, double mean_joint_speed) const {
   Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
   // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
   // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
   Vector durations =
       keyframe_durations(features, 1.0 / frame_rate, root_joint, max_joint_speed > 0 ? max_joint_speed / 1.5 : 1e9);
+  const Eigen::Index velocity = features.cols() / 2 + 3 * root_joint;  // the root's x velocity column
+  Motion m;
+  m.skeleton = skeleton;
+  m.frame_rate = frame_rate;
+  m.metres_per_unit = metres_per_unit;
+  if (mean_joint_speed > 0) {
+    // Uniform time scaling keeps every path and multiplies every speed alike; the root
+    // covers the same ground in the new time.
+    m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
+                                     place_keyframes(features, durations, root_joint), frame_rate);
+    const Matrix speeds = joint_speeds(m);
+    const double speed = speeds.size() > 0 ? speeds.mean() : 0.0;
+    if (speed > 0) {
+      const double factor = mean_joint_speed / speed;
+      durations = (durations / factor).cwiseMax(1.0 / frame_rate);
+      features.col(velocity) *= factor;
+      features.col(velocity + 2) *= factor;
+    }
+  }
   Matrix positions;
   for (int pass = 0;; ++pass) {
     const DecodedKeyframes keys = place_keyframes(features, durations, root_joint);
@@ -222,19 +242,25 @@ Motion MotionModel::decode(const Vector& vector) const {
     if (stretch.maxCoeff() <= 1.0) break;
     // A slower segment covers the same ground: the root's velocity slows with it.
     durations = durations.cwiseProduct(stretch);
-    const Eigen::Index velocity = features.cols() / 2 + 3 * root_joint;
     features.col(velocity) = features.col(velocity).cwiseQuotient(stretch);
     features.col(velocity + 2) = features.col(velocity + 2).cwiseQuotient(stretch);
   }
-  Motion m;
-  m.skeleton = skeleton;
   m.positions = positions / metres_per_unit;
-  m.frame_rate = frame_rate;
-  m.metres_per_unit = metres_per_unit;
   return m;
 }
 
-Motion MotionModel::synthesize(double s) const { return decode(motion_vector_at(s)); }
+double MotionModel::mean_joint_speed_at(double s) const {
+  return tempo.output_dimension() == 1 ? std::exp(tempo.predict(s)[0]) : 0.0;
+}
+
+Motion MotionModel::synthesize(double s) const {
+  const Vector vector = motion_vector_at(s);  // the range check first
+  return decode(vector, mean_joint_speed_at(s));
+}
+
+Motion MotionModel::synthesize_unchecked(double s) const {
+  return decode(regressor.predict(std::clamp(s, min_training_strength, max_training_strength)), mean_joint_speed_at(s));
+}
 
 std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes) const {
   std::vector<Matrix> out(takes.size());
@@ -409,11 +435,21 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
     const Matrix speeds = joint_speeds(takes[i].motion);
     if (speeds.size() > 0) model.max_joint_speed = std::max(model.max_joint_speed, speeds.maxCoeff());
   }
+  // The tempo is measured on each take's own motion vector as the decoder plays it (13
+  // keyframes smooth a walk's swing away, so the takes themselves move faster than any
+  // decoded motion can).
+  Matrix log_speed(own_vectors.rows(), 1);
+  for (Eigen::Index k = 0; k < own_vectors.rows(); ++k) {
+    const Motion decoded = model.decode(own_vectors.row(k).transpose());
+    const Matrix speeds = joint_speeds(decoded);
+    log_speed(k, 0) = std::log(std::max(speeds.size() > 0 ? speeds.mean() * model.metres_per_unit : 0.0, 1e-6));
+  }
+  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, log_speed);
   return model;
 }
 
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 1, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, 2, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -422,6 +458,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "neutral_score" << m.neutral_score << "strongest_score" << m.strongest_score
        << "min_training_strength" << m.min_training_strength << "max_training_strength" << m.max_training_strength;
     emotune::write_regressor(fs, "regressor", m.regressor);
+    emotune::write_regressor(fs, "tempo", m.tempo);
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
@@ -444,7 +481,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
 
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 1, [&](const emotune::ModelReader& r, int) {
+  emotune::load_model_file(path, kModelFormat, 2, [&](const emotune::ModelReader& r, int version) {
     m.action = r.text("action");
     m.emotion = r.text("emotion");
     if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
@@ -463,6 +500,10 @@ MotionModel load_motion_model(const std::string& path) {
     m.min_training_strength = r.real("min_training_strength");
     m.max_training_strength = r.real("max_training_strength");
     m.regressor = emotune::read_regressor(r.child("regressor"));
+    if (version >= 2) {  // version 1 had no tempo: its motions keep Eq. 2's timing
+      m.tempo = emotune::read_regressor(r.child("tempo"));
+      if (m.tempo.output_dimension() != 1) r.fail("tempo", "must map a strength to one value");
+    }
     m.frame_rate = r.real("frame_rate");
     if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
     m.metres_per_unit = r.real("metres_per_unit");

@@ -43,6 +43,12 @@ struct MotionModel {
   double neutral_score = 0.0;      // mean raw score of the action's neutral takes
   double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
   emotune::StrengthRegressor regressor;  // strength -> motion vector
+  // strength -> log of the mean joint speed (m/s over all frames and joints), a straight
+  // line through the action's takes as the decoder plays their own motion vectors. Eq. 2's
+  // timing of a blended or extrapolated motion vector does not follow the data (slower
+  // between a fast and a slow take, faster again below neutral), so synthesis rescales
+  // its time to this speed.
+  emotune::StrengthRegressor tempo;
   Skeleton skeleton;               // source skeleton, offsets in source units
   double metres_per_unit = 0.01;   // source length unit
   double frame_rate = 30.0;
@@ -56,14 +62,25 @@ struct MotionModel {
   double strength(const Motion& normalized) const;
   // The ranker's input for a normalized motion.
   Vector ranker_features(const Motion& normalized) const;
-  // The model's motion vector at `strength`; throws std::out_of_range outside
-  // [kMinStrength, kMaxStrength] with a message giving the allowed range.
+  // The model's motion vector at `strength`: the regressor's at the strength clamped to
+  // the training strengths (beyond them a vector extrapolated from two or a few takes
+  // soon leaves the data; the tempo carries the strength on). Throws std::out_of_range
+  // outside [kMinStrength, kMaxStrength] with a message giving the allowed range.
   Vector motion_vector_at(double strength) const;
+  // The tempo's mean joint speed (m/s) at `strength` (any finite strength); 0 for a
+  // model without a tempo (a version-1 file).
+  double mean_joint_speed_at(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
-  // restored, placed as normalized (root starts at the origin facing +Z).
+  // restored, placed as normalized (root starts at the origin facing +Z): the motion
+  // vector at `strength` timed to mean_joint_speed_at(strength). Throws as
+  // motion_vector_at.
   Motion synthesize(double strength) const;
-  // Decoding shared by synthesize and the class-mean baseline.
-  Motion decode(const Vector& motion_vector) const;
+  // synthesize without the range check, for takes the ranker scores beyond it.
+  Motion synthesize_unchecked(double strength) const;
+  // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
+  // uniformly rescaled to a mean joint speed of `mean_joint_speed` (m/s) when it is
+  // positive, then slowed where a joint would outrun max_joint_speed.
+  Motion decode(const Vector& motion_vector, double mean_joint_speed = 0.0) const;
 };
 
 // Settings. pca_components 0 = no PCA.
@@ -134,7 +151,8 @@ struct MotionModelTrainer {
                     Times* times = nullptr) const;
 };
 
-// Model files (YAML, format "emotune-motion-model", version 1) via core's model_io.
+// Model files (YAML, format "emotune-motion-model", version 2: version 1 lacks the tempo
+// and still loads) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 
