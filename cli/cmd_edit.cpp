@@ -181,7 +181,7 @@ int run_batch_command(const BatchOptions& o) {
 
 struct EvalEditOptions {
   std::string lfw, cache, landmarks, sheet, model, save_model;
-  double max_gain = EditCalibration{}.max_gain, max_shift = -1;
+  double max_gain = EditCalibration{}.max_gain, max_shift = -1, texture_weight = -1, regularization = -1;
   int max_steps = EditCalibration{}.max_steps;
   int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
   std::uint64_t seed = 1;
@@ -312,6 +312,12 @@ void configure(FaceEditor& editor, const EvalEditOptions& o) {
   calibration.max_steps = o.max_steps;
   editor.set_calibration(calibration);
   if (o.max_shift >= 0) editor.set_max_shift(o.max_shift);
+  if (o.texture_weight >= 0) editor.set_texture_weight(o.texture_weight);
+  if (o.regularization >= 0) {
+    FlowWarpSettings warp = editor.warp_settings();
+    warp.spline_regularization = o.regularization;
+    editor.set_warp_settings(warp);
+  }
 }
 
 int run_eval_edit(const EvalEditOptions& o) {
@@ -439,6 +445,10 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
       ->capture_default_str();
   cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
+  cmd->add_option("--texture-weight", o->texture_weight,
+                  "the editor's weight on the model's mouth texture change (default: the editor's; 0: geometry only)");
+  cmd->add_option("--spline-regularization", o->regularization,
+                  "the warp's thin-plate spline smoothing (default: FlowWarpSettings')");
   cmd->add_option("--appearance-components", o->appearance_components,
                   "mouth-appearance components of the trained model (0: landmarks only)")
       ->capture_default_str();

@@ -3,6 +3,7 @@ add_library(emotune_face
   src/landmark_detector.cpp
   src/face_features.cpp
   src/mouth_appearance.cpp
+  src/mouth_texture.cpp
   src/pose_clusters.cpp
   src/face_model.cpp
   src/lfw_dataset.cpp

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "emotune/face/mouth_appearance.h"
+
 namespace emotune {
 
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size) {
@@ -19,6 +21,19 @@ FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Si
   return warp;
 }
 
+namespace {
+// Moves both points of each facing pair of `moved` along `unit` about their middle so that
+// their opening along it, (moved[second] - moved[first]) . unit, lies in [least, most].
+void clamp_opening(Landmarks& moved, const int (&pair)[2], const cv::Point2f& unit, double least, double most) {
+  const double after = (moved[pair[1]] - moved[pair[0]]).dot(unit);
+  const double wanted = std::clamp(after, least, most);
+  if (wanted == after) return;
+  const cv::Point2f correction = unit * static_cast<float>(0.5 * (wanted - after));
+  moved[pair[0]] -= correction;
+  moved[pair[1]] += correction;
+}
+}  // namespace
+
 void keep_eyes_open(const Landmarks& detected, Landmarks& moved) {
   // Upper and lower lid points facing each other (iBUG 37-41, 38-40, 43-47, 44-46).
   constexpr int kLids[4][2] = {{37, 41}, {38, 40}, {43, 47}, {44, 46}};
@@ -27,14 +42,20 @@ void keep_eyes_open(const Landmarks& detected, Landmarks& moved) {
     const cv::Point2f across = detected[lid[1]] - detected[lid[0]];
     const double before = cv::norm(across);
     if (before <= 0) continue;
-    const cv::Point2f unit = across * static_cast<float>(1.0 / before);
     // The opening along the detected upper-to-lower direction: negative once the lids cross.
-    const double after = (moved[lid[1]] - moved[lid[0]]).dot(unit);
-    const double wanted = std::clamp(after, kLeast * before, kMost * before);
-    if (wanted == after) continue;
-    const cv::Point2f correction = unit * static_cast<float>(0.5 * (wanted - after));
-    moved[lid[0]] -= correction;
-    moved[lid[1]] += correction;
+    clamp_opening(moved, lid, across * static_cast<float>(1.0 / before), kLeast * before, kMost * before);
+  }
+}
+
+void keep_lips_apart(const Landmarks& detected, Landmarks& moved) {
+  // Upper and lower inner-lip points facing each other (iBUG 61-67, 62-66, 63-65).
+  constexpr int kLips[3][2] = {{61, 67}, {62, 66}, {63, 65}};
+  // Down the face, perpendicular to the eye line: a closed mouth has no direction of its own.
+  const FaceFrame frame = face_frame(detected);
+  const cv::Point2f down(static_cast<float>(-frame.sin_angle), static_cast<float>(frame.cos_angle));
+  for (const auto& lip : kLips) {
+    const double before = (detected[lip[1]] - detected[lip[0]]).dot(down);
+    clamp_opening(moved, lip, down, std::min(before, 0.0), std::numeric_limits<double>::infinity());
   }
 }
 
@@ -70,13 +91,33 @@ FaceEditor FaceEditor::open(const std::filesystem::path& file, std::shared_ptr<c
 
 void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
   faces_.clear();
+  contrast_.clear();
   for (DetectedFace& face : faces) {
     EditorFace f;
     if (model_) f.score = model_->score(detection_, face.landmarks);
+    double contrast = 0;  // 0: no texture change for this face
+    if (model_ && !model_->texture.empty()) {
+      try {
+        contrast = patch_contrast(mouth_patch(detection_, face.landmarks));
+      } catch (const InvalidArgument&) {
+        // no mouth crop (a mouth outside the photo): the face is edited by its geometry alone
+      }
+    }
+    contrast_.push_back(contrast);
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
   forget_gains();
+}
+
+void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, double delta, const cv::Rect& region) const {
+  const double contrast = contrast_[static_cast<std::size_t>(face)];
+  if (contrast <= 0 || delta == 0.0 || texture_weight_ <= 0) return;
+  try {
+    model_->texture.apply(image, moved, texture_weight_ * delta, contrast, region);
+  } catch (const InvalidArgument&) {
+    // the moved landmarks give no crop (degenerate): leave the warp as it is
+  }
 }
 
 void FaceEditor::forget_gains() { cache_->gains.assign(faces_.size(), {}); }
@@ -88,6 +129,11 @@ void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
 
 void FaceEditor::set_max_shift(double eye_distances) {
   max_shift_ = eye_distances;
+  forget_gains();
+}
+
+void FaceEditor::set_texture_weight(double weight) {
+  texture_weight_ = weight;
   forget_gains();
 }
 
@@ -114,6 +160,7 @@ Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) cons
   }
   for (int i = 0; i < kLandmarkCount; ++i) moved[i] = detected[i] + (moved[i] - detected[i]) * static_cast<float>(factor);
   keep_eyes_open(detected, moved);
+  keep_lips_apart(detected, moved);
   return moved;
 }
 
@@ -122,7 +169,7 @@ Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
   return scaled_landmarks(face, delta, gain(face, delta));
 }
 
-double FaceEditor::verified_change(int face, const Landmarks& moved) const {
+double FaceEditor::verified_change(int face, const Landmarks& moved, double texture_change) const {
   if (!verifier_) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
   if (!model_) throw std::logic_error("FaceEditor: no face model to score the edit with");
   const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
@@ -139,6 +186,9 @@ double FaceEditor::verified_change(int face, const Landmarks& moved) const {
   const cv::Mat before = detection_(crop);
   cv::Mat warped = before.clone();
   warp_faces_into(before, {warp}, warp_settings_, warped);
+  Landmarks shifted = moved;
+  for (cv::Point2f& p : shifted) p -= origin;
+  add_texture(warped, face, shifted, texture_change, warp.region);
   const Landmarks fitted = verifier_->fit(warped, box - crop.tl());
   return model_->score(warped, fitted).strength - f.score.strength;
 }
@@ -155,7 +205,7 @@ double FaceEditor::calibrate(int face, double delta) const {
   for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
     double a;
     try {
-      a = verified_change(face, scaled_landmarks(face, delta, g));
+      a = verified_change(face, scaled_landmarks(face, delta, g), delta);
     } catch (const std::exception&) {
       break;  // the re-fit came out degenerate (no eyes apart, no mouth to crop): warp no further
     }
@@ -234,17 +284,24 @@ std::vector<Landmarks> FaceEditor::all_moved_landmarks(const std::vector<double>
   return moved;
 }
 
-cv::Mat FaceEditor::render(const std::vector<double>& deltas) const { return render_landmarks(all_moved_landmarks(deltas)); }
+cv::Mat FaceEditor::render(const std::vector<double>& deltas) const {
+  cv::Mat output;
+  render_into(deltas, output);
+  return output;
+}
 
 cv::Mat FaceEditor::render_landmarks(const std::vector<Landmarks>& moved) const {
   return warp_faces(photo_.pixels, face_warps(faces_, moved, photo_.pixels.size()), warp_settings_);
 }
 
 void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output) const {
-  const std::vector<FaceWarp> warps = face_warps(faces_, all_moved_landmarks(deltas), photo_.pixels.size());
+  const std::vector<Landmarks> moved = all_moved_landmarks(deltas);
+  const std::vector<FaceWarp> warps = face_warps(faces_, moved, photo_.pixels.size());
   if (output.size() != photo_.pixels.size() || output.type() != photo_.pixels.type() || output.data == photo_.pixels.data)
     output = photo_.pixels.clone();
   warp_faces_into(photo_.pixels, warps, warp_settings_, output);
+  for (std::size_t i = 0; i < warps.size(); ++i)
+    add_texture(output, static_cast<int>(i), moved[i], deltas[i], warps[i].region & cv::Rect(cv::Point(), output.size()));
 }
 
 Photo FaceEditor::edited_photo(const std::vector<double>& deltas) const {

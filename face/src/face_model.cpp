@@ -87,6 +87,8 @@ void save_face_model(const std::string& path, const FaceModel& model) {
       fs << "}";
     }
     fs << "]";
+    fs << "has_texture" << static_cast<int>(!model.texture.empty());
+    if (!model.texture.empty()) write_mouth_texture(fs, "texture", model.texture);
   });
 }
 
@@ -120,6 +122,7 @@ FaceModel load_face_model(const std::string& path) {
       if (!(m.ranker.score_std > 0)) e.fail("ranker.score_std", "must be positive");
       model.models.push_back(std::move(m));
     }
+    if (version >= 3 && root.integer("has_texture")) model.texture = read_mouth_texture(root.child("texture"));
   });
   return model;
 }

@@ -105,6 +105,8 @@ FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_m
     d.persons.push_back(file.substr(0, file.find('/')));
     d.attribute.push_back(value);
     d.expression.push_back(level);
+    d.landmarks.push_back(cache.records[i].landmarks);
+    d.mouth_patches.push_back(cache.records[i].mouth_patch);
     features.push_back(face_features(cache.records[i].landmarks));
     poses.push_back(pose_features(cache.records[i].landmarks));
     patches.push_back(&cache.records[i].mouth_patch);
@@ -207,6 +209,24 @@ FaceModel FaceModelTrainer::train(const FaceDataset& data, const std::vector<int
     m.regressor = train_strength_regressor(s, Xk.leftCols(kFaceFeatureDimension), regressor);
     model.models[cluster_index] = std::move(m);
   });
+
+  const bool has_crops = data.mouth_patches.size() == static_cast<std::size_t>(data.size()) &&
+                         std::none_of(rows.begin(), rows.end(), [&](int r) { return data.mouth_patches[r].empty(); });
+  if (mouth_texture && has_crops) {
+    std::vector<cv::Mat> patches;
+    std::vector<Landmarks> landmarks;
+    std::vector<double> strengths;
+    for (int r : rows) {
+      patches.push_back(data.mouth_patches[r]);
+      landmarks.push_back(data.landmarks[r]);
+      strengths.push_back(model.score_measured(data.poses.row(r).transpose(), data.features.row(r).transpose(),
+                                               model.uses_appearance() ? Vector(data.mouths.row(r).transpose()) : Vector())
+                              .strength);
+    }
+    MouthTextureTrainer texture_trainer = texture;
+    texture_trainer.jobs = jobs;
+    model.texture = texture_trainer.train(patches, landmarks, strengths);
+  }
   return model;
 }
 

@@ -128,9 +128,11 @@ cv::Mat edge_aware_flow(const Controls& c, const CoarseGrid& grid, const cv::Mat
   return flow;
 }
 
-// The smallest Jacobian determinant of the bilinear map through the grid's nodes: the
-// determinant of a bilinear patch is affine in each coordinate, so its corners bound it.
-double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double scale) {
+// The smallest Jacobian determinant of each bilinear cell of the map through the grid's
+// nodes (p -> p + scale * flow): the determinant of a bilinear patch is affine in each
+// coordinate, so its corners bound it. Returns the smallest over all cells; `cells`, when
+// given, receives each cell's (rows - 1 x cols - 1, CV_32F).
+double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double scale, cv::Mat* cells = nullptr) {
   double lowest = 1.0;
   const float s = static_cast<float>(scale);
   auto position = [&](int i, int j) {
@@ -138,17 +140,54 @@ double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double sca
     const cv::Point2f n = grid.node(i, j);
     return cv::Point2f(n.x + s * f[0], n.y + s * f[1]);
   };
+  if (cells) cells->create(flow.rows - 1, flow.cols - 1, CV_32F);
   const double area = grid.step_x * grid.step_y;
   for (int j = 0; j + 1 < flow.rows; ++j)
     for (int i = 0; i + 1 < flow.cols; ++i) {
       const cv::Point2f p00 = position(i, j), p10 = position(i + 1, j);
       const cv::Point2f p01 = position(i, j + 1), p11 = position(i + 1, j + 1);
       const cv::Point2f du0 = p10 - p00, du1 = p11 - p01, dv0 = p01 - p00, dv1 = p11 - p10;
+      double cell = 1.0;
       for (const auto& [du, dv] : {std::pair{du0, dv0}, std::pair{du0, dv1},
                                    std::pair{du1, dv0}, std::pair{du1, dv1}})
-        lowest = std::min(lowest, (du.x * dv.y - du.y * dv.x) / area);
+        cell = std::min(cell, (du.x * dv.y - du.y * dv.x) / area);
+      if (cells) cells->at<float>(j, i) = static_cast<float>(cell);
+      lowest = std::min(lowest, cell);
     }
   return lowest;
+}
+
+// Damps the flow only around the cells that would fold: the nodes of each such cell and
+// their neighbours are scaled down a little, the scale map smoothed (so the damping leaves
+// no step that folds in turn), and again, until no cell folds. A fold is usually a few
+// cells (the inner lips of a closed mouth, points a pixel apart moving against each
+// other); scaling the whole field for it would throw away most of the edit. Returns false,
+// with `flow` unchanged, if kRounds rounds did not suffice.
+bool damp_locally(cv::Mat& flow, const CoarseGrid& grid, double min_jacobian) {
+  constexpr int kRounds = 40;
+  constexpr double kShrink = 0.8;
+  const cv::Mat original = flow.clone();
+  const cv::Mat neighbourhood = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat scale(flow.size(), CV_32F, cv::Scalar(1.0)), cells;
+  for (int round = 0; round < kRounds; ++round) {
+    if (min_grid_jacobian(flow, grid, 1.0, &cells) >= min_jacobian) return true;
+    // Cell (i, j) has the nodes i..i+1, j..j+1.
+    const cv::Mat bad = cells < min_jacobian;
+    cv::Mat folding = cv::Mat::zeros(flow.size(), CV_8U);
+    for (const cv::Point corner : {cv::Point(0, 0), cv::Point(1, 0), cv::Point(0, 1), cv::Point(1, 1)}) {
+      cv::Mat part = folding(cv::Rect(corner, bad.size()));
+      cv::bitwise_or(part, bad, part);
+    }
+    cv::dilate(folding, folding, neighbourhood);
+    const cv::Mat shrunk = scale * kShrink;
+    shrunk.copyTo(scale, folding);
+    cv::GaussianBlur(scale, scale, cv::Size(3, 3), 0, 0, cv::BORDER_REPLICATE);
+    for (int j = 0; j < flow.rows; ++j)
+      for (int i = 0; i < flow.cols; ++i) flow.at<cv::Vec2f>(j, i) = original.at<cv::Vec2f>(j, i) * scale.at<float>(j, i);
+  }
+  if (min_grid_jacobian(flow, grid, 1.0) >= min_jacobian) return true;
+  flow = original;
+  return false;
 }
 
 }  // namespace
@@ -188,8 +227,9 @@ cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
   flow.col(0).setTo(cv::Scalar::all(0));
   flow.col(flow.cols - 1).setTo(cv::Scalar::all(0));
 
-  // Never fold: scale the field down (bisection on the scale) until it keeps min_jacobian.
-  if (min_grid_jacobian(flow, grid, 1.0) < settings.min_jacobian) {
+  // Never fold: damp around the folding cells, and if that does not do, scale the whole
+  // field down (bisection on the scale) until it keeps min_jacobian.
+  if (!damp_locally(flow, grid, settings.min_jacobian)) {
     double good = 0.0, bad = 1.0;
     for (int iteration = 0; iteration < 12; ++iteration) {
       const double mid = 0.5 * (good + bad);

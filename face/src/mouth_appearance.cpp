@@ -37,9 +37,7 @@ const char* mouth_appearance_layout() {
   return "mouth 48x32 (eyes 36 px apart, mouth 36 px below); HOG 8px cells 16px blocks 9 bins + grey 24x16";
 }
 
-cv::Mat mouth_patch(const cv::Mat& image, const Landmarks& landmarks) {
-  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
-    throw InvalidArgument("mouth_patch: expected a non-empty 8-bit image with 1, 3 or 4 channels");
+cv::Matx23d mouth_crop_transform(const Landmarks& landmarks) {
   face_frame(landmarks);  // the same checks as the geometry: finite points, distinct eyes
   const std::array<cv::Point2f, 3> source = {mean_of(landmarks, 36, 41), mean_of(landmarks, 42, 47),
                                              mean_of(landmarks, 48, 59)};
@@ -47,7 +45,13 @@ cv::Mat mouth_patch(const cv::Mat& image, const Landmarks& landmarks) {
   // A real face has its mouth about one eye distance below the eye line.
   if (!(std::abs(eyes.cross(mouth)) > 0.05 * eyes.dot(eyes)))
     throw InvalidArgument("mouth_patch: the mouth lies on the eye line");
-  const cv::Matx23d to_crop = cv::getAffineTransform(source.data(), kAlignedPoints.data());
+  return cv::getAffineTransform(source.data(), kAlignedPoints.data());
+}
+
+cv::Mat mouth_patch(const cv::Mat& image, const Landmarks& landmarks) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
+    throw InvalidArgument("mouth_patch: expected a non-empty 8-bit image with 1, 3 or 4 channels");
+  const cv::Matx23d to_crop = mouth_crop_transform(landmarks);
 
   // The source pixels the crop needs, plus a margin for interpolation.
   cv::Matx23d to_source;

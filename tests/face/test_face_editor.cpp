@@ -166,6 +166,20 @@ TEST(FaceEditor, EyesStayOpen) {
   EXPECT_EQ(unchanged, detected);
 }
 
+TEST(FaceEditor, InnerLipsDoNotCross) {
+  const Landmarks detected = astronaut_landmarks();
+  Landmarks crossed = detected;
+  for (int i : {61, 62, 63}) crossed[i].y += 10;  // upper inner lip pushed below the lower one
+  keep_lips_apart(detected, crossed);
+  for (const auto& lip : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}}) {
+    const double before = detected[lip.second].y - detected[lip.first].y;  // the sample face is upright
+    EXPECT_GE(crossed[lip.second].y - crossed[lip.first].y, std::min(before, 0.0) - 0.05) << lip.first;
+  }
+  Landmarks unchanged = detected;
+  keep_lips_apart(detected, unchanged);
+  EXPECT_EQ(unchanged, detected);
+}
+
 TEST(FaceEditor, WithoutAVerifierOrWithCalibrationOffTheGainIsOne) {
   FaceEditor open_loop(astronaut_photo(), smile_model(), {astronaut_face()});
   EXPECT_FALSE(open_loop.can_verify());

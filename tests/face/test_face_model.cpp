@@ -322,6 +322,60 @@ TEST_F(AppearanceModelTest, ScoresTheSameFromManyThreads) {
   for (int t = 0; t < 4; ++t) EXPECT_EQ(mismatches[t], 0) << "thread " << t;
 }
 
+TEST_F(AppearanceModelTest, LearnsHowTheMouthsShadingChanges) {
+  // The synthetic smiles differ in the teeth's brightness between the lips alone.
+  const MouthTexture& texture = model_->texture;
+  ASSERT_FALSE(texture.empty());
+  const cv::Point2f between_lips = 0.5f * (texture.mean_shape[18] + texture.mean_shape[21]);  // iBUG 62 and 66
+  EXPECT_GT(texture.change.at<float>(cv::Point(between_lips)), 0.1f);
+  double border = 0;
+  for (int x = 0; x < texture.change.cols; ++x) border = std::max(border, std::abs(double(texture.change.at<float>(0, x))));
+  EXPECT_EQ(border, 0.0);  // feathered to nothing at the crop's edge: no seam
+
+  // Applied to held-out faces, it raises their scores; elsewhere it leaves the pixels alone.
+  const TeethData held_out = teeth_data(20, 24);
+  const std::vector<cv::Mat> images = pictures(held_out);
+  int raised = 0;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const Landmarks& face = held_out.cache.records[i].landmarks;
+    cv::Mat shaded = images[i].clone();
+    const cv::Rect region(0, 0, shaded.cols, 200);  // the face, not the bottom rows
+    texture.apply(shaded, face, 1.0, patch_contrast(mouth_patch(images[i], face)), region);
+    raised += model_->score(shaded, face).strength > model_->score(images[i], face).strength;
+    const cv::Rect outside(0, region.height, shaded.cols, shaded.rows - region.height);
+    EXPECT_EQ(cv::norm(shaded(outside), images[i](outside), cv::NORM_INF), 0.0) << i;
+    cv::Mat unchanged = images[i].clone();
+    texture.apply(unchanged, face, 0.0, 30.0, cv::Rect(0, 0, unchanged.cols, unchanged.rows));
+    EXPECT_EQ(cv::norm(unchanged, images[i], cv::NORM_INF), 0.0) << i;
+  }
+  EXPECT_GE(raised, 18);
+}
+
+TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt) {
+  const fs::path dir = fs::temp_directory_path() / ("emotune_face_texture_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "model.yml", v2 = dir / "model_v2.yml";
+  save_face_model(file.string(), *model_);
+  const FaceModel loaded = load_face_model(file.string());
+  ASSERT_FALSE(loaded.texture.empty());
+  EXPECT_LT(cv::norm(loaded.texture.change, model_->texture.change, cv::NORM_INF), 1e-6);
+  EXPECT_EQ(loaded.texture.mean_shape, model_->texture.mean_shape);
+
+  // A version-2 file has no texture: it loads as a model whose edits change the geometry only.
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto version = text.find("version: 3\n"), texture = text.find("has_texture:");
+  ASSERT_NE(version, std::string::npos);
+  ASSERT_NE(texture, std::string::npos);
+  text = text.substr(0, texture) + "end_of_model: 1\n";
+  text.replace(version, 11, "version: 2\n");
+  std::ofstream(v2) << text;
+  const FaceModel old = load_face_model(v2.string());
+  EXPECT_TRUE(old.texture.empty());
+  EXPECT_TRUE(old.uses_appearance());
+  fs::remove_all(dir);
+}
+
 TEST_F(AppearanceModelTest, SavesLoadsAndReadsVersionOneFilesAsGeometryOnly) {
   const fs::path dir = fs::temp_directory_path() / ("emotune_face_appearance_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -342,7 +396,7 @@ TEST_F(AppearanceModelTest, SavesLoadsAndReadsVersionOneFilesAsGeometryOnly) {
   save_face_model(v2.string(), geometry);
   std::ifstream in(v2);
   std::string text((std::istreambuf_iterator<char>(in)), {});
-  for (const std::string from : {"version: 2\n", "appearance_components: 0\n"}) {
+  for (const std::string from : {"version: 3\n", "appearance_components: 0\n"}) {
     const auto at = text.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), from[0] == 'v' ? "version: 1\n" : "");

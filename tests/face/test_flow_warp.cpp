@@ -104,6 +104,29 @@ TEST(FlowWarp, NeverFoldsForStrongChanges) {
   }
 }
 
+TEST(FlowWarp, AFoldIsDampedWhereItIsNotEverywhere) {
+  // Two inner-lip points a pixel apart cross each other (a fold there), while the brows
+  // move far from them: only the lips' neighbourhood may lose its motion.
+  const cv::Mat image = astronaut_image();
+  const Landmarks detected = astronaut_landmarks();
+  Landmarks moved = detected;
+  const cv::Point2f lips = 0.5f * (detected[62] + detected[66]);
+  moved[62] = lips + cv::Point2f(0, 6);
+  moved[66] = lips - cv::Point2f(0, 6);
+  for (int i = 17; i <= 26; ++i) moved[i].y -= 8;  // brows up
+  FlowWarpSettings exact;
+  exact.spline_regularization = 0.0;
+  const FaceWarp warp = landmark_warp(detected, moved, image.size());
+  const cv::Mat flow = dense_flow(coarse_backward_flow(warp, image.size(), exact), warp.region.size());
+  EXPECT_GT(min_flow_jacobian(flow), 0.05);
+  const cv::Point2f origin(warp.region.tl());
+  for (int i = 17; i <= 26; ++i) {
+    const cv::Point2f t = moved[i] - origin;
+    const cv::Vec2f f = flow.at<cv::Vec2f>(cvRound(t.y), cvRound(t.x));
+    EXPECT_GT(f[1], 0.85 * 8) << "brow point " << i << " kept only " << f[1] << " of 8 px";
+  }
+}
+
 TEST(FlowWarp, EveryPixelTypeWarpsAlike) {
   const cv::Mat bgr = astronaut_image();
   const FaceWarp warp = smile_warp(bgr, 2.0);

@@ -39,6 +39,12 @@ FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Si
 // models' happiest faces squint, which a warp can only render as crushed eyes.
 void keep_eyes_open(const Landmarks& detected, Landmarks& moved);
 
+// Keeps the inner lips (61-67, 62-66, 63-65) of `moved` from crossing: each pair's
+// opening down the face (perpendicular to the eye line) stays >= 0, or >= the `detected`
+// one when that is negative, by moving both points about their middle. Crossed lips would
+// make the warp fold, and then be damped away.
+void keep_lips_apart(const Landmarks& detected, Landmarks& moved);
+
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
 
@@ -88,7 +94,8 @@ class FaceEditor {
 
   // The landmarks the edit of face `face` by `delta` (cluster standard deviations) warps
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
-  // gain(face, delta), bounded softly by max_shift(), eyes kept open (keep_eyes_open).
+  // gain(face, delta), bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips
+  // uncrossed (keep_lips_apart).
   // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there
@@ -96,18 +103,21 @@ class FaceEditor {
   // warps and re-fits of the face); later calls read the cache.
   double gain(int face, double delta) const;
   // The strength change the landmark detector finds when face `face` alone is warped to
-  // `moved`: the shape predictor re-fitted in the face's box on the warped 8-bit pixels,
-  // scored with FaceModel::score, minus the face's score. Needs a verifier
+  // `moved` (and, with the model's MouthTexture, shaded for a strength change of
+  // `texture_change`): the shape predictor re-fitted in the face's box on the edited 8-bit
+  // pixels, scored with FaceModel::score, minus the face's score. Needs a verifier
   // (std::logic_error otherwise).
-  double verified_change(int face, const Landmarks& moved) const;
+  double verified_change(int face, const Landmarks& moved, double texture_change = 0.0) const;
   bool can_verify() const { return verifier_.has_value(); }
 
-  // The photo's pixels with every face changed by `delta`; delta = 0 returns them exactly.
+  // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
+  // when the model has a MouthTexture, the lower face shaded for the strength change
+  // `delta` (MouthTexture::apply). delta = 0 returns the pixels exactly.
   cv::Mat render(double delta) const;
   // One change per face (deltas.size() == face_count(), else std::invalid_argument).
   cv::Mat render(const std::vector<double>& deltas) const;
-  // Each face warped from its detected landmarks to `moved` (one set per face): for
-  // displacements that do not come from the model (tests, manual tools).
+  // Each face warped from its detected landmarks to `moved` (one set per face), geometry
+  // only: for displacements that do not come from the model (tests, manual tools).
   cv::Mat render_landmarks(const std::vector<Landmarks>& moved) const;
   // render(deltas) into `output`, reusing its buffer: when `output` already has the
   // photo's size and type, only the face regions are rewritten, so everything else must
@@ -126,6 +136,10 @@ class FaceEditor {
   double max_shift() const { return max_shift_; }
   void set_max_shift(double eye_distances);  // forgets the calibrated gains
 
+  // The model's texture change is applied for texture_weight() * delta (0: geometry only).
+  double texture_weight() const { return texture_weight_; }
+  void set_texture_weight(double weight);  // forgets the calibrated gains
+
   const EditCalibration& calibration() const { return calibration_; }
   // Forgets every calibrated gain.
   void set_calibration(const EditCalibration& calibration);
@@ -141,14 +155,18 @@ class FaceEditor {
   Landmarks scaled_landmarks(int face, double delta, double gain) const;
   double node_gain(int face, double node) const;
   double calibrate(int face, double delta) const;
+  // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.
+  void add_texture(cv::Mat& image, int face, const Landmarks& moved, double delta, const cv::Rect& region) const;
 
   Photo photo_;
   std::shared_ptr<const FaceModel> model_;
   std::vector<EditorFace> faces_;
   std::optional<LandmarkDetector> verifier_;
   cv::Mat detection_;  // detection_image(photo_.pixels): what the verifier fits and scores
+  std::vector<double> contrast_;  // per face: its mouth crop's grey spread (0: no texture change)
   FlowWarpSettings warp_settings_;
   double max_shift_ = 0.25;
+  double texture_weight_ = 1.0;
   EditCalibration calibration_;
   std::unique_ptr<GainCache> cache_;
 };

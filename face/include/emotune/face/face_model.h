@@ -12,6 +12,7 @@
 #include "emotune/core/rank_svm.h"
 #include "emotune/core/strength_regressor.h"
 #include "emotune/face/face_features.h"
+#include "emotune/face/mouth_texture.h"
 #include "emotune/face/pose_clusters.h"
 
 namespace emotune {
@@ -37,6 +38,8 @@ struct FaceModel {
   Pca appearance;                        // mouth_descriptor -> appearance features; empty
                                          // (no components) in a geometry-only model
   std::vector<FaceClusterModel> models;  // one per cluster
+  MouthTexture texture;                  // how the lower face's shading changes with strength;
+                                         // empty: edits change the geometry only
 
   // True when the rankers read the mouth's pixels (score needs the image).
   bool uses_appearance() const { return appearance.output_dimension() > 0; }
@@ -66,8 +69,9 @@ struct FaceModel {
 };
 
 inline constexpr const char* kFaceModelFormat = "emotune-face-model";
-// Version 2 added the appearance part; version-1 files load as geometry-only models.
-inline constexpr int kFaceModelVersion = 2;
+// Version 2 added the appearance part (version-1 files load as geometry-only models),
+// version 3 the mouth texture (older files load without it).
+inline constexpr int kFaceModelVersion = 3;
 
 // YAML / JSON by extension (.yml, .yml.gz, .json), written atomically via core model_io.
 void save_face_model(const std::string& path, const FaceModel& model);

@@ -25,6 +25,8 @@ struct FaceDataset {
                                      // face has no mouth crop (e.g. a synthetic cache)
   std::vector<double> attribute;     // real-valued attribute (Kumar), NaN when unlabelled
   std::vector<int> expression;       // 1 happiness, 0 neutral, -1 other or unlabelled
+  std::vector<Landmarks> landmarks;  // the detected landmarks
+  std::vector<cv::Mat> mouth_patches;  // mouth_patch crops; empty when a face has none
 
   int size() const { return static_cast<int>(files.size()); }
 };
@@ -46,7 +48,9 @@ FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_m
 // z-score statistics and the regressors). With appearance_components > 0 the rankers
 // also read that many principal components of the mouth descriptors (PCA fitted on
 // evenly spaced training faces, at least appearance_pca_faces of them when there are
-// that many); the regressors always map to the 98 geometric features.
+// that many); the regressors always map to the 98 geometric features. With
+// mouth_texture and a mouth crop for every face, the model's MouthTexture is learned from
+// the training faces' crops and their strengths under the trained model (no image is decoded).
 struct FaceModelTrainer {
   std::string attribute = "happiness";
   PoseClusterTrainer clustering;
@@ -61,6 +65,8 @@ struct FaceModelTrainer {
   int appearance_pca_faces = 3000;  // the appearance PCA is fitted on about this many training faces
   bool cluster_statistics = false;  // z-scores over all training faces (true: the cluster's faces only)
   MlpRegressorTrainer regressor;
+  bool mouth_texture = true;
+  MouthTextureTrainer texture;
   std::uint64_t seed = 1;
   int jobs = 0;  // threads for the per-cluster rankers and regressors (0: all cores); same result for any
 

@@ -22,6 +22,10 @@ constexpr int kMouthDescriptorDimension = 540 + 384;
 // layout are recognised.
 const char* mouth_appearance_layout();
 
+// The affine map from image pixels to crop pixels of mouth_patch for these landmarks.
+// Throws InvalidArgument on non-finite landmarks, coinciding eyes or a mouth on the eye line.
+cv::Matx23d mouth_crop_transform(const Landmarks& landmarks);
+
 // The aligned grey crop (kMouthPatchHeight x kMouthPatchWidth, CV_8U) of `image` (8-bit,
 // 1, 3 (BGR) or 4 (BGRA) channels) for a face with these landmarks. Only the pixels around
 // the mouth are read (large photos are shrunk there first, so the crop does not alias);

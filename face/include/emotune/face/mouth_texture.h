@@ -1,0 +1,70 @@
+#pragma once
+// MouthTexture: how the appearance of the lower face changes with strength, so that an edit
+// changes the pixels' shading along with the landmarks' shape (a prototype texture
+// transform: Rowland & Perrett 1995; Tiddeman, Burt & Perrett 2001). A warp alone gives a
+// mouth the shape of a smile but not its look (no teeth brightening, no cheek shading).
+//
+// The texture lives in the mouth crop of mouth_patch (mouth_appearance.h), made shape-free
+// by a thin-plate spline that puts the nose-bottom and lip points on their mean positions:
+// per crop pixel, the standardized grey level (the crop's own mean 0, standard deviation 1)
+// is regressed on the face's strength over the training faces. An edit adds the change for
+// its strength change, warped from the mean shape onto the edited landmarks.
+//
+// A value type; every const member may be called from many threads at once.
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "emotune/core/model_io.h"
+#include "emotune/face/landmark_detector.h"
+
+namespace emotune {
+
+// The points that place the texture: nose bottom (iBUG 31-35), outer lips (48-59) and
+// inner lips without the corners (61-63, 65-67).
+inline constexpr int kTexturePointCount = 5 + 12 + 6;
+// The texture points of `landmarks` in mouth_patch's crop coordinates.
+std::vector<cv::Point2f> texture_points(const Landmarks& landmarks);
+
+struct MouthTexture {
+  std::vector<cv::Point2f> mean_shape;  // kTexturePointCount points in crop coordinates
+  cv::Mat change;  // CV_32F, kMouthPatchHeight x kMouthPatchWidth: standardized grey change
+                   // per unit of strength in the mean shape, 0 on the crop's border band
+
+  bool empty() const { return change.empty(); }
+  // Adds the change for `strength_change` to `image` for a face with `landmarks` in it
+  // (where the edit put them): each crop pixel's change times `contrast` (the grey-level
+  // standard deviation of the face's crop, 8-bit units; 1/255 of the full range per unit)
+  // changes every colour channel alike, any depth (8U, 16U, 32F in 0..1): brightening by
+  // a share of the room above the value, darkening of the room below it (exactly the
+  // change at mid-grey), so nothing is blown out or crushed; a 4th (alpha) channel is not
+  // touched. Only pixels inside `region` change. strength_change = 0 or an empty texture
+  // changes nothing. Throws InvalidArgument when the landmarks give no crop
+  // (mouth_crop_transform).
+  void apply(cv::Mat& image, const Landmarks& landmarks, double strength_change, double contrast,
+             const cv::Rect& region) const;
+};
+
+// `patch` (mouth_patch of a face with `landmarks`) warped to `mean_shape` (CV_32F crop).
+cv::Mat shape_free_patch(const cv::Mat& patch, const Landmarks& landmarks, const std::vector<cv::Point2f>& mean_shape);
+
+// The grey-level standard deviation of a mouth_patch crop (at least 1).
+double patch_contrast(const cv::Mat& patch);
+
+struct MouthTextureTrainer {
+  double smoothing = 1.0;  // Gaussian sigma, crop pixels, on the learned change (its noise)
+  int feather = 5;         // crop pixels over which the change fades to 0 at the border
+  int jobs = 0;            // threads for the shape-free crops (0: all cores); same result for any
+
+  // From faces i with mouth_patch crops patches[i], landmarks[i] and strengths[i] (sizes
+  // equal, >= 2 faces, strengths not all equal; else InvalidArgument): the mean shape and
+  // the per-pixel least-squares slope of the standardized shape-free grey level on strength.
+  MouthTexture train(const std::vector<cv::Mat>& patches, const std::vector<Landmarks>& landmarks,
+                     const std::vector<double>& strengths) const;
+};
+
+void write_mouth_texture(cv::FileStorage& fs, const std::string& key, const MouthTexture& t);
+// Throws ModelFormatError (via `r`) on a wrong size or non-finite values.
+MouthTexture read_mouth_texture(const ModelReader& r);
+
+}  // namespace emotune

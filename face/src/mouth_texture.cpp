@@ -1,0 +1,194 @@
+#include "emotune/face/mouth_texture.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/shape/shape_transformer.hpp>
+
+#include "emotune/core/parallel.h"
+#include "emotune/face/mouth_appearance.h"
+
+namespace emotune {
+namespace {
+constexpr int kTextureLandmarks[kTexturePointCount] = {31, 32, 33, 34, 35, 48, 49, 50, 51, 52, 53, 54,
+                                                       55, 56, 57, 58, 59, 61, 62, 63, 65, 66, 67};
+// Smoothing of the crop splines (OpenCV's regularization, crop pixels): the inner lips of
+// a closed mouth coincide, which an exact spline cannot interpolate.
+constexpr double kSplineRegularization = 1.0;
+
+const cv::Size kCrop(kMouthPatchWidth, kMouthPatchHeight);
+
+// The crop's corners and side midpoints, held in place by every crop spline.
+std::vector<cv::Point2f> crop_anchors() {
+  const float w = kMouthPatchWidth - 1.0f, h = kMouthPatchHeight - 1.0f;
+  return {{0, 0}, {w / 2, 0}, {w, 0}, {0, h / 2}, {w, h / 2}, {0, h}, {w / 2, h}, {w, h}};
+}
+
+// For every crop pixel q, the thin-plate spline through from[i] -> to[i] (plus the fixed
+// anchors) evaluated at q: a CV_32FC2 map for cv::remap.
+cv::Mat crop_spline_map(std::vector<cv::Point2f> from, std::vector<cv::Point2f> to) {
+  for (const cv::Point2f& a : crop_anchors()) from.push_back(a), to.push_back(a);
+  std::vector<cv::DMatch> matches(from.size());
+  for (std::size_t i = 0; i < matches.size(); ++i) matches[i] = cv::DMatch(int(i), int(i), 0.f);
+  auto tps = cv::createThinPlateSplineShapeTransformer(kSplineRegularization);
+  tps->estimateTransformation(from, to, matches);  // applyTransformation then maps from -> to
+  std::vector<cv::Point2f> pixels, mapped;
+  pixels.reserve(static_cast<std::size_t>(kCrop.area()));
+  for (int y = 0; y < kCrop.height; ++y)
+    for (int x = 0; x < kCrop.width; ++x) pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  tps->applyTransformation(pixels, mapped);
+  return cv::Mat(mapped, true).reshape(2, kCrop.height);
+}
+
+cv::Point2d apply_affine(const cv::Matx23d& a, const cv::Point2d& p) {
+  return {a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2)};
+}
+
+// 0 on the crop's outermost pixels, rising as a raised cosine to 1 at `width` pixels in.
+cv::Mat feather_window(int width) {
+  cv::Mat w(kCrop, CV_32F);
+  for (int y = 0; y < kCrop.height; ++y)
+    for (int x = 0; x < kCrop.width; ++x) {
+      const int inside = std::min({x, y, kCrop.width - 1 - x, kCrop.height - 1 - y});
+      const double t = width > 0 ? std::min(1.0, static_cast<double>(inside) / width) : 1.0;
+      w.at<float>(y, x) = static_cast<float>(0.5 - 0.5 * std::cos(M_PI * t));
+    }
+  return w;
+}
+}  // namespace
+
+std::vector<cv::Point2f> texture_points(const Landmarks& landmarks) {
+  const cv::Matx23d to_crop = mouth_crop_transform(landmarks);
+  std::vector<cv::Point2f> points;
+  for (int i : kTextureLandmarks) points.push_back(apply_affine(to_crop, landmarks[static_cast<std::size_t>(i)]));
+  return points;
+}
+
+cv::Mat shape_free_patch(const cv::Mat& patch, const Landmarks& landmarks, const std::vector<cv::Point2f>& mean_shape) {
+  if (patch.type() != CV_8UC1 || patch.size() != kCrop)
+    throw InvalidArgument("shape_free_patch: expected a 48 x 32 8-bit grey crop from mouth_patch");
+  // Each mean-shape pixel samples the face's crop where the spline puts it.
+  const cv::Mat map = crop_spline_map(mean_shape, texture_points(landmarks));
+  cv::Mat grey, shape_free;
+  patch.convertTo(grey, CV_32F);
+  cv::remap(grey, shape_free, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return shape_free;
+}
+
+double patch_contrast(const cv::Mat& patch) {
+  cv::Scalar mean, deviation;
+  cv::meanStdDev(patch, mean, deviation);
+  return std::max(deviation[0], 1.0);
+}
+
+void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double strength_change, double contrast,
+                         const cv::Rect& region) const {
+  if (empty() || strength_change == 0.0) return;
+  const cv::Matx23d to_crop = mouth_crop_transform(landmarks);
+  // The change in this face's crop: each crop pixel reads the mean-shape pixel it came from.
+  cv::Mat in_crop;
+  cv::remap(change, in_crop, crop_spline_map(texture_points(landmarks), mean_shape), cv::noArray(), cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT, cv::Scalar(0));
+  // The image pixels the crop covers.
+  cv::Matx23d to_image;
+  cv::invertAffineTransform(to_crop, to_image);
+  std::vector<cv::Point2f> corners;
+  for (const cv::Point2d c : {cv::Point2d(0, 0), cv::Point2d(kCrop.width, 0), cv::Point2d(0, kCrop.height),
+                              cv::Point2d(kCrop.width, kCrop.height)})
+    corners.push_back(apply_affine(to_image, c));
+  const cv::Rect window = cv::boundingRect(corners) & region & cv::Rect(cv::Point(), image.size());
+  if (window.empty()) return;
+  cv::Matx23d from_window = to_crop;  // window pixel -> crop pixel
+  for (int r = 0; r < 2; ++r) from_window(r, 2) += to_crop(r, 0) * window.x + to_crop(r, 1) * window.y;
+  cv::Mat delta;
+  cv::warpAffine(in_crop, delta, from_window, window.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_CONSTANT, cv::Scalar(0));
+  // In units of the full range (255 grey levels in 8 bits).
+  delta *= strength_change * contrast / 255.0;
+  const double full = image.depth() == CV_16U ? 65535.0 : image.depth() == CV_32F ? 1.0 : 255.0;
+  const int colours = std::min(image.channels(), 3);  // a 4th (alpha) channel stays
+  cv::Mat target = image(window), pixels;
+  target.convertTo(pixels, CV_MAKETYPE(CV_32F, image.channels()), 1.0 / full);
+  // Brightening takes a share of the room left above the pixel, darkening of the room
+  // below it (both 2 x the change at mid-grey): bright teeth are not blown out to flat
+  // white and dark pixels are not crushed to black; the texture's detail stays.
+  for (int y = 0; y < pixels.rows; ++y) {
+    float* row = pixels.ptr<float>(y);
+    const float* d = delta.ptr<float>(y);
+    for (int x = 0; x < pixels.cols; ++x) {
+      if (d[x] == 0.f) continue;
+      for (int c = 0; c < colours; ++c) {
+        float& u = row[x * image.channels() + c];
+        u += d[x] > 0 ? 2.f * d[x] * (1.f - u) : 2.f * d[x] * u;
+      }
+    }
+  }
+  pixels.convertTo(target, image.depth(), full);  // rounds and saturates; unchanged where the change is 0
+}
+
+MouthTexture MouthTextureTrainer::train(const std::vector<cv::Mat>& patches, const std::vector<Landmarks>& landmarks,
+                                        const std::vector<double>& strengths) const {
+  const std::size_t n = patches.size();
+  if (n < 2 || landmarks.size() != n || strengths.size() != n)
+    throw InvalidArgument("MouthTextureTrainer: need >= 2 faces, each with a crop, landmarks and a strength");
+  std::vector<std::vector<cv::Point2f>> points(n);
+  parallel_for(n, jobs, [&](std::size_t i) { points[i] = texture_points(landmarks[i]); });
+  MouthTexture t;
+  t.mean_shape.assign(kTexturePointCount, cv::Point2f(0, 0));
+  for (const auto& p : points)
+    for (int k = 0; k < kTexturePointCount; ++k) t.mean_shape[static_cast<std::size_t>(k)] += p[static_cast<std::size_t>(k)];
+  for (cv::Point2f& p : t.mean_shape) p /= static_cast<float>(n);
+
+  // Standardized shape-free crops (the crop's own mean 0 and deviation 1: lighting and skin
+  // tone are not what a smile changes).
+  std::vector<cv::Mat> textures(n);
+  parallel_for(n, jobs, [&](std::size_t i) {
+    const cv::Mat shape_free = shape_free_patch(patches[i], landmarks[i], t.mean_shape);
+    cv::Scalar mean, deviation;
+    cv::meanStdDev(shape_free, mean, deviation);
+    textures[i] = (shape_free - mean[0]) / std::max(deviation[0], 1.0);
+  });
+  double mean_strength = 0;
+  for (double s : strengths) mean_strength += s / static_cast<double>(n);
+  double spread = 0;
+  cv::Mat covariance = cv::Mat::zeros(kCrop, CV_64F), texture64;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double centred = strengths[i] - mean_strength;
+    spread += centred * centred;
+    textures[i].convertTo(texture64, CV_64F);
+    covariance += centred * texture64;  // the texture mean drops out: sum of centred strengths is 0
+  }
+  if (!(spread > 0)) throw InvalidArgument("MouthTextureTrainer: the strengths are all equal");
+  cv::Mat slope = covariance / spread;
+  slope.convertTo(t.change, CV_32F);
+  if (smoothing > 0) cv::GaussianBlur(t.change, t.change, cv::Size(), smoothing, smoothing, cv::BORDER_REPLICATE);
+  t.change = t.change.mul(feather_window(feather));
+  return t;
+}
+
+void write_mouth_texture(cv::FileStorage& fs, const std::string& key, const MouthTexture& t) {
+  Matrix shape(kTexturePointCount, 2), change(kMouthPatchHeight, kMouthPatchWidth);
+  for (int k = 0; k < kTexturePointCount; ++k)
+    shape(k, 0) = t.mean_shape[static_cast<std::size_t>(k)].x, shape(k, 1) = t.mean_shape[static_cast<std::size_t>(k)].y;
+  for (int y = 0; y < kMouthPatchHeight; ++y)
+    for (int x = 0; x < kMouthPatchWidth; ++x) change(y, x) = t.change.at<float>(y, x);
+  fs << key << "{";
+  write_matrix(fs, "mean_shape", shape);
+  write_matrix(fs, "change", change);
+  fs << "}";
+}
+
+MouthTexture read_mouth_texture(const ModelReader& r) {
+  const Matrix shape = r.matrix("mean_shape", kTexturePointCount, 2);
+  const Matrix change = r.matrix("change", kMouthPatchHeight, kMouthPatchWidth);
+  MouthTexture t;
+  for (int k = 0; k < kTexturePointCount; ++k)
+    t.mean_shape.emplace_back(static_cast<float>(shape(k, 0)), static_cast<float>(shape(k, 1)));
+  t.change.create(kCrop, CV_32F);
+  for (int y = 0; y < kMouthPatchHeight; ++y)
+    for (int x = 0; x < kMouthPatchWidth; ++x) t.change.at<float>(y, x) = static_cast<float>(change(y, x));
+  return t;
+}
+
+}  // namespace emotune
