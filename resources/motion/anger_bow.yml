@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: bow
 emotion: anger
 ranker_scope: pooled
@@ -2283,6 +2283,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 5.0000000000000000e-01
+   input_std: 7.0710678118654757e-01
+   s_min: 0.
+   s_max: 1.
+   output_mean: [ -2.5266551401896433e+00 ]
+   output_std: [ 1.6625988559387669e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 9.9999900000100028e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.2389099153296139e+00

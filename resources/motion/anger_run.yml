@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: run
 emotion: anger
 ranker_scope: pooled
@@ -2329,6 +2329,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 5.0000000000000000e-01
+   input_std: 7.0710678118654757e-01
+   s_min: 0.
+   s_max: 1.
+   output_mean: [ 9.6895774977240090e-01 ]
+   output_std: [ 2.3307849784993371e-02 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 9.9999900000100028e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 7.3924045096801843e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: walk-right
 emotion: anger
 ranker_scope: pooled
@@ -2283,6 +2283,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 5.0000000000000000e-01
+   input_std: 7.0710678118654757e-01
+   s_min: 0.
+   s_max: 1.
+   output_mean: [ 4.5129951129185754e-02 ]
+   output_std: [ 2.2496338050939150e-02 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 9.9999900000100017e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 3.9334093573857478e+00

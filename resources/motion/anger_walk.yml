@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: walk
 emotion: anger
 ranker_scope: pooled
@@ -3616,6 +3616,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 5.0000000000000000e-01
+   input_std: 5.7748305730737037e-01
+   s_min: -1.4022583369311482e-02
+   s_max: 1.0057783536800613e+00
+   output_mean: [ 3.3025172675701303e-01 ]
+   output_std: [ 2.8358595853793422e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 1.2353939704536968e-02 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.1186694585787507e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: raise-up-both-hands
 emotion: energy
 ranker_scope: per-action
@@ -6213,6 +6213,23 @@ regressor:
        9.8931953288685162e-03, -4.6033469619165095e-03,
        3.2765967605546377e-02, -2.2983807833834476e-02,
        -2.0338313151182849e-01, 5.2453993357029528e-02 ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: -4.4375808294793730e-04
+   input_std: 8.2411104182830230e-01
+   s_min: -1.0299998777726642e+00
+   s_max: 1.0299004605891662e+00
+   output_mean: [ -1.7862260753574968e+00 ]
+   output_std: [ 4.7426538608098118e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 9.3808657190506795e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.6275553576899400e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: run
 emotion: energy
 ranker_scope: per-action
@@ -6209,6 +6209,23 @@ regressor:
        1.4699789962067149e-02, -6.0603561655546902e-02,
        4.8561162264554043e-02, -1.7219052722964603e-01,
        9.3555417515084841e-03, 2.1151157375574950e-02 ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 8.3973221692069640e-04
+   input_std: 8.2261720098286395e-01
+   s_min: -1.0508860414918908e+00
+   s_max: 1.0292701326017504e+00
+   output_mean: [ 1.0040045843079666e+00 ]
+   output_std: [ 2.4601296867610958e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 8.6401171400372867e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.0278050095859534e+01

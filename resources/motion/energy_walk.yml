@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: walk
 emotion: energy
 ranker_scope: per-action
@@ -6216,6 +6216,23 @@ regressor:
        -6.4503028148917660e-02, 3.0652763515496572e-02,
        -6.8502129821950877e-02, -1.1357352603003875e-02,
        -6.1886689060282295e-03, -5.5702354268166887e-02 ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 2.6463006109493231e-03
+   input_std: 8.2022925302203553e-01
+   s_min: -1.0216771456954228e+00
+   s_max: 1.0167739580099993e+00
+   output_mean: [ 1.7463316140638563e-01 ]
+   output_std: [ 1.5576737514947808e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 8.9123103912650270e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.9523636810495075e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: wave-both-hands
 emotion: energy
 ranker_scope: per-action
@@ -6213,6 +6213,23 @@ regressor:
        -1.5425525216802949e-01, -1.1693389530925706e-01,
        -7.9312018784413282e-02, 1.1902088522629060e-01,
        5.6946369195390152e-02, -1.7341763893741608e-02 ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 3.6892385635877583e-04
+   input_std: 8.2311455288827684e-01
+   s_min: -1.0152956360575152e+00
+   s_max: 1.0479995141734071e+00
+   output_mean: [ -2.1379994055910716e+00 ]
+   output_std: [ 4.6753756026271642e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 4.6163891466151069e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.0420234601706877e+00

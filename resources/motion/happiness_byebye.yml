@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: byebye
 emotion: happiness
 ranker_scope: pooled
@@ -3374,6 +3374,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 3.5391058431344380e-04
+   input_std: 9.9946918111823968e-01
+   s_min: -9.9893826824705967e-01
+   s_max: 1.
+   output_mean: [ -2.7923911467959175e+00 ]
+   output_std: [ 5.7988130395550608e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 8.7881010057904363e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.6138350999721811e+00

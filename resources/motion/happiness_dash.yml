@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: dash
 emotion: happiness
 ranker_scope: pooled
@@ -3443,6 +3443,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: -2.0284852972037490e-04
+   input_std: 1.0003042882202091e+00
+   s_min: -1.0006085455891611e+00
+   s_max: 1.
+   output_mean: [ 1.1275888590181651e+00 ]
+   output_std: [ 2.9219055527694637e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ -3.1466860197865515e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 9.4953866825449875e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: guide
 emotion: happiness
 ranker_scope: pooled
@@ -3374,6 +3374,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 5.5986171885484082e-04
+   input_std: 9.9916032506243369e-01
+   s_min: -9.9832041484343548e-01
+   s_max: 1.
+   output_mean: [ -2.6430723688921423e+00 ]
+   output_std: [ 8.1339005963164601e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 9.5066128255512283e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.2162027108472868e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -3443,6 +3443,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: 8.4525857140220018e-04
+   input_std: 9.9873238040625822e-01
+   s_min: -9.9746422428579340e-01
+   s_max: 1.
+   output_mean: [ -2.1148962866393076e-01 ]
+   output_std: [ 5.6503351079185615e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 7.9877774385311928e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9714070049697154e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 1
+version: 2
 action: walk
 emotion: happiness
 ranker_scope: pooled
@@ -3616,6 +3616,23 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0. ]
+tempo:
+   kind: linear
+   output_dimension: 1
+   hidden_units: 0
+   input_mean: -4.3857451306278383e-04
+   input_std: 8.9501704625160328e-01
+   s_min: -1.0036521616249283e+00
+   s_max: 1.0007328944624931e+00
+   output_mean: [ -3.7733102157223329e-02 ]
+   output_std: [ 5.8955988988537833e-01 ]
+   W1: []
+   b1: []
+   W2:
+      rows: 1
+      cols: 1
+      data: [ 8.4085207006307550e-01 ]
+   b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.0741070204824519e+00

@@ -66,6 +66,29 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
   }
 }
 
+// Issue 5: held-out synthesis on split 1 (the issue's figure) against the mean motion of
+// the take's class. Measured (docs/EVALUATION.md): the model wins for raise-up-both-hands,
+// walk and wave-both-hands and ties run (20.99 against 20.97 cm), so every action must
+// come within 0.5 % of the class mean and at least three must beat it.
+TEST(MotionFullData, HeldOutSynthesisIsNoWorseThanTheClassMean) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap");
+  std::vector<LoadFailure> failures;
+  const auto takes =
+      load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+  ASSERT_EQ(takes.size(), 240u);
+  const MotionModelTrainer trainer;
+  const auto errors = heldout_synthesis_error(takes, trainer.features(takes), *find_emotion_scale("energy"), trainer, 1);
+  ASSERT_EQ(errors.size(), 4u);
+  int wins = 0;
+  for (const auto& e : errors) {
+    EXPECT_EQ(e.takes, 30) << e.action;
+    EXPECT_LT(e.model, 1.005 * e.class_mean) << e.action << ": model " << 100 * e.model << " cm, class mean "
+                                             << 100 * e.class_mean << " cm";
+    wins += e.model < e.class_mean;
+  }
+  EXPECT_GE(wins, 3);
+}
+
 // Issue 5: leave one action out on bandai1, the pooled ranker's scaling chosen on the nine
 // training actions only: Happiness >= 95 % of the held-out action's pairs, Anger 100 %.
 TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
@@ -88,14 +111,16 @@ TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
   }
 }
 
-// Synthesis follows the data: energy models' wrist speed rises with strength; for anger,
-// going from strength 0 (normal) to 1 (angry) changes the wrist speed the way the action's
-// takes do for at least 9 of the 10 bandai1 actions (walk is flat: its two angry takes
-// disagree, 3.03 and 1.06 m/s against 1.41 and 1.61; docs/EVALUATION.md).
+// Synthesis follows the data. Energy: the mean wrist speed rises with strength with
+// Spearman rho >= 0.9 for every action, and run and walk get shorter with rho <= -0.9
+// (raise-up-both-hands -0.76 and wave-both-hands +0.78 do not: docs/EVALUATION.md).
+// Anger: going from strength 0 (normal) to 1 (angry) changes the wrist speed the way the
+// action's takes do for all 10 bandai1 actions, and for at least 5 of them monotonically
+// (|rho| >= 0.9 in the data's direction; the walks dip between their blended takes).
 TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
   const fs::path mocap = emotune::test::shared_data_dir() / "mocap";
-  int anger_models = 0, anger_agree = 0;
+  int anger_models = 0, anger_agree = 0, anger_monotone = 0, energy_shorter = 0;
   for (const char* set : {"bandai1", "bandai2-energy"}) {  // one training set per folder, as train-motion
     std::vector<LoadFailure> failures;
     const auto takes = load_takes({(mocap / set).string()}, 0, &failures);
@@ -108,17 +133,22 @@ TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
       EXPECT_LT(r.worst_bone_error, 0.01) << m.action;
       EXPECT_LE(r.peak_joint_speed, r.speed_limit) << m.emotion << " " << m.action;
       if (m.emotion == "energy") {
-        EXPECT_GT(r.rho_wrist_speed, 0.85) << m.action;
+        EXPECT_GE(r.rho_wrist_speed, 0.9) << m.action;
+        energy_shorter += r.rho_duration <= -0.9;
         continue;
       }
       const ClassMotion data = class_motion(takes, *find_emotion_scale("anger"), m.action);
       const double at0 = r.wrist_speed[5], at1 = r.wrist_speed[15];  // strengths -0.5 + 0.1 i
       ASSERT_NEAR(r.strengths[5], 0.0, 1e-9);
       ASSERT_NEAR(r.strengths[15], 1.0, 1e-9);
+      const double direction = data.strongest_wrist_speed > data.neutral_wrist_speed ? 1.0 : -1.0;
       ++anger_models;
-      anger_agree += (at1 - at0) * (data.strongest_wrist_speed - data.neutral_wrist_speed) > 0;
+      anger_agree += (at1 - at0) * direction > 0;
+      anger_monotone += r.rho_wrist_speed * direction >= 0.9;
     }
   }
   EXPECT_EQ(anger_models, 10);
-  EXPECT_GE(anger_agree, 9);
+  EXPECT_EQ(anger_agree, 10);
+  EXPECT_GE(anger_monotone, 5);
+  EXPECT_GE(energy_shorter, 2);
 }

@@ -1,5 +1,6 @@
 // Every shipped model (resources/motion, committed) at every strength in [-0.5, 1.5]:
-// no joint faster than 1.2 x the fastest joint of its training takes, no NaN, bones kept.
+// no joint faster than 1.2 x the fastest joint of its training takes, no NaN, bones kept;
+// each has its tempo, and every energy model's wrists speed up with strength (rho >= 0.9).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -23,6 +24,10 @@ TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
     EXPECT_LE(r.peak_joint_speed, r.speed_limit) << entry.path() << ": peak joint speed " << r.peak_joint_speed
                                                  << " m/s, training maximum " << model.max_joint_speed << " m/s";
     EXPECT_LT(r.worst_bone_error, 0.01) << entry.path();
+    EXPECT_EQ(model.tempo.output_dimension(), 1) << entry.path() << ": no tempo (a version-1 file: retrain)";
+    if (model.emotion == "energy") {
+      EXPECT_GE(r.rho_wrist_speed, 0.9) << entry.path();
+    }
   }
   if (models == 0) GTEST_SKIP() << "SKIPPED: " << dir << " holds no shipped models";
   EXPECT_EQ(models, 24);
