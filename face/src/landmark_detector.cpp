@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <stdexcept>
 
 #include <dlib/image_processing.h>
@@ -127,19 +128,31 @@ Landmarks fit_grey(const ShapePredictor& predictor, const cv::Mat& grey, const c
   return out;
 }
 
+// dlib keeps its frontal detector compressed inside its header, and decoding it takes about
+// 0.4 s: decoded once per process, then copied (0.1 ms) by each LandmarkDetector that detects.
+const dlib::frontal_face_detector& decoded_frontal_detector() {
+  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  return detector;
+}
+
 }  // namespace
 
 struct LandmarkDetector::Impl {
   LandmarkDetectorOptions options;
   std::string model_path;
   std::shared_ptr<const ShapePredictor> predictor;
-  // Built on the first detect(): copies that only fit() (FaceEditor's verifier) stay cheap.
+  // Copied from decoded_frontal_detector() on the first detect(): its scratch state is per
+  // detector, and copies that only fit() (FaceEditor's verifier) stay small.
   std::unique_ptr<dlib::frontal_face_detector> detector;
 };
 
 LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   impl_->model_path = resolve_landmark_model_path(options.model_path);
+  // The frontal detector is decoded on another core while the shape predictor loads: the
+  // two take about 0.4 s each at start-up.
+  std::future<void> decoding;
+  if (!options.whole_image_face) decoding = std::async(std::launch::async, [] { decoded_frontal_detector(); });
   impl_->predictor = load_predictor(impl_->model_path);
 }
 
@@ -186,7 +199,7 @@ std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
   if (scale != 1.0)
     cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
 
-  if (!impl_->detector) impl_->detector = std::make_unique<dlib::frontal_face_detector>(dlib::get_frontal_face_detector());
+  if (!impl_->detector) impl_->detector = std::make_unique<dlib::frontal_face_detector>(decoded_frontal_detector());
   std::vector<dlib::rect_detection> detections;
   (*impl_->detector)(dlib::cv_image<unsigned char>(work), detections);
   for (const auto& d : detections) {
