@@ -243,6 +243,7 @@ int run_eval(const EvalOptions& o) {
                                 {"data_strongest_duration", finite_or_null(data.strongest_duration)},
                                 {"emotion", m.emotion},
                                 {"ranker_scope", m.ranker_scope},
+                                {"tempo", tempo_target_name(m.tempo_target)},
                                 {"ranker_seconds", trained.times[i].ranker},
                                 {"regressor_seconds", trained.times[i].regressor},
                                 {"rho_wrist_speed", finite_or_null(r.rho_wrist_speed)},
@@ -252,10 +253,11 @@ int run_eval(const EvalOptions& o) {
                                 {"speed_limit", r.speed_limit},
                                 {"finite", r.finite}});
     if (!o.json)
-      std::printf("  %-10s %-20s %-10s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
+      std::printf("  %-10s %-20s %-10s tempo %-16s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
                   "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
                   "%.2f s%s\n",
-                  m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(), trained.times[i].ranker,
+                  m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(), tempo_target_name(m.tempo_target),
+                  trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
                   r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
                   data.neutral_duration, data.strongest_duration, r.finite ? "" : "  NON-FINITE");

@@ -40,6 +40,13 @@ Eigen::Vector3d rotated(const Eigen::Vector3d& reference, const Eigen::Vector3d&
          axis * axis.dot(reference) * (1 - std::cos(angle));
 }
 
+// A motion's mean joint speed (m/s, positions in metres) or duration (s).
+double timing(const Motion& metres, TempoTarget target) {
+  if (target == TempoTarget::Duration) return metres.duration();
+  const Matrix speeds = joint_speeds(metres);
+  return speeds.size() > 0 ? speeds.mean() : 0.0;
+}
+
 // Keyframe poses -> frames. Rigid bones are splined as rotations and rebuilt with their
 // training lengths down the hierarchy: splining positions would shrink a limb that turns
 // between keyframes (a raised arm passes through the shoulder), and so would splining its
@@ -141,6 +148,10 @@ const char* ranker_input_name(RankerInput input) {
   return "";
 }
 
+const char* tempo_target_name(TempoTarget target) {
+  return target == TempoTarget::Duration ? "duration" : "mean joint speed";
+}
+
 const char* ranker_scaling_name(RankerScaling scaling) {
   switch (scaling) {
     case RankerScaling::Global: return "global";
@@ -159,6 +170,12 @@ Vector ranker_row(RankerInput input, const Vector& motion_vector, const Motion& 
   Vector row(motion_vector.size() + stats.size());
   row << motion_vector, stats;
   return row;
+}
+
+bool parse_tempo_target(const std::string& name, TempoTarget* out) {
+  for (TempoTarget t : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
+    if (name == tempo_target_name(t)) return *out = t, true;
+  return false;
 }
 
 bool parse_ranker_input(const std::string& name, RankerInput* out) {
@@ -195,7 +212,7 @@ Vector MotionModel::motion_vector_at(double s) const {
   return regressor.predict(std::clamp(s, min_training_strength, max_training_strength));
 }
 
-Motion MotionModel::decode(const Vector& vector, double mean_joint_speed) const {
+Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
   Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
   // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
   // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
@@ -206,15 +223,15 @@ Motion MotionModel::decode(const Vector& vector, double mean_joint_speed) const 
   m.skeleton = skeleton;
   m.frame_rate = frame_rate;
   m.metres_per_unit = metres_per_unit;
-  if (mean_joint_speed > 0) {
+  if (tempo_value > 0) {
     // Uniform time scaling keeps every path and multiplies every speed alike; the root
     // covers the same ground in the new time.
     m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
                                      place_keyframes(features, durations, root_joint), frame_rate);
-    const Matrix speeds = joint_speeds(m);
-    const double speed = speeds.size() > 0 ? speeds.mean() : 0.0;
-    if (speed > 0) {
-      const double factor = mean_joint_speed / speed;
+    const double now = timing(m, tempo_target);
+    if (now > 0) {
+      // factor > 1 plays faster
+      const double factor = tempo_target == TempoTarget::MeanJointSpeed ? tempo_value / now : now / tempo_value;
       durations = (durations / factor).cwiseMax(1.0 / frame_rate);
       features.col(velocity) *= factor;
       features.col(velocity + 2) *= factor;
@@ -249,17 +266,17 @@ Motion MotionModel::decode(const Vector& vector, double mean_joint_speed) const 
   return m;
 }
 
-double MotionModel::mean_joint_speed_at(double s) const {
+double MotionModel::tempo_at(double s) const {
   return tempo.output_dimension() == 1 ? std::exp(tempo.predict(s)[0]) : 0.0;
 }
 
 Motion MotionModel::synthesize(double s) const {
   const Vector vector = motion_vector_at(s);  // the range check first
-  return decode(vector, mean_joint_speed_at(s));
+  return decode(vector, tempo_at(s));
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
-  return decode(regressor.predict(std::clamp(s, min_training_strength, max_training_strength)), mean_joint_speed_at(s));
+  return decode(regressor.predict(std::clamp(s, min_training_strength, max_training_strength)), tempo_at(s));
 }
 
 std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes) const {
@@ -437,14 +454,35 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   }
   // The tempo is measured on each take's own motion vector as the decoder plays it (13
   // keyframes smooth a walk's swing away, so the takes themselves move faster than any
-  // decoded motion can).
-  Matrix log_speed(own_vectors.rows(), 1);
-  for (Eigen::Index k = 0; k < own_vectors.rows(); ++k) {
-    const Motion decoded = model.decode(own_vectors.row(k).transpose());
-    const Matrix speeds = joint_speeds(decoded);
-    log_speed(k, 0) = std::log(std::max(speeds.size() > 0 ? speeds.mean() * model.metres_per_unit : 0.0, 1e-6));
+  // decoded motion can). Its target is the one with which synthesis at the takes'
+  // strengths reproduces their speed and duration best (squared log errors; the mean
+  // joint speed, Eq. 2's notion, unless the duration does 1 % better): a regressor
+  // through two takes reproduces both alike, a class mean of 20 takes does not.
+  Matrix decoded_timing[2] = {Matrix(own.size(), 1), Matrix(own.size(), 1)};
+  for (std::size_t k = 0; k < own.size(); ++k) {
+    Motion decoded = model.decode(own_vectors.row(static_cast<Eigen::Index>(k)).transpose());
+    decoded.positions *= model.metres_per_unit;
+    for (TempoTarget target : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
+      decoded_timing[static_cast<int>(target)](static_cast<Eigen::Index>(k), 0) =
+          std::log(std::max(timing(decoded, target), 1e-6));
   }
-  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, log_speed);
+  double timing_error[2] = {0.0, 0.0};
+  for (TempoTarget target : {TempoTarget::MeanJointSpeed, TempoTarget::Duration}) {
+    model.tempo_target = target;
+    model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(target)]);
+    for (std::size_t k = 0; k < own.size(); ++k) {
+      Motion synthesized = model.synthesize_unchecked(strengths[static_cast<Eigen::Index>(k)]);
+      synthesized.positions *= model.metres_per_unit;
+      for (TempoTarget measured : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
+        timing_error[static_cast<int>(target)] +=
+            std::pow(std::log(std::max(timing(synthesized, measured), 1e-6)) -
+                         std::log(std::max(timing(takes[own[k]].motion, measured), 1e-6)),
+                     2);
+    }
+  }
+  const TempoTarget chosen = timing_error[1] < 0.99 * timing_error[0] ? TempoTarget::Duration : TempoTarget::MeanJointSpeed;
+  model.tempo_target = chosen;
+  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(chosen)]);
   return model;
 }
 
@@ -458,6 +496,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "neutral_score" << m.neutral_score << "strongest_score" << m.strongest_score
        << "min_training_strength" << m.min_training_strength << "max_training_strength" << m.max_training_strength;
     emotune::write_regressor(fs, "regressor", m.regressor);
+    fs << "tempo_target" << tempo_target_name(m.tempo_target);
     emotune::write_regressor(fs, "tempo", m.tempo);
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
@@ -501,6 +540,8 @@ MotionModel load_motion_model(const std::string& path) {
     m.max_training_strength = r.real("max_training_strength");
     m.regressor = emotune::read_regressor(r.child("regressor"));
     if (version >= 2) {  // version 1 had no tempo: its motions keep Eq. 2's timing
+      const std::string target = r.text("tempo_target");
+      if (!parse_tempo_target(target, &m.tempo_target)) r.fail("tempo_target", "unknown tempo target '" + target + "'");
       m.tempo = emotune::read_regressor(r.child("tempo"));
       if (m.tempo.output_dimension() != 1) r.fail("tempo", "must map a strength to one value");
     }

@@ -2283,6 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2291,14 +2292,14 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ -2.5266551401896433e+00 ]
-   output_std: [ 1.6625988559387669e-01 ]
+   output_mean: [ -2.5266551401896429e+00 ]
+   output_std: [ 1.6625988559387639e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.9999900000100028e-01 ]
+      data: [ 9.9999900000100006e-01 ]
    b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02

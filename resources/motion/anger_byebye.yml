@@ -2283,6 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2291,8 +2292,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ -1.9741965980628677e+00 ]
-   output_std: [ 7.0550381349910163e-01 ]
+   output_mean: [ -1.9741965980628682e+00 ]
+   output_std: [ 7.0550381349910118e-01 ]
    W1: []
    b1: []
    W2:

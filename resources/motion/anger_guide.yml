@@ -2283,6 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2292,7 +2293,7 @@ tempo:
    s_min: 0.
    s_max: 1.
    output_mean: [ -2.2501480699443404e+00 ]
-   output_std: [ 1.4422637083613876e-01 ]
+   output_std: [ 1.4422637083613846e-01 ]
    W1: []
    b1: []
    W2:

@@ -2329,6 +2329,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2337,8 +2338,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 9.6895774977240090e-01 ]
-   output_std: [ 2.3307849784993371e-02 ]
+   output_mean: [ 9.6895774977240112e-01 ]
+   output_std: [ 2.3307849784993763e-02 ]
    W1: []
    b1: []
    W2:

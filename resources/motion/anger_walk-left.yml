@@ -2283,6 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2291,14 +2292,14 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 3.8826455400385977e-02 ]
-   output_std: [ 7.6118212979664479e-02 ]
+   output_mean: [ 3.8826455400386276e-02 ]
+   output_std: [ 7.6118212979665228e-02 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ -9.9999900000100017e-01 ]
+      data: [ -9.9999900000100006e-01 ]
    b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02

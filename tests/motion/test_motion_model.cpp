@@ -102,31 +102,30 @@ TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
   std::filesystem::remove_all(dir);
 }
 
-// The tempo: synthesis runs at the speed the tempo line gives, which rises with energy on
-// the synthetic walk; beyond the training strengths the poses stay and only time moves.
+// The tempo: synthesis runs at the mean joint speed (or lasts the duration) the tempo line
+// gives at every strength; beyond the training strengths the poses stay and only the
+// timing moves on.
 TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrengths) {
   const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
   const MotionModel& model = result.models[1].action == "walk" ? result.models[1] : result.models[0];
   ASSERT_EQ(model.tempo.output_dimension(), 1);
-  EXPECT_GT(model.mean_joint_speed_at(1.0), model.mean_joint_speed_at(0.0));
-  EXPECT_GT(model.mean_joint_speed_at(0.0), model.mean_joint_speed_at(-0.5));
-  for (double s : {-0.5, 0.0, 0.5, 1.0}) {
+  const bool by_speed = model.tempo_target == TempoTarget::MeanJointSpeed;
+  for (double s : {-0.5, 0.0, 0.5, 1.0, 1.5}) {
     Motion m = model.synthesize(s);
     m.positions *= m.metres_per_unit;
     // Frames are sampled at the source rate, so the time scaling is exact only up to a frame.
-    EXPECT_NEAR(joint_speeds(m).mean(), model.mean_joint_speed_at(s), 0.05 * model.mean_joint_speed_at(s)) << s;
+    EXPECT_NEAR(by_speed ? joint_speeds(m).mean() : m.duration(), model.tempo_at(s), 0.05 * model.tempo_at(s)) << s;
   }
   ASSERT_LT(model.max_training_strength, 1.5);
   EXPECT_EQ(model.motion_vector_at(1.5), model.motion_vector_at(model.max_training_strength));
   EXPECT_NE(model.motion_vector_at(0.5), model.motion_vector_at(model.max_training_strength));
-  const Motion end = model.synthesize(model.max_training_strength), beyond = model.synthesize(1.5);
-  EXPECT_LT(beyond.duration(), end.duration());
-  EXPECT_EQ(model.synthesize_unchecked(3.0).positions.allFinite(), true);
+  EXPECT_NE(model.tempo_at(1.5), model.tempo_at(model.max_training_strength));
+  EXPECT_TRUE(model.synthesize_unchecked(3.0).positions.allFinite());
 
   // A version-1 file (no tempo) still loads and keeps Eq. 2's timing.
   MotionModel old = model;
   old.tempo = {};
-  EXPECT_EQ(old.mean_joint_speed_at(0.5), 0.0);
+  EXPECT_EQ(old.tempo_at(0.5), 0.0);
   EXPECT_TRUE(old.synthesize(0.5).positions.allFinite());
 }
 

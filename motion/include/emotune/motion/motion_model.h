@@ -29,6 +29,10 @@ const char* ranker_input_name(RankerInput input);  // "motion vector", ...
 enum class RankerScaling { Global, PerActionZScore, Chosen };
 const char* ranker_scaling_name(RankerScaling scaling);  // "global", ...
 
+// What a model's tempo sets when it rescales a synthesized motion's time.
+enum class TempoTarget { MeanJointSpeed, Duration };
+const char* tempo_target_name(TempoTarget target);  // "mean joint speed", "duration"
+
 inline constexpr double kMinStrength = -0.5;
 inline constexpr double kMaxStrength = 1.5;
 
@@ -43,12 +47,14 @@ struct MotionModel {
   double neutral_score = 0.0;      // mean raw score of the action's neutral takes
   double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
   emotune::StrengthRegressor regressor;  // strength -> motion vector
-  // strength -> log of the mean joint speed (m/s over all frames and joints), a straight
-  // line through the action's takes as the decoder plays their own motion vectors. Eq. 2's
-  // timing of a blended or extrapolated motion vector does not follow the data (slower
-  // between a fast and a slow take, faster again below neutral), so synthesis rescales
-  // its time to this speed.
-  emotune::StrengthRegressor tempo;
+  // The tempo: strength -> log of the motion's mean joint speed (m/s over all frames and
+  // joints) or of its duration (s), a straight line through the action's takes as the
+  // decoder plays their own motion vectors. Eq. 2's timing of a blended or extrapolated
+  // motion vector does not follow the data (slower between a fast and a slow take, faster
+  // again below neutral; a class mean of many takes, its swings averaged away, plays
+  // too short or too slow), so synthesis rescales its time to the tempo.
+  TempoTarget tempo_target = TempoTarget::MeanJointSpeed;
+  emotune::StrengthRegressor tempo;  // empty in a version-1 file: Eq. 2's timing as is
   Skeleton skeleton;               // source skeleton, offsets in source units
   double metres_per_unit = 0.01;   // source length unit
   double frame_rate = 30.0;
@@ -67,20 +73,19 @@ struct MotionModel {
   // soon leaves the data; the tempo carries the strength on). Throws std::out_of_range
   // outside [kMinStrength, kMaxStrength] with a message giving the allowed range.
   Vector motion_vector_at(double strength) const;
-  // The tempo's mean joint speed (m/s) at `strength` (any finite strength); 0 for a
-  // model without a tempo (a version-1 file).
-  double mean_joint_speed_at(double strength) const;
+  // The tempo at `strength` (any finite strength): a mean joint speed (m/s) or a
+  // duration (s) as tempo_target says; 0 for a model without a tempo.
+  double tempo_at(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
   // restored, placed as normalized (root starts at the origin facing +Z): the motion
-  // vector at `strength` timed to mean_joint_speed_at(strength). Throws as
-  // motion_vector_at.
+  // vector at `strength` timed to tempo_at(strength). Throws as motion_vector_at.
   Motion synthesize(double strength) const;
   // synthesize without the range check, for takes the ranker scores beyond it.
   Motion synthesize_unchecked(double strength) const;
   // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
-  // uniformly rescaled to a mean joint speed of `mean_joint_speed` (m/s) when it is
-  // positive, then slowed where a joint would outrun max_joint_speed.
-  Motion decode(const Vector& motion_vector, double mean_joint_speed = 0.0) const;
+  // uniformly rescaled to `tempo` (tempo_target's units) when it is positive, then
+  // slowed where a joint would outrun max_joint_speed.
+  Motion decode(const Vector& motion_vector, double tempo = 0.0) const;
 };
 
 // Settings. pca_components 0 = no PCA.
