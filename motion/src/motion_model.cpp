@@ -22,6 +22,9 @@ constexpr const char* kModelFormat = "emotune-motion-model";
 // Passes of slowing down segments that exceed the training speed (MotionModel::decode);
 // a few suffice, the cap only bounds the time.
 constexpr int kMaxSpeedPasses = 20;
+// Mean squared log error per take (speed and duration) by which the duration must beat
+// the mean joint speed as the tempo's target: about 10 % in either, less is noise.
+constexpr double kTimingErrorFloor = 0.01;
 
 // A unit direction as the rotation vector (axis x angle) that turns `reference` onto it the
 // shortest way, and back (Rodrigues' formula).
@@ -226,9 +229,13 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
   if (tempo_value > 0) {
     // Uniform time scaling keeps every path and multiplies every speed alike; the root
     // covers the same ground in the new time.
-    m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
-                                     place_keyframes(features, durations, root_joint), frame_rate);
-    const double now = timing(m, tempo_target);
+    // The duration needs no frames: it is the sum of the segments.
+    double now = durations.tail(keyframes - 1).sum();
+    if (tempo_target == TempoTarget::MeanJointSpeed) {
+      m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
+                                       place_keyframes(features, durations, root_joint), frame_rate);
+      now = timing(m, tempo_target);
+    }
     if (now > 0) {
       // factor > 1 plays faster
       const double factor = tempo_target == TempoTarget::MeanJointSpeed ? tempo_value / now : now / tempo_value;
@@ -456,8 +463,9 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   // keyframes smooth a walk's swing away, so the takes themselves move faster than any
   // decoded motion can). Its target is the one with which synthesis at the takes'
   // strengths reproduces their speed and duration best (squared log errors; the mean
-  // joint speed, Eq. 2's notion, unless the duration does 1 % better): a regressor
-  // through two takes reproduces both alike, a class mean of 20 takes does not.
+  // joint speed, Eq. 2's notion, unless the duration does better by kTimingErrorFloor
+  // per take): a regressor through two takes reproduces both alike, to noise, and a
+  // class mean of 20 takes does not.
   Matrix decoded_timing[2] = {Matrix(own.size(), 1), Matrix(own.size(), 1)};
   for (std::size_t k = 0; k < own.size(); ++k) {
     Motion decoded = model.decode(own_vectors.row(static_cast<Eigen::Index>(k)).transpose());
@@ -480,7 +488,9 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
                      2);
     }
   }
-  const TempoTarget chosen = timing_error[1] < 0.99 * timing_error[0] ? TempoTarget::Duration : TempoTarget::MeanJointSpeed;
+  const TempoTarget chosen = (timing_error[0] - timing_error[1]) / static_cast<double>(own.size()) > kTimingErrorFloor
+                                 ? TempoTarget::Duration
+                                 : TempoTarget::MeanJointSpeed;
   model.tempo_target = chosen;
   model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(chosen)]);
   return model;

@@ -2329,7 +2329,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
-tempo_target: duration
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2338,14 +2338,14 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 1.9602104388801184e-01 ]
-   output_std: [ 9.9963214391451816e-01 ]
+   output_mean: [ 1.3589547136380995e+00 ]
+   output_std: [ 1.2567983525976376e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.9999900000100028e-01 ]
+      data: [ -9.9999900000100028e-01 ]
    b2: [ 0. ]
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02

@@ -2283,7 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
-tempo_target: duration
+tempo_target: mean joint speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2292,8 +2292,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 1.5600799259645215e+00 ]
-   output_std: [ 7.9199536305214494e-02 ]
+   output_mean: [ 4.5129951129185962e-02 ]
+   output_std: [ 2.2496338050939750e-02 ]
    W1: []
    b1: []
    W2:

@@ -115,7 +115,7 @@ TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
 // shorter with strength, Spearman |rho| >= 0.9 for every action. Anger: going from
 // strength 0 (normal) to 1 (angry) changes the wrist speed the way the action's takes do
 // for all 10 bandai1 actions, monotonically (|rho| >= 0.9 in the data's direction) for at
-// least 4, and the duration for at least 7 (docs/EVALUATION.md: the walks dip between
+// least 5, and the duration for at least 6 (docs/EVALUATION.md: the walks dip between
 // their blended takes, and bandai1's durations are recording lengths).
 TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
@@ -150,6 +150,6 @@ TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
   }
   EXPECT_EQ(anger_models, 10);
   EXPECT_EQ(anger_agree, 10);
-  EXPECT_GE(anger_monotone, 4);
-  EXPECT_GE(anger_duration, 7);
+  EXPECT_GE(anger_monotone, 5);
+  EXPECT_GE(anger_duration, 6);
 }

@@ -110,13 +110,20 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   const MotionModel& model = result.models[1].action == "walk" ? result.models[1] : result.models[0];
   ASSERT_EQ(model.tempo.output_dimension(), 1);
   const bool by_speed = model.tempo_target == TempoTarget::MeanJointSpeed;
-  for (double s : {-0.5, 0.0, 0.5, 1.0, 1.5}) {
+  const auto timing = [&](double s) {
     Motion m = model.synthesize(s);
     m.positions *= m.metres_per_unit;
-    // Frames are sampled at the source rate, so the time scaling is exact only up to a frame.
-    EXPECT_NEAR(by_speed ? joint_speeds(m).mean() : m.duration(), model.tempo_at(s), 0.05 * model.tempo_at(s)) << s;
-  }
+    return by_speed ? joint_speeds(m).mean() : m.duration();
+  };
+  // Frames are sampled at the source rate, so the time scaling is exact only up to a frame.
+  for (double s : {-0.5, 0.0, 0.5, 1.0}) EXPECT_NEAR(timing(s), model.tempo_at(s), 0.05 * model.tempo_at(s)) << s;
+  // Beyond the training strengths the speed limiter may slow segments down, never speed up.
   ASSERT_LT(model.max_training_strength, 1.5);
+  if (by_speed) {
+    EXPECT_LE(timing(1.5), 1.05 * model.tempo_at(1.5));
+  } else {
+    EXPECT_GE(timing(1.5), 0.95 * model.tempo_at(1.5));
+  }
   EXPECT_EQ(model.motion_vector_at(1.5), model.motion_vector_at(model.max_training_strength));
   EXPECT_NE(model.motion_vector_at(0.5), model.motion_vector_at(model.max_training_strength));
   EXPECT_NE(model.tempo_at(1.5), model.tempo_at(model.max_training_strength));
