@@ -120,7 +120,7 @@ void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, d
   }
 }
 
-void FaceEditor::forget_gains() { cache_->gains.assign(faces_.size(), {}); }
+void FaceEditor::forget_gains() { cache_->nodes.assign(faces_.size(), {}); }
 
 void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
   warp_settings_ = settings;
@@ -198,10 +198,12 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
 // squares through the origin (an unwarped face re-fits to itself) over the gains tried so
 // far, try delta / k next, and keep the tried gain whose verified change came closest:
 // what the editor returns is always a gain it has checked. A face that falls short even
-// at max_gain costs one re-fit.
-double FaceEditor::calibrate(int face, double delta) const {
+// at max_gain tries halved gains next (its change often peaks below max_gain), up to
+// max_steps re-fits.
+FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target) const {
   double sum_ag = 0, sum_gg = 0, g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
-  double best_gain = g, best_error = std::numeric_limits<double>::infinity();
+  Calibrated best{g, 0.0};
+  double best_error = std::numeric_limits<double>::infinity(), lowest = g;
   for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
     double a;
     try {
@@ -209,33 +211,49 @@ double FaceEditor::calibrate(int face, double delta) const {
     } catch (const std::exception&) {
       break;  // the re-fit came out degenerate (no eyes apart, no mouth to crop): warp no further
     }
-    const double error = std::abs(a - delta);
-    if (error < best_error) best_error = error, best_gain = g;
-    if (error <= calibration_.tolerance * std::abs(delta)) break;
+    const double error = std::abs(a - target);
+    if (error < best_error) best_error = error, best = {g, a};
+    if (error <= calibration_.tolerance * std::abs(target)) break;
     sum_ag += a * g;
     sum_gg += g * g;
     const double slope = sum_ag / sum_gg;
     // A slope of the wrong sign or tiny: the face barely responds; try more displacement.
-    const double next = std::clamp(slope * delta > 0 ? delta / slope : 2.0 * g, 0.25, calibration_.max_gain);
-    if (std::abs(next - g) < 0.02) break;  // the same gain again: nothing new to learn
+    double next = std::clamp(slope * target > 0 ? target / slope : 2.0 * g, 0.25, calibration_.max_gain);
+    lowest = std::min(lowest, g);
+    // The same gain again (short even at max_gain): the re-fitted change often falls again
+    // at large gains (the predictor loses the mouth), so try half the smallest gain tried.
+    if (std::abs(next - g) < 0.02) next = 0.5 * lowest;
+    if (next < 0.25) break;
     g = next;
   }
-  return best_gain;
+  return best;
 }
 
-double FaceEditor::node_gain(int face, double node) const {
+FaceEditor::Calibrated FaceEditor::node_result(int face, double node) const {
   {
     std::lock_guard<std::mutex> lock(cache_->mutex);
-    const auto& gains = cache_->gains.at(static_cast<std::size_t>(face));
-    if (const auto it = gains.find(node); it != gains.end()) return it->second;
+    const auto& nodes = cache_->nodes.at(static_cast<std::size_t>(face));
+    if (const auto it = nodes.find(node); it != nodes.end()) return it->second;
+  }
+  // A node inside the reach node aims below what the face reaches there, so a face that
+  // cannot reach the reach node still changes more for a larger request (monotone)
+  // instead of reaching its limit already at the inner nodes.
+  double target = node;
+  const double reach_node = calibration_.reach_node;
+  if (reach_node > 0 && std::abs(node) < reach_node) {
+    const double reached = node_result(face, node > 0 ? reach_node : -reach_node).change;
+    if (reached * node > 0 && std::abs(reached) < reach_node)
+      target = std::copysign(std::min(std::abs(node), std::abs(reached) * std::sqrt(std::abs(node) / reach_node)), node);
   }
   // Calibrated outside the lock (other faces and nodes go on); two threads asking for the
-  // same node compute the same gain.
-  const double g = calibrate(face, node);
+  // same node compute the same result.
+  const Calibrated c = calibrate(face, node, target);
   std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->gains[static_cast<std::size_t>(face)][node] = g;
-  return g;
+  cache_->nodes[static_cast<std::size_t>(face)][node] = c;
+  return c;
 }
+
+double FaceEditor::node_gain(int face, double node) const { return node_result(face, node).gain; }
 
 double FaceEditor::gain(int face, double delta) const {
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));

@@ -26,19 +26,24 @@ std::vector<cv::Point2f> crop_anchors() {
 }
 
 // For every crop pixel q, the thin-plate spline through from[i] -> to[i] (plus the fixed
-// anchors) evaluated at q: a CV_32FC2 map for cv::remap.
+// anchors) evaluated at q: a CV_32FC2 map for cv::remap. The spline is evaluated on a
+// coarse grid (its nodes where cv::resize puts them) and upsampled bilinearly, as the
+// photo warp does: it is smooth, and OpenCV's evaluation costs ~1 ms for every pixel.
 cv::Mat crop_spline_map(std::vector<cv::Point2f> from, std::vector<cv::Point2f> to) {
+  constexpr int kCols = 16, kRows = 11;
   for (const cv::Point2f& a : crop_anchors()) from.push_back(a), to.push_back(a);
   std::vector<cv::DMatch> matches(from.size());
   for (std::size_t i = 0; i < matches.size(); ++i) matches[i] = cv::DMatch(int(i), int(i), 0.f);
   auto tps = cv::createThinPlateSplineShapeTransformer(kSplineRegularization);
   tps->estimateTransformation(from, to, matches);  // applyTransformation then maps from -> to
-  std::vector<cv::Point2f> pixels, mapped;
-  pixels.reserve(static_cast<std::size_t>(kCrop.area()));
-  for (int y = 0; y < kCrop.height; ++y)
-    for (int x = 0; x < kCrop.width; ++x) pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
-  tps->applyTransformation(pixels, mapped);
-  return cv::Mat(mapped, true).reshape(2, kCrop.height);
+  const float step_x = static_cast<float>(kCrop.width) / kCols, step_y = static_cast<float>(kCrop.height) / kRows;
+  std::vector<cv::Point2f> nodes, mapped;
+  for (int j = 0; j < kRows; ++j)
+    for (int i = 0; i < kCols; ++i) nodes.emplace_back((i + 0.5f) * step_x - 0.5f, (j + 0.5f) * step_y - 0.5f);
+  tps->applyTransformation(nodes, mapped);
+  cv::Mat map;
+  cv::resize(cv::Mat(mapped, true).reshape(2, kRows), map, kCrop, 0, 0, cv::INTER_LINEAR);
+  return map;
 }
 
 cv::Point2d apply_affine(const cv::Matx23d& a, const cv::Point2d& p) {

@@ -92,9 +92,10 @@ TEST(FaceEditor, EachFaceCanHaveItsOwnChange) {
   EXPECT_GT(cv::norm(out(left), two.pixels(left), cv::NORM_INF), 0);
   EXPECT_EQ(cv::norm(out(right), two.pixels(right), cv::NORM_INF), 0);
   // The same change for both faces gives both halves the same edit (up to the rounding
-  // of float coordinates 512 pixels apart).
+  // of float coordinates 512 pixels apart: a grey level or four at the sharper edges of
+  // the less smoothed spline).
   const cv::Mat both = editor.render(1.0);
-  EXPECT_LE(cv::norm(both(left), both(right), cv::NORM_INF), 3);
+  EXPECT_LE(cv::norm(both(left), both(right), cv::NORM_INF), 4);
   EXPECT_LT(cv::norm(both(left), both(right), cv::NORM_L1) / (512.0 * 512 * 3), 0.01);
   EXPECT_THROW(editor.render(std::vector<double>{1.0}), std::invalid_argument);
 }

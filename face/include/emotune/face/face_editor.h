@@ -66,6 +66,11 @@ struct EditCalibration {
   // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
   // exactly (and cached).
   std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
+  // When the face's calibrated change `reached` at ±reach_node (calibrated first) falls
+  // short of reach_node, each node n inside it aims at
+  // sign(n) min(|n|, |reached| sqrt(|n| / reach_node)) instead of n: a face that cannot
+  // reach 2 still changes more from +1 to +2. 0: every node aims at itself.
+  double reach_node = 2.0;
 };
 
 class FaceEditor {
@@ -145,16 +150,22 @@ class FaceEditor {
   void set_calibration(const EditCalibration& calibration);
 
  private:
+  struct Calibrated {
+    double gain = 1.0;    // the factor kept for a node
+    double change = 0.0;  // its verified change
+  };
   struct GainCache {
     std::mutex mutex;
-    std::vector<std::map<double, double>> gains;  // per face: node -> gain
+    std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
   };
   void score_faces(std::vector<DetectedFace> faces);
   void forget_gains();  // the calibrated gains depend on the faces and every setting
   std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
   Landmarks scaled_landmarks(int face, double delta, double gain) const;
+  Calibrated node_result(int face, double node) const;
   double node_gain(int face, double node) const;
-  double calibrate(int face, double delta) const;
+  // The gain for the model's displacement for `delta` whose verified change comes closest to `target`.
+  Calibrated calibrate(int face, double delta, double target) const;
   // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.
   void add_texture(cv::Mat& image, int face, const Landmarks& moved, double delta, const cv::Rect& region) const;
 

@@ -37,7 +37,7 @@ struct FlowWarpSettings {
   // scaled to 150 units; 0 interpolates exactly): averages the conflicting motions of
   // points a few pixels apart (the inner lips) instead of folding there, so that the
   // whole field needs damping far less often (docs/editing.md).
-  double spline_regularization = 100.0;
+  double spline_regularization = 30.0;
 };
 
 // The region a face's warp may change: the bounding box of `points` grown by `margin`
