@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <future>
@@ -33,12 +34,24 @@ const char* const kHowToGet =
 // dlib's shape_predictor, read from its file and evaluated here (hand-written because
 // dlib's loop waits on each of its 7,500 scattered leaf reads, 3.6 ms per face on this
 // machine, and rounds the landmarks to whole pixels): the same cascade, the trees walked
-// first and their leaves summed with the next ones prefetched, sub-pixel results.
+// first and their leaves summed with the next ones prefetched, sub-pixel results. Each
+// level's splits and leaves are packed into two flat arrays (dlib allocates each of the
+// 120,000 leaves on its own), which halves the cache and TLB misses; the arithmetic and
+// its order are dlib's, so the landmarks are the same to the bit.
 struct ShapePredictor {
+  struct Split {
+    std::uint32_t idx1, idx2;  // feature pixels compared
+    float thresh;
+  };
+  struct Level {
+    std::vector<unsigned long> anchor_idx;
+    std::vector<dlib::vector<float, 2>> deltas;
+    std::size_t trees = 0, splits_per_tree = 0;  // full trees: splits_per_tree + 1 leaves each
+    std::vector<Split> splits;                   // tree t's at t * splits_per_tree
+    std::vector<float> leaves;                   // tree t's leaf l at (t * (splits_per_tree + 1) + l) * values
+  };
   dlib::matrix<float, 0, 1> initial_shape;
-  std::vector<std::vector<dlib::impl::regression_tree>> forests;
-  std::vector<std::vector<unsigned long>> anchor_idx;
-  std::vector<std::vector<dlib::vector<float, 2>>> deltas;
+  std::vector<Level> levels;
 
   std::size_t num_parts() const { return static_cast<std::size_t>(initial_shape.size() / 2); }
 
@@ -46,29 +59,28 @@ struct ShapePredictor {
     dlib::matrix<float, 0, 1> shape = initial_shape;
     std::vector<float> pixels;
     std::vector<const float*> leaves;
-    const long values = shape.size();
-    for (std::size_t level = 0; level < forests.size(); ++level) {
-      dlib::impl::extract_feature_pixel_values(image, rect, shape, initial_shape, anchor_idx[level], deltas[level],
+    const std::size_t values = static_cast<std::size_t>(shape.size());
+    for (const Level& level : levels) {
+      dlib::impl::extract_feature_pixel_values(image, rect, shape, initial_shape, level.anchor_idx, level.deltas,
                                                pixels);
-      const std::vector<dlib::impl::regression_tree>& forest = forests[level];
-      leaves.resize(forest.size());
-      for (std::size_t t = 0; t < forest.size(); ++t) {
-        if (t + 4 < forest.size()) {
-          const auto& ahead = forest[t + 4].splits;
-          const char* bytes = reinterpret_cast<const char*>(ahead.data());
-          for (std::size_t b = 0; b < ahead.size() * sizeof(ahead[0]); b += 64) __builtin_prefetch(bytes + b);
+      const std::size_t depth = level.splits_per_tree;
+      leaves.resize(level.trees);
+      for (std::size_t t = 0; t < level.trees; ++t) {
+        if (t + 4 < level.trees) {
+          const char* ahead = reinterpret_cast<const char*>(&level.splits[(t + 4) * depth]);
+          for (std::size_t b = 0; b < depth * sizeof(Split); b += 64) __builtin_prefetch(ahead + b);
         }
-        const auto& splits = forest[t].splits;
+        const Split* splits = &level.splits[t * depth];
         std::size_t node = 0;
-        while (node < splits.size())
+        while (node < depth)
           node = pixels[splits[node].idx1] - pixels[splits[node].idx2] > splits[node].thresh ? 2 * node + 1
-                                                                                                : 2 * node + 2;
-        leaves[t] = &forest[t].leaf_values[node - splits.size()](0);
-        for (long k = 0; k < values; k += 16) __builtin_prefetch(leaves[t] + k);
+                                                                                              : 2 * node + 2;
+        leaves[t] = &level.leaves[(t * (depth + 1) + node - depth) * values];
+        for (std::size_t k = 0; k < values; k += 16) __builtin_prefetch(leaves[t] + k);
       }
       float* out = &shape(0);
       for (const float* leaf : leaves)
-        for (long k = 0; k < values; ++k) out[k] += leaf[k];
+        for (std::size_t k = 0; k < values; ++k) out[k] += leaf[k];
     }
     const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(rect);
     Landmarks landmarks;
@@ -80,6 +92,30 @@ struct ShapePredictor {
   }
 };
 
+// One cascade level of dlib's trees in ShapePredictor's flat layout. Throws
+// dlib::serialization_error for trees that are not full and of one size, or feature
+// indices that do not fit.
+ShapePredictor::Level pack_level(const std::vector<dlib::impl::regression_tree>& forest, std::size_t values) {
+  ShapePredictor::Level level;
+  level.trees = forest.size();
+  level.splits_per_tree = forest.empty() ? 0 : forest[0].splits.size();
+  level.splits.reserve(level.trees * level.splits_per_tree);
+  level.leaves.reserve(level.trees * (level.splits_per_tree + 1) * values);
+  for (const dlib::impl::regression_tree& tree : forest) {
+    if (tree.splits.size() != level.splits_per_tree || tree.leaf_values.size() != level.splits_per_tree + 1)
+      throw dlib::serialization_error("regression trees of different sizes");
+    for (const dlib::impl::split_feature& s : tree.splits) {
+      if (s.idx1 > UINT32_MAX || s.idx2 > UINT32_MAX) throw dlib::serialization_error("split feature index too large");
+      level.splits.push_back({static_cast<std::uint32_t>(s.idx1), static_cast<std::uint32_t>(s.idx2), s.thresh});
+    }
+    for (const dlib::matrix<float, 0, 1>& leaf : tree.leaf_values) {
+      if (static_cast<std::size_t>(leaf.size()) != values) throw dlib::serialization_error("leaf of the wrong size");
+      level.leaves.insert(level.leaves.end(), &leaf(0), &leaf(0) + values);
+    }
+  }
+  return level;
+}
+
 std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -87,12 +123,19 @@ std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
   auto predictor = std::make_shared<ShapePredictor>();
   try {
     int version = 0;  // the layout of dlib's deserialize(shape_predictor&)
-    dlib::deserialize(path) >> version >> predictor->initial_shape >> predictor->forests >> predictor->anchor_idx >>
-        predictor->deltas;
+    std::vector<std::vector<dlib::impl::regression_tree>> forests;
+    std::vector<std::vector<unsigned long>> anchor_idx;
+    std::vector<std::vector<dlib::vector<float, 2>>> deltas;
+    dlib::deserialize(path) >> version >> predictor->initial_shape >> forests >> anchor_idx >> deltas;
     if (version != 1) throw dlib::serialization_error("unexpected shape_predictor version " + std::to_string(version));
-    if (predictor->forests.size() != predictor->anchor_idx.size() ||
-        predictor->forests.size() != predictor->deltas.size())
+    if (forests.size() != anchor_idx.size() || forests.size() != deltas.size())
       throw dlib::serialization_error("inconsistent cascade levels");
+    for (std::size_t i = 0; i < forests.size(); ++i) {
+      predictor->levels.push_back(pack_level(forests[i], static_cast<std::size_t>(predictor->initial_shape.size())));
+      predictor->levels.back().anchor_idx = std::move(anchor_idx[i]);
+      predictor->levels.back().deltas = std::move(deltas[i]);
+      std::vector<dlib::impl::regression_tree>().swap(forests[i]);  // at most one level held twice
+    }
   } catch (const std::exception& e) {
     throw LandmarkModelError("landmark model '" + path + "' is not a readable dlib shape predictor (" +
                              e.what() + "): " + kHowToGet);
