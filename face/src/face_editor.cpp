@@ -110,6 +110,9 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
   forget_gains();
 }
 
+// A gain below 1 (the face over-reacts) scales the texture down with the geometry.
+double FaceEditor::texture_change(double delta, double gain) { return delta * std::min(1.0, gain); }
+
 void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, double delta, const cv::Rect& region) const {
   const double contrast = contrast_[static_cast<std::size_t>(face)];
   if (contrast <= 0 || delta == 0.0 || texture_weight_ <= 0) return;
@@ -207,7 +210,7 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
   for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
     double a;
     try {
-      a = verified_change(face, scaled_landmarks(face, delta, g), delta);
+      a = verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g));
     } catch (const std::exception&) {
       break;  // the re-fit came out degenerate (no eyes apart, no mouth to crop): warp no further
     }
@@ -319,7 +322,9 @@ void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output)
     output = photo_.pixels.clone();
   warp_faces_into(photo_.pixels, warps, warp_settings_, output);
   for (std::size_t i = 0; i < warps.size(); ++i)
-    add_texture(output, static_cast<int>(i), moved[i], deltas[i], warps[i].region & cv::Rect(cv::Point(), output.size()));
+    if (deltas[i] != 0.0)
+      add_texture(output, static_cast<int>(i), moved[i], texture_change(deltas[i], gain(static_cast<int>(i), deltas[i])),
+                  warps[i].region & cv::Rect(cv::Point(), output.size()));
 }
 
 Photo FaceEditor::edited_photo(const std::vector<double>& deltas) const {

@@ -117,7 +117,8 @@ class FaceEditor {
 
   // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
-  // `delta` (MouthTexture::apply). delta = 0 returns the pixels exactly.
+  // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
+  // delta = 0 returns the pixels exactly.
   cv::Mat render(double delta) const;
   // One change per face (deltas.size() == face_count(), else std::invalid_argument).
   cv::Mat render(const std::vector<double>& deltas) const;
@@ -166,6 +167,8 @@ class FaceEditor {
   double node_gain(int face, double node) const;
   // The gain for the model's displacement for `delta` whose verified change comes closest to `target`.
   Calibrated calibrate(int face, double delta, double target) const;
+  // The strength change the texture is applied for, for a change `delta` at `gain`.
+  static double texture_change(double delta, double gain);
   // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.
   void add_texture(cv::Mat& image, int face, const Landmarks& moved, double delta, const cv::Rect& region) const;
 
