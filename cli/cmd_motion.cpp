@@ -60,6 +60,7 @@ int run_train(const TrainOptions& o) {
                  {"failures", json::array()}};
   bool ok = true;
   std::set<std::string> written;
+  std::size_t trained = 0;  // models trained, written or not (a file in the way is its own error)
   // Each folder is one training set (one skeleton, one capture session).
   for (const auto& dir : o.data) {
     std::vector<Take> takes;
@@ -72,6 +73,7 @@ int run_train(const TrainOptions& o) {
       continue;
     }
     const TrainingResult result = train_motion_models(takes, trainer);
+    trained += result.models.size();
     for (const auto& s : result.skipped) {
       report["skipped"].push_back(dir + ": " + s);
       if (!o.json) std::printf("%s: skipped %s\n", dir.c_str(), s.c_str());
@@ -83,6 +85,7 @@ int run_train(const TrainOptions& o) {
                     {"emotion", m.emotion},
                     {"data", dir},
                     {"ranker_scope", m.ranker_scope},
+                    {"tempo", tempo_target_name(m.tempo_target)},
                     {"file", path},
                     {"ranker_seconds", result.times[i].ranker},
                     {"regressor_seconds", result.times[i].regressor},
@@ -130,7 +133,7 @@ int run_train(const TrainOptions& o) {
     }
   }
   report["seconds"] = seconds_since(start);
-  if (written.empty()) {
+  if (trained == 0) {
     std::cerr << "emotune train-motion: no model trained: an action needs takes of its neutral style (normal) "
                  "and of the strongest style of a scale (happy, angry or active)\n";
     ok = false;
