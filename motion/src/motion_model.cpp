@@ -50,6 +50,10 @@ double timing(const Motion& metres, TempoTarget target) {
   return speeds.size() > 0 ? speeds.mean() : 0.0;
 }
 
+double log_timing(const Motion& metres, TempoTarget target) { return std::log(std::max(timing(metres, target), 1e-6)); }
+
+constexpr TempoTarget kTempoTargets[] = {TempoTarget::MeanJointSpeed, TempoTarget::Duration};
+
 // Keyframe poses -> frames. Rigid bones are splined as rotations and rebuilt with their
 // training lengths down the hierarchy: splining positions would shrink a limb that turns
 // between keyframes (a raised arm passes through the shoulder), and so would splining its
@@ -176,7 +180,7 @@ Vector ranker_row(RankerInput input, const Vector& motion_vector, const Motion& 
 }
 
 bool parse_tempo_target(const std::string& name, TempoTarget* out) {
-  for (TempoTarget t : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
+  for (TempoTarget t : kTempoTargets)
     if (name == tempo_target_name(t)) return *out = t, true;
   return false;
 }
@@ -228,8 +232,8 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
   m.metres_per_unit = metres_per_unit;
   if (tempo_value > 0) {
     // Uniform time scaling keeps every path and multiplies every speed alike; the root
-    // covers the same ground in the new time.
-    // The duration needs no frames: it is the sum of the segments.
+    // covers the same ground in the new time. The duration needs no frames: it is the
+    // sum of the segments.
     double now = durations.tail(keyframes - 1).sum();
     if (tempo_target == TempoTarget::MeanJointSpeed) {
       m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
@@ -366,6 +370,41 @@ emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, co
   return ranker;
 }
 
+namespace {
+// The tempo is measured on each take's own motion vector as the decoder plays it (13
+// keyframes smooth a walk's swing away, so the takes themselves move faster than any
+// decoded motion can). Its target is the one with which synthesis at the takes' strengths
+// reproduces their speed and duration best (squared log errors; the mean joint speed,
+// Eq. 2's notion, unless the duration does better by kTimingErrorFloor per take): a
+// regressor through two takes reproduces both alike, to noise, and a class mean of 20
+// takes does not. `model` is complete but for its tempo.
+void fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vectors, const std::vector<Take>& takes,
+               const std::vector<int>& own) {
+  const Eigen::Index n = own_vectors.rows();
+  Matrix decoded_timing[2] = {Matrix(n, 1), Matrix(n, 1)};
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Motion decoded = model.decode(own_vectors.row(k).transpose());
+    decoded.positions *= model.metres_per_unit;
+    for (TempoTarget target : kTempoTargets) decoded_timing[static_cast<int>(target)](k, 0) = log_timing(decoded, target);
+  }
+  double error[2] = {0.0, 0.0};
+  for (TempoTarget target : kTempoTargets) {
+    model.tempo_target = target;
+    model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(target)]);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Motion synthesized = model.synthesize_unchecked(strengths[k]);
+      synthesized.positions *= model.metres_per_unit;
+      for (TempoTarget measured : kTempoTargets)
+        error[static_cast<int>(target)] +=
+            std::pow(log_timing(synthesized, measured) - log_timing(takes[own[k]].motion, measured), 2);
+    }
+  }
+  model.tempo_target = (error[0] - error[1]) / static_cast<double>(n) > kTimingErrorFloor ? TempoTarget::Duration
+                                                                                         : TempoTarget::MeanJointSpeed;
+  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(model.tempo_target)]);
+}
+}  // namespace
+
 MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                       const EmotionScale& scale, const std::string& action,
                                       const std::vector<int>& ranker_takes, const std::string& ranker_scope,
@@ -459,40 +498,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
     const Matrix speeds = joint_speeds(takes[i].motion);
     if (speeds.size() > 0) model.max_joint_speed = std::max(model.max_joint_speed, speeds.maxCoeff());
   }
-  // The tempo is measured on each take's own motion vector as the decoder plays it (13
-  // keyframes smooth a walk's swing away, so the takes themselves move faster than any
-  // decoded motion can). Its target is the one with which synthesis at the takes'
-  // strengths reproduces their speed and duration best (squared log errors; the mean
-  // joint speed, Eq. 2's notion, unless the duration does better by kTimingErrorFloor
-  // per take): a regressor through two takes reproduces both alike, to noise, and a
-  // class mean of 20 takes does not.
-  Matrix decoded_timing[2] = {Matrix(own.size(), 1), Matrix(own.size(), 1)};
-  for (std::size_t k = 0; k < own.size(); ++k) {
-    Motion decoded = model.decode(own_vectors.row(static_cast<Eigen::Index>(k)).transpose());
-    decoded.positions *= model.metres_per_unit;
-    for (TempoTarget target : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
-      decoded_timing[static_cast<int>(target)](static_cast<Eigen::Index>(k), 0) =
-          std::log(std::max(timing(decoded, target), 1e-6));
-  }
-  double timing_error[2] = {0.0, 0.0};
-  for (TempoTarget target : {TempoTarget::MeanJointSpeed, TempoTarget::Duration}) {
-    model.tempo_target = target;
-    model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(target)]);
-    for (std::size_t k = 0; k < own.size(); ++k) {
-      Motion synthesized = model.synthesize_unchecked(strengths[static_cast<Eigen::Index>(k)]);
-      synthesized.positions *= model.metres_per_unit;
-      for (TempoTarget measured : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
-        timing_error[static_cast<int>(target)] +=
-            std::pow(std::log(std::max(timing(synthesized, measured), 1e-6)) -
-                         std::log(std::max(timing(takes[own[k]].motion, measured), 1e-6)),
-                     2);
-    }
-  }
-  const TempoTarget chosen = (timing_error[0] - timing_error[1]) / static_cast<double>(own.size()) > kTimingErrorFloor
-                                 ? TempoTarget::Duration
-                                 : TempoTarget::MeanJointSpeed;
-  model.tempo_target = chosen;
-  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(chosen)]);
+  fit_tempo(model, strengths, own_vectors, takes, own);
   return model;
 }
 
