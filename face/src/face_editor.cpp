@@ -123,7 +123,10 @@ void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, d
   }
 }
 
-void FaceEditor::forget_gains() { cache_->nodes.assign(faces_.size(), {}); }
+void FaceEditor::forget_gains() {
+  cache_->nodes.assign(faces_.size(), {});
+  cache_->reached.assign(faces_.size(), {});
+}
 
 void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
   warp_settings_ = settings;
@@ -207,6 +210,7 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
   double sum_ag = 0, sum_gg = 0, g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   Calibrated best{g, 0.0};
   double best_error = std::numeric_limits<double>::infinity(), lowest = g;
+  bool halving = false;
   for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
     double a;
     try {
@@ -222,10 +226,13 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
     const double slope = sum_ag / sum_gg;
     // A slope of the wrong sign or tiny: the face barely responds; try more displacement.
     double next = std::clamp(slope * target > 0 ? target / slope : 2.0 * g, 0.25, calibration_.max_gain);
-    lowest = std::min(lowest, g);
     // The same gain again (short even at max_gain): the re-fitted change often falls again
-    // at large gains (the predictor loses the mouth), so try half the smallest gain tried.
-    if (std::abs(next - g) < 0.02) next = 0.5 * lowest;
+    // at large gains (the predictor loses the mouth), so try half the smallest gain tried,
+    // and halve on only while that came closer.
+    lowest = std::min(lowest, g);
+    if (halving && best.gain != g) break;  // the last halving did not come closer
+    halving = std::abs(next - g) < 0.02 || halving;
+    if (halving) next = 0.5 * lowest;
     if (next < 0.25) break;
     g = next;
   }
@@ -244,7 +251,7 @@ FaceEditor::Calibrated FaceEditor::node_result(int face, double node) const {
   double target = node;
   const double reach_node = calibration_.reach_node;
   if (reach_node > 0 && std::abs(node) < reach_node) {
-    const double reached = node_result(face, node > 0 ? reach_node : -reach_node).change;
+    const double reached = reach(face, node > 0 ? reach_node : -reach_node);
     if (reached * node > 0 && std::abs(reached) < reach_node)
       target = std::copysign(std::min(std::abs(node), std::abs(reached) * std::sqrt(std::abs(node) / reach_node)), node);
   }
@@ -257,6 +264,28 @@ FaceEditor::Calibrated FaceEditor::node_result(int face, double node) const {
 }
 
 double FaceEditor::node_gain(int face, double node) const { return node_result(face, node).gain; }
+
+double FaceEditor::reach(int face, double node) const {
+  {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const auto& nodes = cache_->nodes.at(static_cast<std::size_t>(face));
+    if (const auto it = nodes.find(node); it != nodes.end()) return it->second.change;
+    const auto& reached = cache_->reached.at(static_cast<std::size_t>(face));
+    if (const auto it = reached.find(node); it != reached.end()) return it->second;
+  }
+  // One re-fit at the first gain: a lower bound of what the node's own calibration reaches
+  // when the face falls short there (it keeps the closest gain tried, this one included).
+  const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
+  double change = 0.0;
+  try {
+    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g));
+  } catch (const std::exception&) {
+    // degenerate re-fit: no reach known, the inner nodes aim at themselves
+  }
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  cache_->reached[static_cast<std::size_t>(face)][node] = change;
+  return change;
+}
 
 double FaceEditor::gain(int face, double delta) const {
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
