@@ -1,6 +1,8 @@
 # emotune_face: landmarks, face features, pose clusters, FaceModel, warp, FaceEditor.
 add_library(emotune_face
   src/landmark_detector.cpp
+  src/frontal_detector.cpp
+  src/frontal_detector_avx2.cpp
   src/face_features.cpp
   src/mouth_appearance.cpp
   src/mouth_texture.cpp

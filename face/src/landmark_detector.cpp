@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <future>
+#include <optional>
 #include <stdexcept>
 
 #include <dlib/image_processing.h>
-#include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/opencv/cv_image.h>
 #include <opencv2/imgproc.hpp>
+
+#include "emotune/face/frontal_detector.h"
 
 namespace emotune {
 
@@ -171,22 +173,15 @@ Landmarks fit_grey(const ShapePredictor& predictor, const cv::Mat& grey, const c
   return out;
 }
 
-// dlib keeps its frontal detector compressed inside its header, and decoding it takes about
-// 0.4 s: decoded once per process, then copied (0.1 ms) by each LandmarkDetector that detects.
-const dlib::frontal_face_detector& decoded_frontal_detector() {
-  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
-  return detector;
-}
-
 }  // namespace
 
 struct LandmarkDetector::Impl {
   LandmarkDetectorOptions options;
   std::string model_path;
   std::shared_ptr<const ShapePredictor> predictor;
-  // Copied from decoded_frontal_detector() on the first detect(): its scratch state is per
-  // detector, and copies that only fit() (FaceEditor's verifier) stay small.
-  std::unique_ptr<dlib::frontal_face_detector> detector;
+  // Made on the first detect(): its scratch state is per detector, and copies that only
+  // fit() (FaceEditor's verifier) stay small.
+  std::optional<FrontalDetector> detector;
 };
 
 LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -195,7 +190,7 @@ LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : imp
   // The frontal detector is decoded on another core while the shape predictor loads: the
   // two take about 0.4 s each at start-up.
   std::future<void> decoding;
-  if (!options.whole_image_face) decoding = std::async(std::launch::async, [] { decoded_frontal_detector(); });
+  if (!options.whole_image_face) decoding = std::async(std::launch::async, FrontalDetector::prepare);
   impl_->predictor = load_predictor(impl_->model_path);
 }
 
@@ -242,14 +237,12 @@ std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
   if (scale != 1.0)
     cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
 
-  if (!impl_->detector) impl_->detector = std::make_unique<dlib::frontal_face_detector>(decoded_frontal_detector());
-  std::vector<dlib::rect_detection> detections;
-  (*impl_->detector)(dlib::cv_image<unsigned char>(work), detections);
-  for (const auto& d : detections) {
-    const dlib::rectangle& r = d.rect;
-    const cv::Rect box(static_cast<int>(std::lround(r.left() / scale)), static_cast<int>(std::lround(r.top() / scale)),
-                       static_cast<int>(std::lround(r.width() / scale)), static_cast<int>(std::lround(r.height() / scale)));
-    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), d.detection_confidence});
+  if (!impl_->detector) impl_->detector.emplace();
+  for (const FrontalDetection& d : (*impl_->detector)(work)) {
+    const cv::Rect& r = d.box;
+    const cv::Rect box(static_cast<int>(std::lround(r.x / scale)), static_cast<int>(std::lround(r.y / scale)),
+                       static_cast<int>(std::lround(r.width / scale)), static_cast<int>(std::lround(r.height / scale)));
+    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), d.confidence});
   }
   std::stable_sort(faces.begin(), faces.end(),
                    [](const DetectedFace& a, const DetectedFace& b) { return a.box.area() > b.box.area(); });

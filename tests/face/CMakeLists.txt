@@ -18,6 +18,11 @@ emotune_add_test(emotune_face_model_tests
     test_mouth_appearance.cpp
     test_lfw_data.cpp
     test_landmark_detector.cpp
+    test_frontal_detector.cpp
     test_face_model_lfw.cpp
   LIBS emotune_face
   LOCK lfw_landmark_cache)
+
+# The AVX2 build of dlib's frontal detector keeps its AVX2 code to itself (see the script).
+add_test(NAME frontal_detector_avx2_isolation
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/frontal_detector_avx2_isolation.sh "$<TARGET_OBJECTS:emotune_face>")

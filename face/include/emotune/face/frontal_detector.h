@@ -1,0 +1,49 @@
+#pragma once
+// dlib's frontal HOG face detector (the detection step of LandmarkDetector), built twice:
+// the portable build (SSE2, as the rest of the project), and an AVX2 build that runs
+// about 1.4 times faster on an LFW photo. Both find the same boxes (all 3,104 faces of
+// 3,000 LFW photos, also at 800 x 800); the confidences differ by at most about 1e-6 (dlib
+// sums some SIMD lanes in another order with AVX; no fused multiply-add). The AVX2 build
+// runs only on CPUs that have AVX2 (checked at run time): the binaries run on any x86-64.
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace emotune {
+
+struct FrontalDetection {
+  cv::Rect box;             // dlib's rectangle in the searched image's pixels
+  double confidence = 0.0;  // dlib's detection_confidence
+};
+
+// True when this CPU runs the AVX2 build (the CPU has AVX2).
+bool cpu_supports_avx2();
+
+// One detector with its own scratch state: not thread safe, use one per thread. Copies are
+// cheap (dlib's detector is decoded once per process, about 0.4 s, and then copied).
+class FrontalDetector {
+ public:
+  // The AVX2 build when `use_avx2` and the CPU supports it, else the portable build.
+  explicit FrontalDetector(bool use_avx2 = true);
+  FrontalDetector(const FrontalDetector& other);
+  FrontalDetector& operator=(const FrontalDetector& other);
+  FrontalDetector(FrontalDetector&&) noexcept;
+  FrontalDetector& operator=(FrontalDetector&&) noexcept;
+  ~FrontalDetector();
+
+  // The faces dlib's frontal_face_detector finds in `grey` (CV_8UC1; other types throw
+  // std::invalid_argument), in dlib's order.
+  std::vector<FrontalDetection> operator()(const cv::Mat& grey);
+  bool uses_avx2() const;
+
+  // Decodes dlib's detector (and builds the AVX2 one) now rather than on the first
+  // construction: for start-up work on another thread. Safe to call from any thread.
+  static void prepare();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace emotune

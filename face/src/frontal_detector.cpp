@@ -1,0 +1,83 @@
+#include "emotune/face/frontal_detector.h"
+
+#include <sstream>
+#include <stdexcept>
+
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv/cv_image.h>
+
+#include "frontal_detector_avx2.h"
+
+namespace emotune {
+
+namespace {
+
+// dlib keeps its frontal detector compressed inside its header, and decoding it takes about
+// 0.4 s: decoded once per process, then copied (0.1 ms) by each detector.
+const dlib::frontal_face_detector& decoded_detector() {
+  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  return detector;
+}
+
+// The AVX2 build's copy of it, read from its serialized form (not decoded a second time).
+const avx2::Detector& decoded_avx2_detector() {
+  static const std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)> detector = [] {
+    std::ostringstream out;
+    dlib::serialize(decoded_detector(), out);
+    return std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)>(avx2::new_detector(out.str()),
+                                                                        avx2::delete_detector);
+  }();
+  return *detector;
+}
+
+}  // namespace
+
+bool cpu_supports_avx2() {
+  static const bool supported = __builtin_cpu_supports("avx2");
+  return supported;
+}
+
+struct FrontalDetector::Impl {
+  std::unique_ptr<dlib::frontal_face_detector> portable;      // set on CPUs without AVX2
+  std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)> avx2{nullptr, avx2::delete_detector};
+};
+
+FrontalDetector::FrontalDetector(bool use_avx2) : impl_(std::make_unique<Impl>()) {
+  if (use_avx2 && cpu_supports_avx2())
+    impl_->avx2.reset(avx2::copy_detector(decoded_avx2_detector()));
+  else
+    impl_->portable = std::make_unique<dlib::frontal_face_detector>(decoded_detector());
+}
+
+FrontalDetector::FrontalDetector(const FrontalDetector& other) : FrontalDetector(other.uses_avx2()) {}
+
+FrontalDetector& FrontalDetector::operator=(const FrontalDetector& other) {
+  if (this != &other) *this = FrontalDetector(other);
+  return *this;
+}
+
+FrontalDetector::FrontalDetector(FrontalDetector&&) noexcept = default;
+FrontalDetector& FrontalDetector::operator=(FrontalDetector&&) noexcept = default;
+FrontalDetector::~FrontalDetector() = default;
+
+bool FrontalDetector::uses_avx2() const { return impl_->avx2 != nullptr; }
+
+void FrontalDetector::prepare() {
+  decoded_detector();
+  if (cpu_supports_avx2()) decoded_avx2_detector();
+}
+
+std::vector<FrontalDetection> FrontalDetector::operator()(const cv::Mat& grey) {
+  if (grey.type() != CV_8UC1) throw std::invalid_argument("FrontalDetector: expected an 8-bit grey image");
+  if (impl_->avx2) return avx2::detect(*impl_->avx2, grey);
+  std::vector<dlib::rect_detection> found;
+  (*impl_->portable)(dlib::cv_image<unsigned char>(grey), found);
+  std::vector<FrontalDetection> out;
+  for (const dlib::rect_detection& d : found)
+    out.push_back({cv::Rect(static_cast<int>(d.rect.left()), static_cast<int>(d.rect.top()),
+                            static_cast<int>(d.rect.width()), static_cast<int>(d.rect.height())),
+                   d.detection_confidence});
+  return out;
+}
+
+}  // namespace emotune
