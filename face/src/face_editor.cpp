@@ -268,13 +268,13 @@ double FaceEditor::node_gain(int face, double node) const { return node_result(f
 double FaceEditor::reach(int face, double node) const {
   {
     std::lock_guard<std::mutex> lock(cache_->mutex);
-    const auto& nodes = cache_->nodes.at(static_cast<std::size_t>(face));
-    if (const auto it = nodes.find(node); it != nodes.end()) return it->second.change;
     const auto& reached = cache_->reached.at(static_cast<std::size_t>(face));
     if (const auto it = reached.find(node); it != reached.end()) return it->second;
   }
   // One re-fit at the first gain: a lower bound of what the node's own calibration reaches
   // when the face falls short there (it keeps the closest gain tried, this one included).
+  // Never the node's calibration itself, even when cached: the inner nodes' gains must not
+  // depend on which node a slider visited first.
   const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   double change = 0.0;
   try {

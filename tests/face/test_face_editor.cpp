@@ -261,6 +261,16 @@ TEST_F(ClosedLoop, GainsBetweenNodesAreInterpolated) {
   EXPECT_EQ(editor_->gain(0, 0.0), 1.0);
 }
 
+TEST_F(ClosedLoop, GainsDoNotDependOnTheOrderOfTheNodesVisited) {
+  // A slider that reaches +2 first and one that reaches +1 first give the same edits.
+  FaceEditor outer_first(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
+  FaceEditor inner_first(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
+  const double outer = outer_first.gain(0, 2.0), inner = outer_first.gain(0, 1.0);
+  EXPECT_EQ(inner_first.gain(0, 1.0), inner);
+  EXPECT_EQ(inner_first.gain(0, 2.0), outer);
+  for (double d : {-2.0, -1.0, -0.5}) EXPECT_EQ(outer_first.gain(0, d), inner_first.gain(0, d)) << d;
+}
+
 TEST_F(ClosedLoop, ZeroIsExactAndOnlyTheFaceChanges) {
   const cv::Mat& input = editor_->photo().pixels;
   EXPECT_EQ(cv::norm(editor_->render(0.0), input, cv::NORM_INF), 0);

@@ -66,8 +66,8 @@ struct EditCalibration {
   // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
   // exactly (and cached).
   std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
-  // When the face's change `reached` at ±reach_node (its calibration's if done, else one
-  // re-fit at first_gain, a lower bound of it) falls short of reach_node, each node n inside it aims at
+  // When the face's change `reached` at ±reach_node (one re-fit at first_gain: a lower
+  // bound of what that node's calibration reaches) falls short of reach_node, each node n inside it aims at
   // sign(n) min(|n|, |reached| sqrt(|n| / reach_node)) instead of n: a face that cannot
   // reach 2 still changes more from +1 to +2. 0: every node aims at itself.
   double reach_node = 2.0;
@@ -166,8 +166,7 @@ class FaceEditor {
   Landmarks scaled_landmarks(int face, double delta, double gain) const;
   Calibrated node_result(int face, double node) const;
   double node_gain(int face, double node) const;
-  // The verified change at the reach node `node`: its calibration's when cached, else one
-  // re-fit at first_gain (cached).
+  // The verified change at the reach node `node`: one re-fit at first_gain (cached).
   double reach(int face, double node) const;
   // The gain for the model's displacement for `delta` whose verified change comes closest to `target`.
   Calibrated calibrate(int face, double delta, double target) const;
