@@ -72,12 +72,7 @@ std::vector<FrontalDetection> FrontalDetector::operator()(const cv::Mat& grey) {
   if (impl_->avx2) return avx2::detect(*impl_->avx2, grey);
   std::vector<dlib::rect_detection> found;
   (*impl_->portable)(dlib::cv_image<unsigned char>(grey), found);
-  std::vector<FrontalDetection> out;
-  for (const dlib::rect_detection& d : found)
-    out.push_back({cv::Rect(static_cast<int>(d.rect.left()), static_cast<int>(d.rect.top()),
-                            static_cast<int>(d.rect.width()), static_cast<int>(d.rect.height())),
-                   d.detection_confidence});
-  return out;
+  return avx2::frontal_detections(found);
 }
 
 }  // namespace emotune

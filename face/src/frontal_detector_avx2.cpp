@@ -98,12 +98,7 @@ void delete_detector(Detector* detector) { delete detector; }
 std::vector<FrontalDetection> detect(Detector& detector, const cv::Mat& grey) {
   std::vector<dlib::rect_detection> found;
   detector.detector(dlib::cv_image<unsigned char>(grey), found);
-  std::vector<FrontalDetection> out;
-  for (const dlib::rect_detection& d : found)
-    out.push_back({cv::Rect(static_cast<int>(d.rect.left()), static_cast<int>(d.rect.top()),
-                            static_cast<int>(d.rect.width()), static_cast<int>(d.rect.height())),
-                   d.detection_confidence});
-  return out;
+  return frontal_detections(found);
 }
 
 }  // namespace emotune::avx2

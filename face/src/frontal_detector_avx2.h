@@ -12,6 +12,17 @@ namespace emotune::avx2 {
 
 struct Detector;
 
+// dlib's detections (either build's dlib::rect_detection) as FrontalDetections.
+template <class RectDetections>
+std::vector<FrontalDetection> frontal_detections(const RectDetections& found) {
+  std::vector<FrontalDetection> out;
+  for (const auto& d : found)
+    out.push_back({cv::Rect(static_cast<int>(d.rect.left()), static_cast<int>(d.rect.top()),
+                            static_cast<int>(d.rect.width()), static_cast<int>(d.rect.height())),
+                   d.detection_confidence});
+  return out;
+}
+
 // A detector read from the bytes of dlib::serialize(frontal_face_detector).
 Detector* new_detector(const std::string& serialized);
 Detector* copy_detector(const Detector& detector);
