@@ -33,7 +33,10 @@ const avx2::Detector& decoded_avx2_detector() {
 }  // namespace
 
 bool cpu_supports_avx2() {
-  static const bool supported = __builtin_cpu_supports("avx2");
+  static const bool supported = [] {
+    __builtin_cpu_init();  // needed when called before main (from a static initializer)
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
   return supported;
 }
 
