@@ -12,6 +12,8 @@ namespace emotune {
 
 namespace {
 
+using Avx2Pointer = std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)>;
+
 // dlib keeps its frontal detector compressed inside its header, and decoding it takes about
 // 0.4 s: decoded once per process, then copied (0.1 ms) by each detector.
 const dlib::frontal_face_detector& decoded_detector() {
@@ -21,11 +23,10 @@ const dlib::frontal_face_detector& decoded_detector() {
 
 // The AVX2 build's copy of it, read from its serialized form (not decoded a second time).
 const avx2::Detector& decoded_avx2_detector() {
-  static const std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)> detector = [] {
+  static const Avx2Pointer detector = [] {
     std::ostringstream out;
     dlib::serialize(decoded_detector(), out);
-    return std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)>(avx2::new_detector(out.str()),
-                                                                        avx2::delete_detector);
+    return Avx2Pointer(avx2::new_detector(out.str()), avx2::delete_detector);
   }();
   return *detector;
 }
@@ -41,8 +42,9 @@ bool cpu_supports_avx2() {
 }
 
 struct FrontalDetector::Impl {
-  std::unique_ptr<dlib::frontal_face_detector> portable;      // set on CPUs without AVX2
-  std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)> avx2{nullptr, avx2::delete_detector};
+  // Exactly one is set: the portable build, or the AVX2 build.
+  std::unique_ptr<dlib::frontal_face_detector> portable;
+  Avx2Pointer avx2{nullptr, avx2::delete_detector};
 };
 
 FrontalDetector::FrontalDetector(bool use_avx2) : impl_(std::make_unique<Impl>()) {
