@@ -8,7 +8,9 @@
 // inline functions (shared with every other file) stay portable. dlib's own SIMD switches
 // are set by hand because GCC's target pragma does not define __AVX2__ in C++. No FMA:
 // the products and sums are the portable build's (a few SIMD sums run in another order,
-// so confidences may differ by about 1e-6; the boxes are the same).
+// so confidences may differ by about 1e-6; the boxes are the same). The list below is every
+// standard header dlib's detector includes (g++ -H); the ctest frontal_detector_avx2_isolation
+// fails if AVX code ever reaches a function outside the renamed names.
 #include <algorithm>
 #include <array>
 #include <atomic>
