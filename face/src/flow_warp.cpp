@@ -1,11 +1,12 @@
 #include "emotune/face/flow_warp.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/shape/shape_transformer.hpp>
 #include <opencv2/ximgproc/sparse_match_interpolator.hpp>
 
 namespace emotune {
@@ -73,30 +74,56 @@ Controls make_controls(const FaceWarp& warp, const cv::Rect& region, int anchors
 
 // The spline is fitted in coordinates where the region's longer side is 150 units (an LFW
 // face region), so that its regularization means the same for a 250-pixel and a 12 MP face.
+// Hand-written, with the mathematics of OpenCV 4.6's ThinPlateSplineShapeTransformer:
+// its scalar per-point evaluation (a logf per node and control) was the batch's largest
+// cost; here each control's kernel is evaluated over all nodes at once (vectorised log).
 cv::Mat thin_plate_flow(const Controls& c, const CoarseGrid& grid, double regularization) {
   const float unit = static_cast<float>(150.0 / std::max(grid.cols * grid.step_x, grid.rows * grid.step_y));
-  // The spline maps each control position to its source position; evaluated at the nodes
-  // it gives where each node samples from.
-  std::vector<cv::Point2f> from(c.at.size()), to(c.at.size());
-  for (std::size_t i = 0; i < c.at.size(); ++i) {
-    from[i] = c.at[i] * unit;
-    to[i] = (c.at[i] + c.displacement[i]) * unit;
+  // OpenCV's kernel: U = r2 log(r2 + FLT_EPSILON), r2 the squared distance.
+  const auto kernel = [](const Eigen::ArrayXf& r2) -> Eigen::ArrayXf { return r2 * (r2 + FLT_EPSILON).log(); };
+  const int n = static_cast<int>(c.at.size());
+  Eigen::ArrayXf cx(n), cy(n);
+  for (int i = 0; i < n; ++i) {
+    cx[i] = c.at[i].x * unit;
+    cy[i] = c.at[i].y * unit;
   }
-  std::vector<cv::DMatch> matches(c.at.size());
-  for (std::size_t i = 0; i < matches.size(); ++i) matches[i] = cv::DMatch(int(i), int(i), 0.f);
-  auto tps = cv::createThinPlateSplineShapeTransformer(regularization);
-  tps->estimateTransformation(from, to, matches);  // applyTransformation then maps from -> to
-  std::vector<cv::Point2f> nodes, sampled;
-  nodes.reserve(static_cast<std::size_t>(grid.cols) * grid.rows);
-  for (int j = 0; j < grid.rows; ++j)
-    for (int i = 0; i < grid.cols; ++i) nodes.push_back(grid.node(i, j) * unit);
-  tps->applyTransformation(nodes, sampled);
-  cv::Mat flow(grid.rows, grid.cols, CV_32FC2);
+  // L (w | a) = (v | 0) with L = [K P; P' 0], K's diagonal the regularization, P = [1 x y].
+  // v is the displacement rather than the target position: the system is linear and P holds
+  // the identity, so the spline of the targets minus the position is this one, without the
+  // cancellation of subtracting two positions 150 units large. Evaluated at the nodes it
+  // gives where each node samples from (the backward flow, in pixels).
+  Eigen::MatrixXd system = Eigen::MatrixXd::Zero(n + 3, n + 3);
+  Eigen::MatrixX2d values = Eigen::MatrixX2d::Zero(n + 3, 2);
+  for (int j = 0; j < n; ++j) {
+    system.col(j).head(n) = kernel((cx - cx[j]).square() + (cy - cy[j]).square()).cast<double>();
+    system(j, j) = regularization;
+    system(n, j) = system(j, n) = 1.0;
+    system(n + 1, j) = system(j, n + 1) = cx[j];
+    system(n + 2, j) = system(j, n + 2) = cy[j];
+    values(j, 0) = c.displacement[j].x;
+    values(j, 1) = c.displacement[j].y;
+  }
+  const Eigen::MatrixX2f parameters = system.partialPivLu().solve(values).cast<float>();
+
+  const int nodes = grid.cols * grid.rows;
+  Eigen::ArrayXf x(nodes), y(nodes);
   for (int j = 0; j < grid.rows; ++j)
     for (int i = 0; i < grid.cols; ++i) {
-      const std::size_t k = static_cast<std::size_t>(j) * grid.cols + i;
-      flow.at<cv::Vec2f>(j, i) = cv::Vec2f((sampled[k].x - nodes[k].x) / unit, (sampled[k].y - nodes[k].y) / unit);
+      const cv::Point2f p = grid.node(i, j) * unit;
+      x[j * grid.cols + i] = p.x;
+      y[j * grid.cols + i] = p.y;
     }
+  Eigen::ArrayXf fx = parameters(n, 0) + parameters(n + 1, 0) * x + parameters(n + 2, 0) * y;
+  Eigen::ArrayXf fy = parameters(n, 1) + parameters(n + 1, 1) * x + parameters(n + 2, 1) * y;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::ArrayXf u = kernel((x - cx[k]).square() + (y - cy[k]).square());
+    fx += parameters(k, 0) * u;
+    fy += parameters(k, 1) * u;
+  }
+  cv::Mat flow(grid.rows, grid.cols, CV_32FC2);
+  using Interleaved = Eigen::Map<Eigen::ArrayXf, 0, Eigen::InnerStride<2>>;
+  Interleaved(flow.ptr<float>(), nodes) = fx;
+  Interleaved(flow.ptr<float>() + 1, nodes) = fy;
   return flow;
 }
 

@@ -1,8 +1,13 @@
 // The dense-flow warp: D = 0 is exact, nothing outside the region changes, points land
-// where asked, the flow never folds, every pixel type warps alike, border and tiny faces.
+// where asked, the flow never folds, every pixel type warps alike, border and tiny faces,
+// and the spline is OpenCV's thin-plate spline.
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/shape/shape_transformer.hpp>
 
 #include "emotune/face/face_editor.h"
 #include "emotune/face/flow_warp.h"
@@ -193,4 +198,105 @@ TEST(FlowWarp, VeryLargePhotosChangeOnlyTheFace) {
   const cv::Mat out = warp_faces(photo, {warp});
   EXPECT_TRUE(outside_identical(photo, out, warp.region));
   EXPECT_GT(cv::countNonZero(changed(photo, out)), 1000);
+}
+
+namespace {
+
+// OpenCV's thin-plate spline (the reference for flow_warp.cpp's own): the coarse flow of
+// `warp` as coarse_backward_flow computes it with anchors_per_side = 2 (the region's four
+// corners held fixed) before its ring and damping, at the `size` nodes the header gives.
+cv::Mat opencv_spline_flow(const FaceWarp& warp, cv::Size size, double regularization) {
+  const cv::Size region = warp.region.size();
+  const float unit = 150.f / std::max(region.width, region.height);  // flow_warp.cpp's scale
+  const cv::Point2f origin(warp.region.tl());
+  const float w = static_cast<float>(region.width - 1), h = static_cast<float>(region.height - 1);
+  std::vector<cv::Point2f> from, to;
+  for (std::size_t i = 0; i < warp.target.size(); ++i) {
+    from.push_back((warp.target[i] - origin) * unit);
+    to.push_back((warp.source[i] - origin) * unit);
+  }
+  for (const cv::Point2f corner : {cv::Point2f(0, 0), cv::Point2f(w, 0), cv::Point2f(0, h), cv::Point2f(w, h)}) {
+    from.push_back(corner * unit);
+    to.push_back(corner * unit);
+  }
+  std::vector<cv::DMatch> matches;
+  for (int i = 0; i < static_cast<int>(from.size()); ++i) matches.emplace_back(i, i, 0.f);
+  auto tps = cv::createThinPlateSplineShapeTransformer(regularization);
+  tps->estimateTransformation(from, to, matches);
+  std::vector<cv::Point2f> nodes, sampled;
+  for (int j = 0; j < size.height; ++j)
+    for (int i = 0; i < size.width; ++i)
+      nodes.emplace_back(static_cast<float>((i + 0.5) * region.width / size.width - 0.5) * unit,
+                         static_cast<float>((j + 0.5) * region.height / size.height - 0.5) * unit);
+  tps->applyTransformation(nodes, sampled);
+  cv::Mat flow(size, CV_32FC2);
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    flow.at<cv::Vec2f>(static_cast<int>(k)) = cv::Vec2f((sampled[k] - nodes[k]) / unit);
+  return flow;
+}
+
+// The largest difference between the spline flow and OpenCV's, over the nodes inside the
+// ring (which coarse_backward_flow sets to zero), damping off.
+double spline_difference(const FaceWarp& warp, cv::Size image_size, double regularization) {
+  FlowWarpSettings settings;
+  settings.anchors_per_side = 2;
+  settings.min_jacobian = -1e9;
+  settings.spline_regularization = regularization;
+  const cv::Mat flow = coarse_backward_flow(warp, image_size, settings);
+  const cv::Mat reference = opencv_spline_flow(warp, flow.size(), regularization);
+  const cv::Rect inner(1, 1, flow.cols - 2, flow.rows - 2);
+  return cv::norm(flow(inner), reference(inner), cv::NORM_INF);
+}
+
+}  // namespace
+
+TEST(FlowWarp, SplineIsOpenCvsThinPlateSpline) {
+  const cv::Mat image = astronaut_image();
+  for (double amount : {-2.0, 1.0, 3.0}) {
+    const FaceWarp warp = smile_warp(image, amount);
+    for (double regularization : {0.0, 30.0})
+      EXPECT_LT(spline_difference(warp, image.size(), regularization), 0.01)
+          << "smile " << amount << ", regularization " << regularization;
+  }
+  // Random control sets away from the region's corners (which hold the anchors), moving
+  // as faces do: smoothly (two random bumps of up to 6 px), or the face's own landmarks
+  // jittered by up to 3 px and smiling.
+  cv::RNG rng(11);
+  for (int trial = 0; trial < 6; ++trial) {
+    FaceWarp warp;
+    warp.region = cv::Rect(rng.uniform(0, 100), rng.uniform(0, 100), rng.uniform(100, 300), rng.uniform(100, 300));
+    std::vector<std::pair<cv::Point2f, cv::Point2f>> bumps(2);  // centre, amplitude
+    for (auto& [centre, amplitude] : bumps) {
+      centre = cv::Point2f(warp.region.x + rng.uniform(0.f, 1.f) * warp.region.width,
+                           warp.region.y + rng.uniform(0.f, 1.f) * warp.region.height);
+      amplitude = cv::Point2f(rng.uniform(-6.f, 6.f), rng.uniform(-6.f, 6.f));
+    }
+    const float width = 0.25f * std::max(warp.region.width, warp.region.height);
+    const int count = rng.uniform(10, 100);
+    while (static_cast<int>(warp.target.size()) < count) {
+      const cv::Point2f t(warp.region.x + rng.uniform(5.f, warp.region.width - 5.f),
+                          warp.region.y + rng.uniform(5.f, warp.region.height - 5.f));
+      const bool apart = std::none_of(warp.target.begin(), warp.target.end(), [&](const cv::Point2f& q) {
+        return cv::norm(q - t) < 2.0;  // closer ones would be merged
+      });
+      if (!apart) continue;
+      cv::Point2f moved = t;
+      for (const auto& [centre, amplitude] : bumps)
+        moved += amplitude * std::exp(-(cv::norm(t - centre) * cv::norm(t - centre)) / (width * width));
+      warp.target.push_back(t);
+      warp.source.push_back(moved);
+    }
+    for (double regularization : {0.0, 30.0})
+      EXPECT_LT(spline_difference(warp, cv::Size(500, 500), regularization), 0.01)
+          << "trial " << trial << ", regularization " << regularization;
+  }
+  const Landmarks detected = astronaut_landmarks();
+  for (int trial = 0; trial < 6; ++trial) {
+    Landmarks jittered = detected;
+    for (cv::Point2f& p : jittered) p += cv::Point2f(rng.uniform(-3.f, 3.f), rng.uniform(-3.f, 3.f));
+    const FaceWarp warp = landmark_warp(jittered, synthetic_smile(jittered, 2.0), image.size());
+    for (double regularization : {0.0, 30.0})
+      EXPECT_LT(spline_difference(warp, image.size(), regularization), 0.01)
+          << "jittered face " << trial << ", regularization " << regularization;
+  }
 }
