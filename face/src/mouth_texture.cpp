@@ -115,17 +115,20 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   const int colours = std::min(image.channels(), 3);  // a 4th (alpha) channel stays
   cv::Mat target = image(window), pixels;
   target.convertTo(pixels, CV_MAKETYPE(CV_32F, image.channels()), 1.0 / full);
-  // Brightening takes a share of the room left above the pixel, darkening of the room
-  // below it (both 2 x the change at mid-grey): bright teeth are not blown out to flat
-  // white and dark pixels are not crushed to black; the texture's detail stays.
+  // Each value moves in the logistic domain, logit(u') = logit(u) + 4 d, that is
+  // u' = u e / (1 - u + u e) with e = exp(4 d): the change is d at mid-grey (lips, skin)
+  // and shrinks towards black and white, so an open mouth's dark cavity is not filled with
+  // grey, teeth are not blown out to flat white, and the texture's detail stays.
   for (int y = 0; y < pixels.rows; ++y) {
     float* row = pixels.ptr<float>(y);
     const float* d = delta.ptr<float>(y);
     for (int x = 0; x < pixels.cols; ++x) {
       if (d[x] == 0.f) continue;
+      const float e = std::exp(4.f * d[x]);
       for (int c = 0; c < colours; ++c) {
         float& u = row[x * image.channels() + c];
-        u += d[x] > 0 ? 2.f * d[x] * (1.f - u) : 2.f * d[x] * u;
+        u = std::clamp(u, 0.f, 1.f);
+        u = u * e / (1.f - u + u * e);
       }
     }
   }

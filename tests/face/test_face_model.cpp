@@ -351,6 +351,27 @@ TEST_F(AppearanceModelTest, LearnsHowTheMouthsShadingChanges) {
   EXPECT_GE(raised, 18);
 }
 
+TEST_F(AppearanceModelTest, BrighteningKeepsBlackBlackAndMovesMidGreyMost) {
+  // Three flat pictures of one face: an open mouth's dark cavity must not turn grey, white
+  // teeth must not blow out, and mid-grey (lips, skin) takes the change.
+  const MouthTexture& texture = model_->texture;
+  ASSERT_FALSE(texture.empty());
+  std::mt19937_64 rng(5);
+  const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  const cv::Point2f between = 0.5f * (face[62] + face[66]);
+  double change[3];
+  const int greys[3] = {0, 128, 250};
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat flat(250, 250, CV_8UC1, cv::Scalar(greys[k]));
+    texture.apply(flat, face, 2.0, 30.0, cv::Rect(0, 0, flat.cols, flat.rows));
+    change[k] = flat.at<std::uint8_t>(cv::Point(between)) - greys[k];
+  }
+  EXPECT_EQ(change[0], 0.0);          // black stays black
+  EXPECT_GT(change[1], 2.0);          // mid-grey brightens between the lips
+  EXPECT_LT(change[2], change[1] / 4);  // near-white moves far less than mid-grey
+  EXPECT_GE(change[2], 0.0);
+}
+
 TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt) {
   const fs::path dir = fs::temp_directory_path() / ("emotune_face_texture_" + std::to_string(::getpid()));
   fs::create_directories(dir);
