@@ -24,7 +24,7 @@ struct FaceWarp {
 };
 
 enum class FlowInterpolator {
-  kThinPlateSpline,  // cv::ThinPlateSplineShapeTransformer (the default: see docs/editing.md)
+  kThinPlateSpline,  // the spline of cv::ThinPlateSplineShapeTransformer (the default: see docs/editing.md)
   kEdgeAware,        // cv::ximgproc::EdgeAwareInterpolator, guided by the image
 };
 
