@@ -245,6 +245,7 @@ double spline_difference(const FaceWarp& warp, cv::Size image_size, double regul
   const cv::Mat flow = coarse_backward_flow(warp, image_size, settings);
   const cv::Mat reference = opencv_spline_flow(warp, flow.size(), regularization);
   const cv::Rect inner(1, 1, flow.cols - 2, flow.rows - 2);
+  EXPECT_GT(cv::norm(reference(inner), cv::NORM_INF), 0.1) << "a comparison of flows that do not move";
   return cv::norm(flow(inner), reference(inner), cv::NORM_INF);
 }
 
