@@ -209,6 +209,13 @@ double MotionModel::strength(const Motion& normalized) const {
   return (ranker.score(ranker_features(normalized)) - neutral_score) / (strongest_score - neutral_score);
 }
 
+namespace {
+// The regressor's motion vector at `s`, held at the ends of the training strengths beyond them.
+Vector pose_vector(const MotionModel& m, double s) {
+  return m.regressor.predict(std::clamp(s, m.min_training_strength, m.max_training_strength));
+}
+}  // namespace
+
 Vector MotionModel::motion_vector_at(double s) const {
   if (!(s >= kMinStrength && s <= kMaxStrength)) {
     std::ostringstream msg;
@@ -216,7 +223,7 @@ Vector MotionModel::motion_vector_at(double s) const {
         << "] (0 = neutral, 1 = the mean of the strongest class, '" << emotion << "')";
     throw std::out_of_range(msg.str());
   }
-  return regressor.predict(std::clamp(s, min_training_strength, max_training_strength));
+  return pose_vector(*this, s);
 }
 
 Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
@@ -287,7 +294,7 @@ Motion MotionModel::synthesize(double s) const {
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
-  return decode(regressor.predict(std::clamp(s, min_training_strength, max_training_strength)), tempo_at(s));
+  return decode(pose_vector(*this, s), tempo_at(s));
 }
 
 std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes) const {
