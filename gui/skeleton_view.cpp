@@ -1,7 +1,11 @@
 #include "skeleton_view.h"
 
+#include <QGuiApplication>
 #include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLWidget>
 #include <QPainter>
+#include <QVBoxLayout>
 #include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
@@ -34,15 +38,75 @@ struct Primitive {
   QColor colour;
 };
 
+// The two surfaces only forward their paint to the view; mouse events go through to it.
+class GlSurface : public QOpenGLWidget {
+ public:
+  explicit GlSurface(SkeletonView* view) : QOpenGLWidget(view), view_(view) {
+    QSurfaceFormat format = QSurfaceFormat::defaultFormat();
+    format.setSamples(4);
+    setFormat(format);
+  }
+
+ protected:
+  // QPainter only, no fixed-function GL: it runs on any context Qt gets (Mesa llvmpipe
+  // under Xvfb included).
+  void paintGL() override {
+    QPainter painter(this);
+    view_->paint(painter);
+  }
+
+ private:
+  SkeletonView* view_;
+};
+
+class RasterSurface : public QWidget {
+ public:
+  explicit RasterSurface(SkeletonView* view) : QWidget(view), view_(view) {}
+
+ protected:
+  void paintEvent(QPaintEvent*) override {
+    QPainter painter(this);
+    view_->paint(painter);
+  }
+
+ private:
+  SkeletonView* view_;
+};
+
+// Qt decides whether a QOpenGLWidget can be composited with a platform capability it
+// does not make public; what it does make public is whether a context can be created.
+// The offscreen and minimal platforms create one (through GLX when a display is near) but
+// cannot composite the widget, so they draw raster. EMOTUNE_STUDIO_OPENGL=0 forces raster
+// (remote displays whose GL is broken).
+bool opengl_widget_works() {
+  if (qEnvironmentVariable("EMOTUNE_STUDIO_OPENGL") == QLatin1String("0")) return false;
+  const QString platform = QGuiApplication::platformName();
+  if (platform == QLatin1String("offscreen") || platform == QLatin1String("minimal")) return false;
+  QOpenGLContext context;
+  return context.create();
+}
+
 }  // namespace
 
-SkeletonView::SkeletonView(QWidget* parent) : QOpenGLWidget(parent) {
-  QSurfaceFormat format = QSurfaceFormat::defaultFormat();
-  format.setSamples(4);
-  setFormat(format);
+SkeletonView::SkeletonView(QWidget* parent) : QWidget(parent), uses_opengl_(opengl_widget_works()) {
+  if (uses_opengl_)
+    surface_ = new GlSurface(this);
+  else
+    surface_ = new RasterSurface(this);
+  surface_->setAttribute(Qt::WA_TransparentForMouseEvents);
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(surface_);
   setMinimumSize(320, 240);
   setFocusPolicy(Qt::StrongFocus);
 }
+
+QImage SkeletonView::rendered() const {
+  if (uses_opengl_) return static_cast<GlSurface*>(surface_)->grabFramebuffer();
+  return surface_->grab().toImage();
+}
+
+void SkeletonView::repaint_scene() { surface_->update(); }
 
 void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
   const bool was_empty = clips_.empty();
@@ -64,24 +128,24 @@ void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
     max_speed_ = std::max(max_speed_, *top);
   }
   if (was_empty) reset_camera();
-  update();
+  repaint_scene();
 }
 
 void SkeletonView::set_time(double seconds) {
   time_ = std::max(0.0, seconds);
-  update();
+  repaint_scene();
 }
 
 void SkeletonView::set_trajectories_visible(bool visible) {
   trajectories_ = visible;
-  update();
+  repaint_scene();
 }
 
 void SkeletonView::set_camera(double yaw, double pitch, double distance) {
   yaw_ = yaw;
   pitch_ = std::clamp(pitch, -5.0, 89.0);
   distance_ = std::clamp(distance, 0.5, 60.0);
-  update();
+  repaint_scene();
 }
 
 void SkeletonView::reset_camera() {
@@ -118,8 +182,7 @@ QMatrix4x4 SkeletonView::view_projection() const {
   return projection * view;
 }
 
-void SkeletonView::paintGL() {
-  QPainter painter(this);
+void SkeletonView::paint(QPainter& painter) const {
   painter.setRenderHint(QPainter::Antialiasing);
   painter.fillRect(rect(), QColor(28, 30, 36));
   const QMatrix4x4 mvp = view_projection();

@@ -1,19 +1,30 @@
 #pragma once
 // 3D view of one or more skeleton clips side by side: floor grid, bones, joints, and the
 // hand trajectories as spheres coloured by speed (the paper's Figures 9-11).
+#include <QImage>
 #include <QMatrix4x4>
-#include <QOpenGLWidget>
 #include <QPoint>
+#include <QWidget>
 #include <vector>
 
 #include "skeleton_clip.h"
 
 namespace emotune::studio {
 
-class SkeletonView : public QOpenGLWidget {
+// The scene is drawn with QPainter on a surface that fills the view: an OpenGL widget
+// (multisampled) where Qt can show one, a plain widget where it cannot (Qt's offscreen
+// platform, X servers without GLX, or EMOTUNE_STUDIO_OPENGL=0), because a QOpenGLWidget
+// there draws nothing or, on Qt 6.4's offscreen platform, crashes the application.
+class SkeletonView : public QWidget {
   Q_OBJECT
  public:
   explicit SkeletonView(QWidget* parent = nullptr);
+
+  bool uses_opengl() const { return uses_opengl_; }
+  // What the view shows now, drawn into an image of its size.
+  QImage rendered() const;
+  // Draws the scene into `painter`, whose device has the view's size.
+  void paint(QPainter& painter) const;
 
   // Shows these clips left to right, 1.5 m apart or more; resets the camera when the set
   // of clips changes from empty.
@@ -29,9 +40,6 @@ class SkeletonView : public QOpenGLWidget {
   void reset_camera();
 
  protected:
-  // Drawn with QPainter on the GL surface, depth sorted: no fixed-function GL, so it runs
-  // on any context Qt gets (Mesa llvmpipe under Xvfb included).
-  void paintGL() override;
   void mousePressEvent(QMouseEvent* event) override;
   void mouseMoveEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
@@ -39,6 +47,10 @@ class SkeletonView : public QOpenGLWidget {
  private:
   QMatrix4x4 view_projection() const;
   QVector3D clip_offset(size_t clip) const;
+  void repaint_scene();
+
+  QWidget* surface_;
+  bool uses_opengl_;
 
   std::vector<SkeletonClip> clips_;
   std::vector<std::vector<double>> hand_speeds_;  // per clip: left speeds, right speeds

@@ -64,9 +64,9 @@ void MotionTabTest::steps_frames() {
   QCOMPARE(tab_->frame(), 0);
   tab_->step(1 << 20);
   QCOMPARE(tab_->frame(), tab_->frame_count() - 1);
-  const QImage image = tab_->view()->grabFramebuffer();
-  qInfo("skeleton view %dx%d, %d colours", image.width(), image.height(), colour_count(image));
-  if (QGuiApplication::platformName() == "offscreen") QSKIP("SKIPPED: no display, so no GL drawing to check");
+  const QImage image = tab_->view()->rendered();
+  qInfo("skeleton view on %s (%s): %dx%d, %d colours", qPrintable(QGuiApplication::platformName()),
+        tab_->view()->uses_opengl() ? "OpenGL" : "raster", image.width(), image.height(), colour_count(image));
   QVERIFY2(colour_count(image) > 20, "the view should show the grid, skeleton and trajectories");
 }
 
