@@ -13,6 +13,7 @@ add_library(emotune_motion
   src/cubic_spline.cpp
   src/monotone_spline.cpp
   src/keyframes.cpp
+  src/keyframe_registration.cpp
   src/motion_features.cpp
   src/emotion_scale.cpp
   src/motion_dataset.cpp

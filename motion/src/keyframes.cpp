@@ -7,15 +7,12 @@
 
 namespace emotune::motion {
 
-namespace {
-// Mean joint distance of every row of a and b (frames x 3J).
-Eigen::VectorXd frame_errors(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+Eigen::VectorXd frame_joint_errors(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   const Eigen::Index J = a.cols() / 3;
   Eigen::VectorXd e = Eigen::VectorXd::Zero(a.rows());
   for (Eigen::Index j = 0; j < J; ++j) e += (a.middleCols<3>(3 * j) - b.middleCols<3>(3 * j)).rowwise().norm();
   return e / static_cast<double>(std::max<Eigen::Index>(J, 1));
 }
-}  // namespace
 
 Eigen::MatrixXd reconstruct_from_keyframes(const Eigen::MatrixXd& positions, const std::vector<int>& keyframes) {
   Eigen::VectorXd times(keyframes.size());
@@ -33,7 +30,7 @@ std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q) {
   std::vector<int> keys = {0, frames - 1};
   const int wanted = std::min(q, frames);
   while (static_cast<int>(keys.size()) < wanted) {
-    const Eigen::VectorXd error = frame_errors(positions, reconstruct_from_keyframes(positions, keys));
+    const Eigen::VectorXd error = frame_joint_errors(positions, reconstruct_from_keyframes(positions, keys));
     int worst = -1;
     for (int f = 0; f < frames; ++f)
       if (!std::binary_search(keys.begin(), keys.end(), f) && (worst < 0 || error[f] > error[worst])) worst = f;
@@ -45,7 +42,7 @@ std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q) {
 double mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   if (a.rows() != b.rows() || a.cols() != b.cols() || a.rows() == 0)
     throw std::invalid_argument("mean_joint_error: needs two equal, non-empty frames x 3J matrices");
-  return frame_errors(a, b).mean();
+  return frame_joint_errors(a, b).mean();
 }
 
 }  // namespace emotune::motion

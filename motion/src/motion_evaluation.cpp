@@ -299,6 +299,8 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
       continue;  // the training half lacks a class
     }
     const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
+    // The class mean on the keyframes the model learned from.
+    if (model.keyframes_registered) train_features = trainer.registered_features(train_takes, all);
     std::map<int, std::pair<Vector, int>> class_sum;  // level -> (sum of motion vectors, count)
     for (std::size_t k = 0; k < train_takes.size(); ++k) {
       const int level = scale.level(train_takes[k].style);
@@ -338,15 +340,14 @@ std::vector<int> wrist_joints(const Skeleton& skeleton) {
   return out;
 }
 
-namespace {
 double mean_wrist_speed(const Motion& metres) {
   const std::vector<int> wrists = wrist_joints(metres.skeleton);
   const Matrix speeds = joint_speeds(metres);
+  if (speeds.rows() == 0) return 0.0;
   double wrist = 0.0;
   for (int j : wrists) wrist += speeds.col(j).mean() / wrists.size();
   return wrist;
 }
-}  // namespace
 
 ClassMotion class_motion(const std::vector<Take>& takes, const EmotionScale& scale, const std::string& action) {
   ClassMotion c;

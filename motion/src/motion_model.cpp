@@ -3,13 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
+#include "emotune/core/metrics.h"
 #include "emotune/core/model_io.h"
 #include "emotune/core/pairs.h"
 #include "emotune/core/parallel.h"
+#include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_features.h"
@@ -43,16 +47,17 @@ Eigen::Vector3d rotated(const Eigen::Vector3d& reference, const Eigen::Vector3d&
          axis * axis.dot(reference) * (1 - std::cos(angle));
 }
 
-// A motion's mean joint speed (m/s, positions in metres) or duration (s).
+// A motion's mean joint or wrist speed (m/s, positions in metres) or duration (s).
 double timing(const Motion& metres, TempoTarget target) {
   if (target == TempoTarget::Duration) return metres.duration();
+  if (target == TempoTarget::MeanWristSpeed) return mean_wrist_speed(metres);
   const Matrix speeds = joint_speeds(metres);
   return speeds.size() > 0 ? speeds.mean() : 0.0;
 }
 
 double log_timing(const Motion& metres, TempoTarget target) { return std::log(std::max(timing(metres, target), 1e-6)); }
 
-constexpr TempoTarget kTempoTargets[] = {TempoTarget::MeanJointSpeed, TempoTarget::Duration};
+constexpr TempoTarget kTempoTargets[] = {TempoTarget::MeanJointSpeed, TempoTarget::Duration, TempoTarget::MeanWristSpeed};
 
 // Keyframe poses -> frames. Rigid bones are splined as rotations and rebuilt with their
 // training lengths down the hierarchy: splining positions would shrink a limb that turns
@@ -156,7 +161,12 @@ const char* ranker_input_name(RankerInput input) {
 }
 
 const char* tempo_target_name(TempoTarget target) {
-  return target == TempoTarget::Duration ? "duration" : "mean joint speed";
+  switch (target) {
+    case TempoTarget::MeanJointSpeed: return "mean joint speed";
+    case TempoTarget::Duration: return "duration";
+    case TempoTarget::MeanWristSpeed: return "mean wrist speed";
+  }
+  return "";
 }
 
 const char* ranker_scaling_name(RankerScaling scaling) {
@@ -242,14 +252,14 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
     // covers the same ground in the new time. The duration needs no frames: it is the
     // sum of the segments.
     double now = durations.tail(keyframes - 1).sum();
-    if (tempo_target == TempoTarget::MeanJointSpeed) {
+    if (tempo_target != TempoTarget::Duration) {
       m.positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint,
                                        place_keyframes(features, durations, root_joint), frame_rate);
       now = timing(m, tempo_target);
     }
     if (now > 0) {
       // factor > 1 plays faster
-      const double factor = tempo_target == TempoTarget::MeanJointSpeed ? tempo_value / now : now / tempo_value;
+      const double factor = tempo_target != TempoTarget::Duration ? tempo_value / now : now / tempo_value;
       durations = (durations / factor).cwiseMax(1.0 / frame_rate);
       features.col(velocity) *= factor;
       features.col(velocity + 2) *= factor;
@@ -285,6 +295,7 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
 }
 
 double MotionModel::tempo_at(double s) const {
+  if (tempo_held) s = std::clamp(s, min_training_strength, max_training_strength);
   return tempo.output_dimension() == 1 ? std::exp(tempo.predict(s)[0]) : 0.0;
 }
 
@@ -297,16 +308,48 @@ Motion MotionModel::synthesize_unchecked(double s) const {
   return decode(pose_vector(*this, s), tempo_at(s));
 }
 
+namespace {
+void require_keyframes(const Take& t, int keyframes) {
+  if (t.motion.frame_count() < keyframes)
+    throw std::invalid_argument(t.path + ": " + std::to_string(t.motion.frame_count()) + " frames, fewer than " +
+                                std::to_string(keyframes) + " keyframes");
+}
+}  // namespace
+
 std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes) const {
+  for (const Take& t : takes) require_keyframes(t, keyframes);
   std::vector<Matrix> out(takes.size());
   emotune::parallel_for(takes.size(), 0, [&](std::size_t i) {
     const Motion& m = takes[i].motion;
-    const auto keys = select_keyframes(m.positions, keyframes);
-    if (static_cast<int>(keys.size()) != keyframes)
-      throw std::invalid_argument(takes[i].path + ": " + std::to_string(m.frame_count()) + " frames, fewer than " +
-                                  std::to_string(keyframes) + " keyframes");
-    out[i] = keyframe_features(m.positions, keys, m.frame_rate, moving_root(m));
+    out[i] = keyframe_features(m.positions, select_keyframes(m.positions, keyframes), m.frame_rate, moving_root(m));
   });
+  return out;
+}
+
+std::vector<Matrix> MotionModelTrainer::registered_features(const std::vector<Take>& takes,
+                                                            const std::vector<int>& selected) const {
+  for (int i : selected) require_keyframes(takes.at(i), keyframes);
+  const std::size_t n = selected.size();
+  std::vector<Matrix> poses(n), coarse(n);
+  emotune::parallel_for(n, 0, [&](std::size_t k) {
+    const Motion& m = takes[selected[k]].motion;
+    poses[k] = root_relative_poses(m.positions, moving_root(m));
+    coarse[k] = poses[k](Eigen::seq(0, Eigen::last, 3), Eigen::all);  // the pairwise DTW is most of the time
+  });
+  const std::size_t reference = medoid_by_dtw(coarse);
+  std::vector<std::vector<int>> matched(n);
+  std::vector<const Matrix*> positions(n);
+  emotune::parallel_for(n, 0, [&](std::size_t k) {
+    matched[k] = matched_frames(poses[reference], poses[k]);
+    positions[k] = &takes[selected[k]].motion.positions;
+  });
+  const std::vector<int> reference_keys = select_common_keyframes(positions, matched, keyframes);
+  std::vector<Matrix> out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Motion& m = takes[selected[k]].motion;
+    out[k] = keyframe_features(m.positions, registered_keyframes(matched[k], reference_keys, m.frame_count()), m.frame_rate,
+                               moving_root(m));
+  }
   return out;
 }
 
@@ -378,37 +421,69 @@ emotune::LinearRanker MotionModelTrainer::train_ranker(const Matrix& vectors, co
 }
 
 namespace {
+// +1 or -1: whether the strongest class's takes have a larger mean of `value` than the
+// neutral class's.
+template <typename Value>
+double data_direction(const std::vector<Take>& takes, const std::vector<int>& own, const std::vector<int>& levels,
+                      int neutral, int strongest, Value value) {
+  double sum[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (std::size_t k = 0; k < own.size(); ++k) {
+    const int c = levels[k] == neutral ? 0 : levels[k] == strongest ? 1 : -1;
+    if (c >= 0) sum[c] += value(takes[own[k]].motion), ++count[c];
+  }
+  return sum[1] / count[1] > sum[0] / count[0] ? 1.0 : -1.0;
+}
+
 // The tempo is measured on each take's own motion vector as the decoder plays it (13
 // keyframes smooth a walk's swing away, so the takes themselves move faster than any
-// decoded motion can). Its target is the one with which synthesis at the takes' strengths
-// reproduces their speed and duration best (squared log errors; the mean joint speed,
-// Eq. 2's notion, unless the duration does better by kTimingErrorFloor per take): a
-// regressor through two takes reproduces both alike, to noise, and a class mean of 20
-// takes does not. `model` is complete but for its tempo.
-void fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vectors, const std::vector<Take>& takes,
-               const std::vector<int>& own) {
+// decoded motion can). Its target is first the one with which synthesis across the
+// strengths a user can ask for changes both the wrist speed and the duration
+// monotonically the way the takes do (strength_response: |Spearman rho| >= 0.9; the
+// takes' class means give the direction); among equals, the one
+// whose synthesis at the takes' strengths reproduces their speed and duration best
+// (squared log errors; the earlier of kTempoTargets unless a later one does better by
+// kTimingErrorFloor per take): a regressor through two takes reproduces them all alike,
+// to noise, and a class mean of 20 takes does not. `model` is complete but for its tempo;
+// `levels` are the class levels of the `own` takes.
+// Returns how many of the two (wrist speed, duration) the chosen tempo makes monotone.
+int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vectors, const std::vector<Take>& takes,
+              const std::vector<int>& own, const std::vector<int>& levels, int neutral, int strongest) {
   const Eigen::Index n = own_vectors.rows();
-  Matrix decoded_timing[2] = {Matrix(n, 1), Matrix(n, 1)};
+  constexpr int kTargets = static_cast<int>(std::size(kTempoTargets));
+  Matrix decoded_timing[kTargets];
+  for (auto& t : decoded_timing) t.resize(n, 1);
   for (Eigen::Index k = 0; k < n; ++k) {
     Motion decoded = model.decode(own_vectors.row(k).transpose());
     decoded.positions *= model.metres_per_unit;
     for (TempoTarget target : kTempoTargets) decoded_timing[static_cast<int>(target)](k, 0) = log_timing(decoded, target);
   }
-  double error[2] = {0.0, 0.0};
+  const double wrist_direction = data_direction(takes, own, levels, neutral, strongest, mean_wrist_speed);
+  const double duration_direction =
+      data_direction(takes, own, levels, neutral, strongest, [](const Motion& m) { return m.duration(); });
+  model.tempo_held = wrist_direction == duration_direction;
+  int best = -1, best_monotone = -1;
+  double best_error = 0.0;
   for (TempoTarget target : kTempoTargets) {
     model.tempo_target = target;
     model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(target)]);
+    double error = 0.0;
     for (Eigen::Index k = 0; k < n; ++k) {
       Motion synthesized = model.synthesize_unchecked(strengths[k]);
       synthesized.positions *= model.metres_per_unit;
-      for (TempoTarget measured : kTempoTargets)
-        error[static_cast<int>(target)] +=
-            std::pow(log_timing(synthesized, measured) - log_timing(takes[own[k]].motion, measured), 2);
+      for (TempoTarget measured : {TempoTarget::MeanJointSpeed, TempoTarget::Duration})
+        error += std::pow(log_timing(synthesized, measured) - log_timing(takes[own[k]].motion, measured), 2);
     }
+    error /= static_cast<double>(n);
+    const StrengthResponse response = strength_response(model);
+    const int monotone = (wrist_direction * response.rho_wrist_speed >= 0.9) +
+                         (duration_direction * response.rho_duration >= 0.9);
+    if (monotone > best_monotone || (monotone == best_monotone && error < best_error - kTimingErrorFloor))
+      best = static_cast<int>(target), best_monotone = monotone, best_error = error;
   }
-  model.tempo_target = (error[0] - error[1]) / static_cast<double>(n) > kTimingErrorFloor ? TempoTarget::Duration
-                                                                                         : TempoTarget::MeanJointSpeed;
-  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[static_cast<int>(model.tempo_target)]);
+  model.tempo_target = kTempoTargets[best];
+  model.tempo = emotune::LinearRegressorTrainer{}.train(strengths, decoded_timing[best]);
+  return best_monotone;
 }
 }  // namespace
 
@@ -477,18 +552,6 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
       (own_scores.array() - model.neutral_score) / (model.strongest_score - model.neutral_score);
   model.min_training_strength = strengths.minCoeff();
   model.max_training_strength = strengths.maxCoeff();
-  const auto regressor_start = std::chrono::steady_clock::now();
-  emotune::MlpRegressorTrainer mlp = regressor;
-  if (!weight_decays.empty() && static_cast<int>(own.size()) >= min_samples_for_mlp) {
-    std::vector<int> own_levels;
-    for (int i : own) own_levels.push_back(all_levels[i]);
-    mlp.weight_decay =
-        cross_validated_weight_decay(regressor, weight_decays, regressor_folds, strengths, own_vectors, own_levels);
-  }
-  model.regressor = emotune::train_strength_regressor(strengths, own_vectors, mlp, min_samples_for_mlp);
-  if (times)
-    times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
-
   const Take& first = takes[own.front()];
   model.frame_rate = first.motion.frame_rate;
   model.metres_per_unit = first.source_metres_per_unit;
@@ -505,12 +568,44 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
     const Matrix speeds = joint_speeds(takes[i].motion);
     if (speeds.size() > 0) model.max_joint_speed = std::max(model.max_joint_speed, speeds.maxCoeff());
   }
-  fit_tempo(model, strengths, own_vectors, takes, own);
+
+  const auto regressor_start = std::chrono::steady_clock::now();
+  std::vector<int> own_levels;
+  for (int i : own) own_levels.push_back(all_levels[i]);
+  // The regressor and the tempo on the given keyframe features of the own takes (a PCA
+  // refitted on them when asked); returns fit_tempo's monotone count.
+  std::vector<int> in_order(own.size());
+  std::iota(in_order.begin(), in_order.end(), 0);
+  auto fit_synthesis = [&](MotionModel& m, const std::vector<Matrix>& own_features, bool refit_pca) {
+    if (refit_pca) m.pca = fit_pca(own_features, in_order);
+    const Matrix own_vectors = motion_vectors(own_features, in_order, m.use_pca ? &m.pca : nullptr);
+    emotune::MlpRegressorTrainer mlp = regressor;
+    if (!weight_decays.empty() && static_cast<int>(own.size()) >= min_samples_for_mlp)
+      mlp.weight_decay =
+          cross_validated_weight_decay(regressor, weight_decays, regressor_folds, strengths, own_vectors, own_levels);
+    m.regressor = emotune::train_strength_regressor(strengths, own_vectors, mlp, min_samples_for_mlp);
+    return fit_tempo(m, strengths, own_vectors, takes, own, own_levels, neutral, strongest);
+  };
+  std::vector<Matrix> own_features;
+  for (int i : own) own_features.push_back(features[i]);
+  const int per_take = fit_synthesis(model, own_features, false);
+  // Registered keyframes where the ranker does not score motion vectors (its keyframes
+  // stay per take): kept when their synthesis follows the data better. On ties the
+  // per-take keyframes stay: registered ones cost held-out synthesis error (energy run
+  // 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
+  if (keyframe_choice != KeyframeChoice::PerTake && ranker_input == RankerInput::Statistics) {
+    MotionModel registered = model;
+    registered.keyframes_registered = true;
+    const int monotone = fit_synthesis(registered, registered_features(takes, own), true);
+    if (keyframe_choice == KeyframeChoice::Registered || monotone > per_take) model = std::move(registered);
+  }
+  if (times)
+    times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
   return model;
 }
 
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 2, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, 3, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -521,6 +616,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     emotune::write_regressor(fs, "regressor", m.regressor);
     fs << "tempo_target" << tempo_target_name(m.tempo_target);
     emotune::write_regressor(fs, "tempo", m.tempo);
+    fs << "tempo_held" << (m.tempo_held ? 1 : 0) << "keyframes_registered" << (m.keyframes_registered ? 1 : 0);
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
@@ -543,7 +639,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
 
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 2, [&](const emotune::ModelReader& r, int version) {
+  emotune::load_model_file(path, kModelFormat, 3, [&](const emotune::ModelReader& r, int version) {
     m.action = r.text("action");
     m.emotion = r.text("emotion");
     if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
@@ -567,6 +663,10 @@ MotionModel load_motion_model(const std::string& path) {
       if (!parse_tempo_target(target, &m.tempo_target)) r.fail("tempo_target", "unknown tempo target '" + target + "'");
       m.tempo = emotune::read_regressor(r.child("tempo"));
       if (m.tempo.output_dimension() != 1) r.fail("tempo", "must map a strength to one value");
+    }
+    if (version >= 3) {  // earlier files: the tempo extrapolates, keyframes per take
+      m.tempo_held = r.integer("tempo_held") != 0;
+      m.keyframes_registered = r.integer("keyframes_registered") != 0;
     }
     m.frame_rate = r.real("frame_rate");
     if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");

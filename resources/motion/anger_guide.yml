@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: guide
 emotion: anger
 ranker_scope: pooled
@@ -2283,7 +2283,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: duration
 tempo:
    kind: linear
    output_dimension: 1
@@ -2292,15 +2292,17 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ -2.2501480699443404e+00 ]
-   output_std: [ 1.4422637083613846e-01 ]
+   output_mean: [ 1.1658021876975746e+00 ]
+   output_std: [ 1.7585507051813745e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.9999900000100028e-01 ]
+      data: [ 9.9999900000100006e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.0944741071686401e+00

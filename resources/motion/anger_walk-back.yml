@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: walk-back
 emotion: anger
 ranker_scope: pooled
@@ -2329,7 +2329,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: mean wrist speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -2338,15 +2338,17 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ -3.1868632731242380e-02 ]
-   output_std: [ 3.0055473632521551e-01 ]
+   output_mean: [ 2.5403728471972953e-01 ]
+   output_std: [ 8.1105617818972395e-02 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ -9.9999900000100028e-01 ]
+      data: [ 9.9999900000100028e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9487275124393673e+00

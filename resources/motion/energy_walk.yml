@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: walk
 emotion: energy
 ranker_scope: per-action
@@ -6234,6 +6234,8 @@ tempo:
       cols: 1
       data: [ 8.9123103912650248e-01 ]
    b2: [ 0. ]
+tempo_held: 0
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.9523636810495075e+00

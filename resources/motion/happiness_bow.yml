@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: bow
 emotion: happiness
 ranker_scope: pooled
@@ -3392,6 +3392,8 @@ tempo:
       cols: 1
       data: [ 9.7687997105385682e-01 ]
    b2: [ 0. ]
+tempo_held: 0
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.6259534854409217e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: bye
 emotion: happiness
 ranker_scope: pooled
@@ -3392,6 +3392,8 @@ tempo:
       cols: 1
       data: [ 8.5263955963071958e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.0732799511720899e+00

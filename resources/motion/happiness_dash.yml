@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: dash
 emotion: happiness
 ranker_scope: pooled
@@ -3443,7 +3443,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: mean wrist speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -3452,15 +3452,17 @@ tempo:
    input_std: 1.0003042882202091e+00
    s_min: -1.0006085455891611e+00
    s_max: 1.
-   output_mean: [ 1.1275888590181655e+00 ]
-   output_std: [ 2.9219055527694593e-01 ]
+   output_mean: [ 1.2520250461162343e+00 ]
+   output_std: [ 3.1867656487947038e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ -3.1466860197865643e-01 ]
+      data: [ -2.4384970876960005e-01 ]
    b2: [ 0. ]
+tempo_held: 0
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 9.4953866825449875e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: guide
 emotion: happiness
 ranker_scope: pooled
@@ -3374,7 +3374,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: mean wrist speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -3383,15 +3383,17 @@ tempo:
    input_std: 9.9916032506243369e-01
    s_min: -9.9832041484343548e-01
    s_max: 1.
-   output_mean: [ -2.6430723688921423e+00 ]
-   output_std: [ 8.1339005963164634e-01 ]
+   output_mean: [ -1.3401452816329342e+00 ]
+   output_std: [ 6.7022776067615863e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.5066128255512306e-01 ]
+      data: [ 9.9235141544696015e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.2162027108472868e+00

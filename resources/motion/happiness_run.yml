@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: run
 emotion: happiness
 ranker_scope: pooled
@@ -3461,6 +3461,8 @@ tempo:
       cols: 1
       data: [ -3.0621418920602122e-03 ]
    b2: [ 0. ]
+tempo_held: 0
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.2934329182952409e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -3461,6 +3461,8 @@ tempo:
       cols: 1
       data: [ 7.9877774385311962e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9714070049697154e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 2
+version: 3
 action: walk-right
 emotion: happiness
 ranker_scope: pooled
@@ -3374,7 +3374,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: mean wrist speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -3383,15 +3383,17 @@ tempo:
    input_std: 9.9972297227870777e-01
    s_min: -9.9944591896651003e-01
    s_max: 1.
-   output_mean: [ -1.7954490041873741e-01 ]
-   output_std: [ 4.5142248378119121e-01 ]
+   output_mean: [ 1.0198867858497922e-01 ]
+   output_std: [ 5.9891003241149199e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.0573417391760513e-01 ]
+      data: [ 9.7976532061511368e-01 ]
    b2: [ 0. ]
+tempo_held: 1
+keyframes_registered: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.6770925437149726e+00

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numeric>
+
 #include "emotune/motion/cubic_spline.h"
 #include "emotune/motion/dynamic_time_warping.h"
+#include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_features.h"
@@ -80,4 +84,61 @@ TEST(DynamicTimeWarping, IgnoresTimingButNotShape) {
   moved.array() += 0.1;
   EXPECT_GT(dtw_mean_joint_error(m.positions, moved), 0.1);
   EXPECT_THROW(dtw_mean_joint_error(m.positions, Matrix(0, m.positions.cols())), std::invalid_argument);
+}
+
+TEST(DynamicTimeWarping, PathMatchesEachFrameToItsRepeats) {
+  const Motion m = normalized(motion_from_bvh(emotune::test::synthetic_walk(1, 2, 40)));
+  Matrix slow(2 * m.frame_count(), m.positions.cols());
+  for (int f = 0; f < m.frame_count(); ++f) slow.row(2 * f) = slow.row(2 * f + 1) = m.positions.row(f);
+  const auto path = dtw_path(m.positions, slow);
+  EXPECT_EQ(path.front(), std::make_pair(0, 0));
+  EXPECT_EQ(path.back(), std::make_pair(m.frame_count() - 1, 2 * m.frame_count() - 1));
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    EXPECT_GE(path[k].first, path[k - 1].first);
+    EXPECT_GE(path[k].second, path[k - 1].second);
+    EXPECT_LE(path[k].first + path[k].second - path[k - 1].first - path[k - 1].second, 2);  // one step
+  }
+  for (const auto& [a, b] : path) EXPECT_EQ(a, b / 2);  // zero cost only on a frame's own repeats
+  EXPECT_THROW(dtw_path(m.positions, Matrix(0, m.positions.cols())), std::invalid_argument);
+}
+
+// A take played with a non-uniform time warp: its registered keyframes are the frames
+// showing the reference's keyframe poses, and curve simplification over one take alone
+// is select_keyframes.
+TEST(KeyframeRegistration, FindsTheSamePhaseInATimeWarpedTake) {
+  const Motion m = normalized(motion_from_bvh(emotune::test::synthetic_walk(1, 3, 90)));
+  const int root = moving_root(m), n = m.frame_count(), warped_frames = 120;
+  std::vector<int> source(warped_frames);  // warped frame -> the reference frame it shows
+  Matrix warped(warped_frames, m.positions.cols());
+  for (int f = 0; f < warped_frames; ++f) {
+    const double t = static_cast<double>(f) / (warped_frames - 1);
+    source[f] = static_cast<int>(std::lround((n - 1) * t * t));  // slow first, fast at the end
+    warped.row(f) = m.positions.row(source[f]);
+  }
+  const Matrix reference_poses = root_relative_poses(m.positions, root);
+  const Matrix poses = root_relative_poses(warped, root);
+  const std::vector<int> matched = matched_frames(reference_poses, poses);
+  ASSERT_EQ(matched.size(), static_cast<std::size_t>(n));
+  std::vector<int> identity(n);
+  std::iota(identity.begin(), identity.end(), 0);
+  const std::vector<int> reference_keys = select_common_keyframes({&m.positions}, {identity}, 13);
+  EXPECT_EQ(reference_keys, select_keyframes(m.positions, 13));
+  const std::vector<int> keys = registered_keyframes(matched, reference_keys, warped_frames);
+  ASSERT_EQ(keys.size(), 13u);
+  EXPECT_EQ(keys.front(), 0);
+  EXPECT_EQ(keys.back(), warped_frames - 1);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    if (k > 0) {
+      EXPECT_GT(keys[k], keys[k - 1]);
+    }
+    EXPECT_NEAR(source[keys[k]], reference_keys[k], 3) << k;  // the same phase, up to the warp's rounding
+  }
+  EXPECT_THROW(registered_keyframes(matched, reference_keys, 12), std::invalid_argument);
+
+  // The medoid of three copies shifted by 0, 5 and 10 cm is the middle one.
+  Matrix up = reference_poses, further = reference_poses;
+  up.array() += 0.05;
+  further.array() += 0.1;
+  EXPECT_EQ(medoid_by_dtw({further, up, reference_poses}), 1);
+  EXPECT_THROW(medoid_by_dtw({}), std::invalid_argument);
 }

@@ -109,11 +109,16 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
   const MotionModel& model = result.models[1].action == "walk" ? result.models[1] : result.models[0];
   ASSERT_EQ(model.tempo.output_dimension(), 1);
-  const bool by_speed = model.tempo_target == TempoTarget::MeanJointSpeed;
+  const bool by_speed = model.tempo_target != TempoTarget::Duration;
   const auto timing = [&](double s) {
     Motion m = model.synthesize(s);
     m.positions *= m.metres_per_unit;
-    return by_speed ? joint_speeds(m).mean() : m.duration();
+    switch (model.tempo_target) {
+      case TempoTarget::MeanJointSpeed: return joint_speeds(m).mean();
+      case TempoTarget::MeanWristSpeed: return mean_wrist_speed(m);
+      case TempoTarget::Duration: break;
+    }
+    return m.duration();
   };
   // Frames are sampled at the source rate, so the time scaling is exact only up to a frame.
   for (double s : {-0.5, 0.0, 0.5, 1.0}) EXPECT_NEAR(timing(s), model.tempo_at(s), 0.05 * model.tempo_at(s)) << s;
@@ -126,7 +131,14 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   }
   EXPECT_EQ(model.motion_vector_at(1.5), model.motion_vector_at(model.max_training_strength));
   EXPECT_NE(model.motion_vector_at(0.5), model.motion_vector_at(model.max_training_strength));
+  // More energy: faster and shorter, which a uniform time scaling can do, so the tempo
+  // goes on beyond the training strengths; held, it would stop with the poses.
+  EXPECT_FALSE(model.tempo_held);
   EXPECT_NE(model.tempo_at(1.5), model.tempo_at(model.max_training_strength));
+  MotionModel held = model;
+  held.tempo_held = true;
+  EXPECT_EQ(held.tempo_at(1.5), held.tempo_at(model.max_training_strength));
+  EXPECT_EQ(held.tempo_at(0.5), model.tempo_at(0.5));
   EXPECT_TRUE(model.synthesize_unchecked(3.0).positions.allFinite());
 
   // A version-1 file (no tempo) still loads and keeps Eq. 2's timing.
@@ -134,6 +146,58 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   old.tempo = {};
   EXPECT_EQ(old.tempo_at(0.5), 0.0);
   EXPECT_TRUE(old.synthesize(0.5).positions.allFinite());
+}
+
+// Keyframes registered across the action's takes: the trainer's registered features have
+// the per-take shape, a model forced onto them says so, synthesizes sanely and keeps it
+// through its file (version 3), with its tempo target and whether the tempo is held.
+TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
+  MotionModelTrainer trainer;
+  std::vector<int> walk;
+  for (int i = 0; i < static_cast<int>(takes().size()); ++i)
+    if (takes()[i].action == "walk") walk.push_back(i);
+  const std::vector<Matrix> registered = trainer.registered_features(takes(), walk);
+  const std::vector<Matrix> per_take = trainer.features(takes());
+  ASSERT_EQ(registered.size(), walk.size());
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    EXPECT_EQ(registered[k].rows(), 13);
+    EXPECT_EQ(registered[k].cols(), per_take[walk[k]].cols());
+    EXPECT_TRUE(registered[k].allFinite());
+  }
+  trainer.keyframe_choice = MotionModelTrainer::KeyframeChoice::Registered;
+  const TrainingResult result = train_motion_models(takes(), trainer);
+  ASSERT_EQ(result.models.size(), 2u);
+  MotionModel model = result.models[0];
+  EXPECT_TRUE(model.keyframes_registered);
+  const StrengthResponse r = strength_response(model);
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.worst_bone_error, 0.01);
+  EXPECT_LE(r.peak_joint_speed, r.speed_limit);
+
+  model.tempo_target = TempoTarget::MeanWristSpeed;
+  model.tempo_held = true;
+  const auto path = std::filesystem::temp_directory_path() / "emotune_registered_model.yml";
+  save_motion_model(path.string(), model);
+  const MotionModel loaded = load_motion_model(path.string());
+  EXPECT_TRUE(loaded.keyframes_registered);
+  EXPECT_TRUE(loaded.tempo_held);
+  EXPECT_EQ(loaded.tempo_target, TempoTarget::MeanWristSpeed);
+  EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
+
+  // A version-2 file (neither key) loads with the tempo extrapolating and per-take keyframes.
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
+  for (const std::string line : {"tempo_held: 1\n", "keyframes_registered: 1\n"}) {
+    ASSERT_NE(text.find(line), std::string::npos) << line;
+    text.erase(text.find(line), line.size());
+  }
+  ASSERT_NE(text.find("version: 3"), std::string::npos);
+  text.replace(text.find("version: 3"), 10, "version: 2");
+  std::ofstream(path) << text;
+  const MotionModel version2 = load_motion_model(path.string());
+  EXPECT_FALSE(version2.tempo_held);
+  EXPECT_FALSE(version2.keyframes_registered);
+  EXPECT_EQ(version2.tempo_target, TempoTarget::MeanWristSpeed);
+  std::filesystem::remove(path);
 }
 
 TEST(MotionModel, RefusesActionWithoutNeutralOrStrongestClass) {

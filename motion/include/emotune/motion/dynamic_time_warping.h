@@ -2,6 +2,9 @@
 // Dynamic time warping of two motions (frames x 3J each, same joints), hand-written since
 // none of the project's libraries offers it: the classic O(n m) recursion with steps
 // (1,0), (0,1), (1,1) and the mean joint distance of two frames as the local cost.
+#include <utility>
+#include <vector>
+
 #include <Eigen/Dense>
 
 namespace emotune::motion {
@@ -9,5 +12,9 @@ namespace emotune::motion {
 // Mean local cost along the optimal warping path (same units as the positions).
 // Throws std::invalid_argument for empty inputs or different column counts.
 double dtw_mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
+// The optimal warping path itself: (frame of a, frame of b) pairs, both non-decreasing,
+// from (0, 0) to (last of a, last of b). Throws as dtw_mean_joint_error.
+std::vector<std::pair<int, int>> dtw_path(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 }  // namespace emotune::motion

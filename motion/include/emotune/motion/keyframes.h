@@ -21,5 +21,7 @@ Eigen::MatrixXd reconstruct_from_keyframes(const Eigen::MatrixXd& positions,
 
 // Mean over frames and joints of the distance between two frames x 3J matrices.
 double mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+// The same per frame: the mean joint distance of every row (equal shapes assumed).
+Eigen::VectorXd frame_joint_errors(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 }  // namespace emotune::motion

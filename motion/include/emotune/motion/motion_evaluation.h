@@ -103,6 +103,10 @@ std::vector<int> wrist_joints(const Skeleton& skeleton);
 
 StrengthResponse strength_response(const MotionModel& model);
 
+// Mean over frames and wrist_joints of their speed (m/s) in a motion in metres; 0 when it
+// has no wrist or a single frame.
+double mean_wrist_speed(const Motion& metres);
+
 // What the data say for one action on one scale: the mean over takes of the mean wrist
 // speed (m/s) and of the duration (s), for its neutral and its strongest-class takes
 // (NaN when the action has none of a class).

@@ -30,8 +30,8 @@ enum class RankerScaling { Global, PerActionZScore, Chosen };
 const char* ranker_scaling_name(RankerScaling scaling);  // "global", ...
 
 // What a model's tempo sets when it rescales a synthesized motion's time.
-enum class TempoTarget { MeanJointSpeed, Duration };
-const char* tempo_target_name(TempoTarget target);  // "mean joint speed", "duration"
+enum class TempoTarget { MeanJointSpeed, Duration, MeanWristSpeed };
+const char* tempo_target_name(TempoTarget target);  // "mean joint speed", "duration", "mean wrist speed"
 
 inline constexpr double kMinStrength = -0.5;
 inline constexpr double kMaxStrength = 1.5;
@@ -55,6 +55,13 @@ struct MotionModel {
   // too short or too slow), so synthesis rescales its time to the tempo.
   TempoTarget tempo_target = TempoTarget::MeanJointSpeed;
   emotune::StrengthRegressor tempo;  // empty in a version-1 file: Eq. 2's timing as is
+  // The tempo held at the ends of the training strengths beyond them, as the poses are:
+  // set where the data's emotion makes the hands faster and the motion longer (or slower
+  // and shorter), which no uniform time scaling does both of (false in version 1-2 files).
+  bool tempo_held = false;
+  // Learned from keyframes registered in phase across the action's takes
+  // (MotionModelTrainer::registered_features) rather than per take (false before version 3).
+  bool keyframes_registered = false;
   Skeleton skeleton;               // source skeleton, offsets in source units
   double metres_per_unit = 0.01;   // source length unit
   double frame_rate = 30.0;
@@ -73,8 +80,9 @@ struct MotionModel {
   // soon leaves the data; the tempo carries the strength on). Throws std::out_of_range
   // outside [kMinStrength, kMaxStrength] with a message giving the allowed range.
   Vector motion_vector_at(double strength) const;
-  // The tempo at `strength` (any finite strength): a mean joint speed (m/s) or a
-  // duration (s) as tempo_target says; 0 for a model without a tempo.
+  // The tempo at `strength` (any finite strength; clamped to the training strengths when
+  // tempo_held): a mean joint or wrist speed (m/s) or a duration (s) as tempo_target
+  // says; 0 for a model without a tempo.
   double tempo_at(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
   // restored, placed as normalized (root starts at the origin facing +Z): the motion
@@ -114,9 +122,25 @@ struct MotionModelTrainer {
     return t;
   }
 
-  // Keyframe features of every take (q x 6J each), computed once and shared by
-  // the calls below.
+  // Which keyframes the regressor and the tempo learn from (the ranker's motion vectors,
+  // when it scores any, are always per take): PerTake, each take's own curve
+  // simplification; Registered, keyframes registered in phase across the action's takes
+  // (registered_features); Chosen, registered where their synthesis changes more of
+  // wrist speed and duration monotonically the data's way (fit_tempo's count, on the
+  // training takes), per take otherwise.
+  enum class KeyframeChoice { PerTake, Registered, Chosen };
+  KeyframeChoice keyframe_choice = KeyframeChoice::Chosen;
+
+  // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
+  // shared by the calls below. Throws std::invalid_argument naming a take with fewer than
+  // q frames.
   std::vector<Matrix> features(const std::vector<Take>& takes) const;
+
+  // Keyframe features of the selected takes (in that order) at keyframes registered in
+  // phase among them (keyframe_registration.h): each take aligned by DTW to their medoid,
+  // the keyframes chosen by curve simplification over all of them in the medoid's time.
+  // Throws as features().
+  std::vector<Matrix> registered_features(const std::vector<Take>& takes, const std::vector<int>& selected) const;
 
   // PCA on the keyframe features of the selected takes (nothing when pca_components 0).
   emotune::Pca fit_pca(const std::vector<Matrix>& features, const std::vector<int>& selected) const;
@@ -156,8 +180,8 @@ struct MotionModelTrainer {
                     Times* times = nullptr) const;
 };
 
-// Model files (YAML, format "emotune-motion-model", version 2: version 1 lacks the tempo
-// and still loads) via core's model_io.
+// Model files (YAML, format "emotune-motion-model", version 3: version 2 lacks tempo_held
+// and keyframes_registered, version 1 the tempo too; both still load) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 
