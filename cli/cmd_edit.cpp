@@ -197,18 +197,6 @@ double median(std::vector<double> v) {
 // Inner points that the edit moves (as landmark_warp): iBUG 17-67 without 60 and 64.
 bool is_moved_point(int i) { return i >= 17 && i != 60 && i != 64; }
 
-// The re-detected face that overlaps `box` most (none: nullptr).
-const DetectedFace* same_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
-  const DetectedFace* best = nullptr;
-  double best_overlap = 0.3;  // intersection over union needed to call it the same face
-  for (const DetectedFace& f : faces) {
-    const double inter = (f.box & box).area();
-    const double iou = inter / (f.box.area() + box.area() - inter);
-    if (iou > best_overlap) best_overlap = iou, best = &f;
-  }
-  return best;
-}
-
 constexpr double kEvalDeltas[] = {-2.0, -1.0, 1.0, 2.0};
 
 // One face's figures for one way of editing (closed or open loop).
@@ -233,7 +221,7 @@ FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, 
     const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
     r.intended[d] = model.score(edited, targeted).strength - before;
     const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it
-    const DetectedFace* again = same_face(found, face.detected.box);
+    const DetectedFace* again = overlapping_face(found, face.detected.box);
     if (!again) return r;  // lost: the face is left out of the figures (counted below)
     r.achieved[d] = model.score(edited, again->landmarks).strength - before;
     std::vector<double> errors;

@@ -175,7 +175,7 @@ Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
   return scaled_landmarks(face, delta, gain(face, delta));
 }
 
-double FaceEditor::verified_change(int face, const Landmarks& moved, double texture_change) const {
+double FaceEditor::verified_change(int face, const Landmarks& moved, double texture_change, bool redetect) const {
   if (!verifier_) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
   if (!model_) throw std::logic_error("FaceEditor: no face model to score the edit with");
   const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
@@ -195,8 +195,30 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
   Landmarks shifted = moved;
   for (cv::Point2f& p : shifted) p -= origin;
   add_texture(warped, face, shifted, texture_change, warp.region);
+  if (redetect) {  // the whole photo, as the HOG detector's pyramid depends on its size
+    cv::Mat whole = detection_.clone();
+    warped.copyTo(whole(crop));
+    LandmarkDetector detector = take_detector();
+    const std::vector<DetectedFace> found = detector.detect(whole);
+    give_back(std::move(detector));
+    if (const DetectedFace* again = overlapping_face(found, box))
+      return model_->score(whole, again->landmarks).strength - f.score.strength;
+  }
   const Landmarks fitted = verifier_->fit(warped, box - crop.tl());
   return model_->score(warped, fitted).strength - f.score.strength;
+}
+
+LandmarkDetector FaceEditor::take_detector() const {
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  if (cache_->detectors.empty()) return *verifier_;
+  LandmarkDetector d = std::move(cache_->detectors.back());
+  cache_->detectors.pop_back();
+  return d;
+}
+
+void FaceEditor::give_back(LandmarkDetector detector) const {
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  cache_->detectors.push_back(std::move(detector));
 }
 
 // The re-fitted change is a jumpy, roughly linear function of the gain (the predictor's
@@ -206,21 +228,47 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
 // what the editor returns is always a gain it has checked. A face that falls short even
 // at max_gain tries halved gains next (its change often peaks below max_gain), up to
 // max_steps re-fits.
-FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target) const {
-  double sum_ag = 0, sum_gg = 0, g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
+FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target, double ceiling) const {
+  Calibrated c = calibrate_with(face, delta, target, ceiling, false);
+  const double from = calibration_.redetect_from;
+  if (from <= 0 || std::abs(delta) < from) return c;
+  // The final check with the full detector: a moved HOG box re-fits the edit differently.
+  double found = c.change;
+  try {
+    found = verified_change(face, scaled_landmarks(face, delta, c.gain), texture_change(delta, c.gain), true);
+  } catch (const std::exception&) {
+    return c;  // degenerate: keep what the box re-fit saw
+  }
+  return std::abs(found - c.change) <= 1e-3 ? c : calibrate_with(face, delta, target, ceiling, true);
+}
+
+FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double target, double ceiling,
+                                                  bool redetect) const {
+  double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   Calibrated best{g, 0.0};
-  double best_error = std::numeric_limits<double>::infinity(), lowest = g;
-  bool halving = false;
-  for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
-    double a;
+  double best_error = std::numeric_limits<double>::infinity();
+  bool best_acceptable = false;
+  // Tries the gain g; false when the re-fit came out degenerate (no eyes apart, no mouth to
+  // crop: warp no further). An acceptable change (the sign of target, below the ceiling)
+  // beats any other, then the closest wins.
+  double a = 0;
+  const auto try_gain = [&] {
     try {
-      a = verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g));
+      a = verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), redetect);
     } catch (const std::exception&) {
-      break;  // the re-fit came out degenerate (no eyes apart, no mouth to crop): warp no further
+      return false;
     }
     const double error = std::abs(a - target);
-    if (error < best_error) best_error = error, best = {g, a};
-    if (error <= calibration_.tolerance * std::abs(target)) break;
+    const bool acceptable = a * target > 0 && std::abs(a) < ceiling;
+    if (acceptable > best_acceptable || (acceptable == best_acceptable && error < best_error))
+      best_error = error, best = {g, a}, best_acceptable = acceptable;
+    return true;
+  };
+  double sum_ag = 0, sum_gg = 0, lowest = g;
+  bool halving = false;
+  for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
+    if (!try_gain()) return best;
+    if (best_acceptable && best_error <= calibration_.tolerance * std::abs(target)) return best;
     sum_ag += a * g;
     sum_gg += g * g;
     const double slope = sum_ag / sum_gg;
@@ -236,6 +284,14 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
     if (next < 0.25) break;
     g = next;
   }
+  // Nothing acceptable (every change of the wrong sign, or beyond what the face reaches
+  // at the outer node): smaller warps, which such faces often see the right way.
+  lowest = std::min(lowest, g);
+  for (int extra = 0; extra < calibration_.extra_steps && !best_acceptable; ++extra) {
+    g = 0.5 * lowest;
+    if (g < 0.2 || !try_gain()) break;
+    lowest = g;
+  }
   return best;
 }
 
@@ -248,16 +304,18 @@ FaceEditor::Calibrated FaceEditor::node_result(int face, double node) const {
   // A node inside the reach node aims below what the face reaches there, so a face that
   // cannot reach the reach node still changes more for a larger request (monotone)
   // instead of reaching its limit already at the inner nodes.
-  double target = node;
+  double target = node, ceiling = std::numeric_limits<double>::infinity();
   const double reach_node = calibration_.reach_node;
   if (reach_node > 0 && std::abs(node) < reach_node) {
     const double reached = reach(face, node > 0 ? reach_node : -reach_node);
-    if (reached * node > 0 && std::abs(reached) < reach_node)
+    if (reached * node > 0 && std::abs(reached) < reach_node) {
       target = std::copysign(std::min(std::abs(node), std::abs(reached) * std::sqrt(std::abs(node) / reach_node)), node);
+      ceiling = std::abs(reached);
+    }
   }
   // Calibrated outside the lock (other faces and nodes go on); two threads asking for the
   // same node compute the same result.
-  const Calibrated c = calibrate(face, node, target);
+  const Calibrated c = calibrate(face, node, target, ceiling);
   std::lock_guard<std::mutex> lock(cache_->mutex);
   cache_->nodes[static_cast<std::size_t>(face)][node] = c;
   return c;

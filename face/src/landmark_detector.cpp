@@ -214,6 +214,17 @@ LandmarkDetector::~LandmarkDetector() = default;
 const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_->options; }
 const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
 
+const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
+  const DetectedFace* best = nullptr;
+  double best_overlap = 0.3;
+  for (const DetectedFace& f : faces) {
+    const double inter = (f.box & box).area();
+    const double iou = inter / (f.box.area() + box.area() - inter);
+    if (iou > best_overlap) best_overlap = iou, best = &f;
+  }
+  return best;
+}
+
 Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
   const cv::Rect around = fit_neighbourhood(box) & cv::Rect(0, 0, image.cols, image.rows);
   if (around.empty()) return fit_grey(*impl_->predictor, to_grey(image), box);

@@ -243,6 +243,21 @@ TEST_F(ClosedLoop, TheDetectorSeesTheRequestedChange) {
   }
 }
 
+// The redetecting check is what eval-edit measures: the full detector on the rendered photo.
+TEST_F(ClosedLoop, RedetectionIsTheFullDetectorOnTheEditedPhoto) {
+  LandmarkDetector full(*detector_);
+  const FaceScore& before = editor_->faces()[0].score;
+  for (double d : {-2.0, 2.0}) {
+    const double texture = editor_->texture_weight() * d * std::min(1.0, editor_->gain(0, d));
+    const double checked = editor_->verified_change(0, editor_->moved_landmarks(0, d), texture, true);
+    const cv::Mat edited = detection_image(editor_->render(d));
+    const std::vector<DetectedFace> found = full.detect(edited);
+    const DetectedFace* again = overlapping_face(found, editor_->faces()[0].detected.box);
+    ASSERT_NE(again, nullptr) << "D = " << d;
+    EXPECT_NEAR(checked, smile_model()->score(edited, again->landmarks).strength - before.strength, 1e-4) << "D = " << d;
+  }
+}
+
 // Over the range; beyond |D| = 2 the shift bound saturates and the re-fit may fall back.
 TEST_F(ClosedLoop, MonotoneInTheRequest) {
   double previous = -1e9;

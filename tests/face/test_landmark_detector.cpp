@@ -19,6 +19,20 @@ namespace fs = std::filesystem;
 
 cv::Mat lfw_face() { return cv::imread(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg").string()); }
 
+TEST(LandmarkDetector, OverlappingFaceIsTheBestMatchAboveAThird) {
+  std::vector<DetectedFace> faces(3);
+  faces[0].box = cv::Rect(200, 0, 100, 100);  // no overlap
+  faces[1].box = cv::Rect(30, 0, 100, 100);   // IoU 70 / 130
+  faces[2].box = cv::Rect(10, 10, 100, 100);  // IoU 8100 / 11900
+  const cv::Rect box(0, 0, 100, 100);
+  EXPECT_EQ(overlapping_face(faces, box), &faces[2]);
+  faces.pop_back();
+  EXPECT_EQ(overlapping_face(faces, box), &faces[1]);
+  faces[1].box = cv::Rect(60, 0, 100, 100);  // IoU 40 / 160: below a third
+  EXPECT_EQ(overlapping_face(faces, box), nullptr);
+  EXPECT_EQ(overlapping_face({}, box), nullptr);
+}
+
 TEST(LandmarkDetector, MissingModelSaysHowToGetIt) {
   LandmarkDetectorOptions o;
   o.model_path = "/nonexistent/shape_predictor.dat";

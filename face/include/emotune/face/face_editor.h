@@ -69,8 +69,18 @@ struct EditCalibration {
   // When the face's change `reached` at ±reach_node (one re-fit at first_gain: a lower
   // bound of what that node's calibration reaches) falls short of reach_node, each node n inside it aims at
   // sign(n) min(|n|, |reached| sqrt(|n| / reach_node)) instead of n: a face that cannot
-  // reach 2 still changes more from +1 to +2. 0: every node aims at itself.
+  // reach 2 still changes more from +1 to +2, and its gain is chosen among those whose
+  // change stays below |reached|. 0: every node aims at itself.
   double reach_node = 2.0;
+  // A node's gain is chosen among the tried gains whose change has the node's sign (and
+  // stays below the reach, above); when none has, up to extra_steps halved gains are tried.
+  int extra_steps = 2;
+  // Nodes with |n| >= redetect_from get a final check with the full detector (the HOG
+  // detector on the whole edited photo, then the predictor in the box overlapping the
+  // face's most, as eval-edit measures): large warps often move the HOG box, and a moved
+  // box re-fits the edit differently. When the change found differs, the node is
+  // calibrated again with the full detector at every re-fit. 0: never (the box re-fit only).
+  double redetect_from = 2.0;
 };
 
 class FaceEditor {
@@ -110,9 +120,11 @@ class FaceEditor {
   // The strength change the landmark detector finds when face `face` alone is warped to
   // `moved` (and, with the model's MouthTexture, shaded for a strength change of
   // `texture_change`): the shape predictor re-fitted in the face's box on the edited 8-bit
-  // pixels, scored with FaceModel::score, minus the face's score. Needs a verifier
-  // (std::logic_error otherwise).
-  double verified_change(int face, const Landmarks& moved, double texture_change = 0.0) const;
+  // pixels, scored with FaceModel::score, minus the face's score. With `redetect`, the
+  // predictor fits in the box the HOG detector finds on the whole edited photo
+  // (overlapping_face of the face's box; the face's box when it finds none). Needs a
+  // verifier (std::logic_error otherwise).
+  double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const { return verifier_.has_value(); }
 
   // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
@@ -159,7 +171,11 @@ class FaceEditor {
     std::mutex mutex;
     std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
     std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
+    std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
   };
+  // A clone of the verifier for one redetection (detect() is not thread safe), and back.
+  LandmarkDetector take_detector() const;
+  void give_back(LandmarkDetector detector) const;
   void score_faces(std::vector<DetectedFace> faces);
   void forget_gains();  // the calibrated gains depend on the faces and every setting
   std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
@@ -168,8 +184,12 @@ class FaceEditor {
   double node_gain(int face, double node) const;
   // The verified change at the reach node `node`: one re-fit at first_gain (cached).
   double reach(int face, double node) const;
-  // The gain for the model's displacement for `delta` whose verified change comes closest to `target`.
-  Calibrated calibrate(int face, double delta, double target) const;
+  // The gain for the model's displacement for `delta` whose verified change comes closest
+  // to `target` among those of target's sign below `ceiling` (any, if none is), with the
+  // full detector's final check from redetect_from on.
+  Calibrated calibrate(int face, double delta, double target, double ceiling) const;
+  // The same with the box re-fit, or the full detector at every re-fit (`redetect`).
+  Calibrated calibrate_with(int face, double delta, double target, double ceiling, bool redetect) const;
   // The strength change the texture is applied for, for a change `delta` at `gain`.
   static double texture_change(double delta, double gain);
   // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.

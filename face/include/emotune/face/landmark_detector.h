@@ -43,6 +43,10 @@ inline constexpr const char* kDefaultLandmarkModel =
 // on every side (the 68-point predictor samples near the face; may reach past the border).
 cv::Rect fit_neighbourhood(const cv::Rect& box);
 
+// The face of `faces` whose box overlaps `box` most, by intersection over union, if that
+// is above 0.3 (the same face found again, say in an edited photo); else nullptr.
+const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box);
+
 // The model path the options mean: options.model_path, else $EMOTUNE_LANDMARKS, else
 // kDefaultLandmarkModel. Does not check that the file exists.
 std::string resolve_landmark_model_path(const std::string& model_path);
