@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <set>
 #include <unistd.h>
 
@@ -49,12 +50,14 @@ struct TrainOptions {
   std::string out;
   int jobs = 0, pca = 40;
   bool json = false, overwrite = false;
+  MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
 };
 
 int run_train(const TrainOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   MotionModelTrainer trainer;
   trainer.pca_components = o.pca;
+  trainer.keyframe_choice = o.keyframes;
   fs::create_directories(o.out);
   json report = {{"models", json::array()}, {"scopes", json::array()}, {"skipped", json::array()},
                  {"failures", json::array()}};
@@ -86,6 +89,8 @@ int run_train(const TrainOptions& o) {
                     {"data", dir},
                     {"ranker_scope", m.ranker_scope},
                     {"tempo", tempo_target_name(m.tempo_target)},
+                    {"tempo_held", m.tempo_held},
+                    {"keyframes", m.keyframes_registered ? "registered" : "per take"},
                     {"file", path},
                     {"ranker_seconds", result.times[i].ranker},
                     {"regressor_seconds", result.times[i].regressor},
@@ -151,6 +156,7 @@ struct EvalOptions {
   std::string data;
   int jobs = 0, repeats = 3;
   bool json = false;
+  MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
 };
 
 json ranking_json(const RankingResult& r) {
@@ -165,7 +171,8 @@ int run_eval(const EvalOptions& o) {
   std::vector<LoadFailure> failures;
   const bool ok = load({o.data}, o.jobs, o.json, &takes, &failures);
   if (takes.empty()) throw std::runtime_error(o.data + ": no usable motion file");
-  const MotionModelTrainer trainer;
+  MotionModelTrainer trainer;
+  trainer.keyframe_choice = o.keyframes;
   const std::vector<Matrix> features = trainer.features(takes);
   json report = {{"data", o.data}, {"takes", takes.size()}, {"failures", failures.size()}};
   report["keyframe_error_cm"] = 100 * keyframe_reconstruction_error(takes, trainer.keyframes);
@@ -247,6 +254,8 @@ int run_eval(const EvalOptions& o) {
                                 {"emotion", m.emotion},
                                 {"ranker_scope", m.ranker_scope},
                                 {"tempo", tempo_target_name(m.tempo_target)},
+                                {"tempo_held", m.tempo_held},
+                                {"keyframes", m.keyframes_registered ? "registered" : "per take"},
                                 {"ranker_seconds", trained.times[i].ranker},
                                 {"regressor_seconds", trained.times[i].regressor},
                                 {"rho_wrist_speed", finite_or_null(r.rho_wrist_speed)},
@@ -256,11 +265,12 @@ int run_eval(const EvalOptions& o) {
                                 {"speed_limit", r.speed_limit},
                                 {"finite", r.finite}});
     if (!o.json)
-      std::printf("  %-10s %-20s %-10s tempo %-16s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
+      std::printf("  %-10s %-20s %-10s keyframes %-10s tempo %-16s%s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
                   "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
                   "%.2f s%s\n",
-                  m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(), tempo_target_name(m.tempo_target),
-                  trained.times[i].ranker,
+                  m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(),
+                  m.keyframes_registered ? "registered" : "per take", tempo_target_name(m.tempo_target),
+                  m.tempo_held ? " (held)" : "", trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
                   r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
                   data.neutral_duration, data.strongest_duration, r.finite ? "" : "  NON-FINITE");
@@ -407,6 +417,17 @@ int run_stats(const StatsOptions& o) {
   return failures ? kExitSomeFailed : kExitOk;
 }
 
+// --keyframes: which keyframes the regressor and the tempo learn from.
+void add_keyframes_option(CLI::App* command, MotionModelTrainer::KeyframeChoice& choice) {
+  using Choice = MotionModelTrainer::KeyframeChoice;
+  command
+      ->add_option("--keyframes", choice,
+                   "Keyframes for synthesis: per-take, registered (in phase across an action's takes) or chosen "
+                   "per model (default)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Choice>{{"per-take", Choice::PerTake}, {"registered", Choice::Registered}, {"chosen", Choice::Chosen}}));
+}
+
 }  // namespace
 
 void add_motion_commands(CLI::App& app, int& exit_code) {
@@ -420,6 +441,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   t->add_option("--jobs", train->jobs, "Threads for reading (0: all cores)");
   t->add_flag("--json", train->json, "Machine-readable report on stdout");
   t->add_flag("--overwrite", train->overwrite, "Replace existing model files");
+  add_keyframes_option(t, train->keyframes);
   t->callback([train, &exit_code] { exit_code = run_train(*train); });
 
   auto eval = std::make_shared<EvalOptions>();
@@ -428,6 +450,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   e->add_option("--repeats", eval->repeats, "Random half splits per setting")->check(CLI::Range(1, 100));
   e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)");
   e->add_flag("--json", eval->json, "Machine-readable report on stdout");
+  add_keyframes_option(e, eval->keyframes);
   e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
 
   auto synth = std::make_shared<SynthOptions>();

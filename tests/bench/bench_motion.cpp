@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("BM_Synthesize/anger_run", BM_SynthesizeShipped, "run", "anger")
         ->Unit(benchmark::kMicrosecond);
+    // The longest shipped motion (8.5 s at strength 1), timed by the mean wrist speed.
+    benchmark::RegisterBenchmark("BM_Synthesize/anger_walk-back", BM_SynthesizeShipped, "walk-back", "anger")
+        ->Unit(benchmark::kMicrosecond);
   }
   if (!mocap_dir().empty()) {
     benchmark::RegisterBenchmark("BM_TrainAllShipped", BM_TrainAllShipped)->Unit(benchmark::kSecond)->Iterations(1);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -24,7 +25,8 @@ using emotune::test::run_emotune;
 // A small training folder of synthetic takes and the models trained on it (once).
 const fs::path& models_dir() {
   static const fs::path dir = [] {
-    const fs::path root = fs::temp_directory_path() / "emotune_cli_motion";
+    // One folder per test process: ctest -j runs this file's tests side by side.
+    const fs::path root = fs::temp_directory_path() / ("emotune_cli_motion_" + std::to_string(::getpid()));
     fs::remove_all(root);
     fs::create_directories(root / "data");
     const char* styles[] = {"exhausted", "normal", "active"};

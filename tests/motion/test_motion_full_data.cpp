@@ -114,9 +114,9 @@ TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
 // Synthesis follows the data. Energy: the mean wrist speed rises and the motion gets
 // shorter with strength, Spearman |rho| >= 0.9 for every action. Anger: going from
 // strength 0 (normal) to 1 (angry) changes the wrist speed the way the action's takes do
-// for all 10 bandai1 actions, monotonically (|rho| >= 0.9 in the data's direction) for at
-// least 5, and the duration for at least 6 (docs/EVALUATION.md: the walks dip between
-// their blended takes, and bandai1's durations are recording lengths).
+// for all 10 bandai1 actions, monotonically (|rho| >= 0.9 in the data's direction) for all
+// 10, and the duration for at least 9 (docs/EVALUATION.md: bye's duration is flat in the
+// data, 3.67 -> 3.63 s, a recording length rather than an effect of anger).
 TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
   const fs::path mocap = emotune::test::shared_data_dir() / "mocap";
@@ -150,6 +150,6 @@ TEST(MotionFullData, SynthesisFollowsTheDataAsEmotionGrows) {
   }
   EXPECT_EQ(anger_models, 10);
   EXPECT_EQ(anger_agree, 10);
-  EXPECT_GE(anger_monotone, 5);
-  EXPECT_GE(anger_duration, 6);
+  EXPECT_EQ(anger_monotone, 10);
+  EXPECT_GE(anger_duration, 9);
 }
