@@ -48,7 +48,8 @@ struct MotionModel {
   double strongest_score = 1.0;    // mean raw score of the action's strongest-class takes
   emotune::StrengthRegressor regressor;  // strength -> motion vector
   // The tempo: strength -> log of the motion's mean joint speed (m/s over all frames and
-  // joints) or of its duration (s), a straight line through the action's takes as the
+  // joints), mean wrist speed (m/s, the Hand/Wrist joints) or duration (s) as tempo_target
+  // says, a straight line through the action's takes as the
   // decoder plays their own motion vectors. Eq. 2's timing of a blended or extrapolated
   // motion vector does not follow the data (slower between a fast and a slow take, faster
   // again below neutral; a class mean of many takes, its swings averaged away, plays
