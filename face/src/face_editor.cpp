@@ -289,7 +289,7 @@ FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double
   lowest = std::min(lowest, g);
   for (int extra = 0; extra < calibration_.extra_steps && !best_acceptable; ++extra) {
     g = 0.5 * lowest;
-    if (g < 0.2 || !try_gain()) break;
+    if (g < 0.05 || !try_gain()) break;
     lowest = g;
   }
   return best;

@@ -119,17 +119,29 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   // u' = u e / (1 - u + u e) with e = exp(4 d): the change is d at mid-grey (lips, skin)
   // and shrinks towards black and white, so an open mouth's dark cavity is not filled with
   // grey, teeth are not blown out to flat white, and the texture's detail stays.
+  // In colour, the luma (BT.601, what the detector's grey conversion reads) changes as the
+  // channels moved so would change it, and every channel changes by that same amount: the
+  // chroma stays, so red lips become lighter or darker red instead of grey (moving each
+  // channel on its own moved the darker channels most, which greyed them).
+  const float luma[3] = {0.114f, 0.587f, 0.299f};  // B, G, R
   for (int y = 0; y < pixels.rows; ++y) {
     float* row = pixels.ptr<float>(y);
     const float* d = delta.ptr<float>(y);
     for (int x = 0; x < pixels.cols; ++x) {
       if (d[x] == 0.f) continue;
       const float e = std::exp(4.f * d[x]);
+      float* px = row + x * image.channels();
+      float u[3], moved[3];
       for (int c = 0; c < colours; ++c) {
-        float& u = row[x * image.channels() + c];
-        u = std::clamp(u, 0.f, 1.f);
-        u = u * e / (1.f - u + u * e);
+        u[c] = std::clamp(px[c], 0.f, 1.f);
+        moved[c] = u[c] * e / (1.f - u[c] + u[c] * e);
       }
+      if (colours < 3) {
+        std::copy(moved, moved + colours, px);
+        continue;
+      }
+      const float shift = luma[0] * (moved[0] - u[0]) + luma[1] * (moved[1] - u[1]) + luma[2] * (moved[2] - u[2]);
+      for (int c = 0; c < 3; ++c) px[c] = std::clamp(u[c] + shift, 0.f, 1.f);
     }
   }
   pixels.convertTo(target, image.depth(), full);  // rounds and saturates; unchanged where the change is 0

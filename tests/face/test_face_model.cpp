@@ -372,6 +372,31 @@ TEST_F(AppearanceModelTest, BrighteningKeepsBlackBlackAndMovesMidGreyMost) {
   EXPECT_GE(change[2], 0.0);
 }
 
+TEST_F(AppearanceModelTest, ColourKeepsItsChromaAndTheGreyOfEachChannelMovedAlone) {
+  // Red lips brightened must stay red (every channel shifts alike), and their grey level
+  // changes as much as moving each channel on its own would change it (what the detector reads).
+  const MouthTexture& texture = model_->texture;
+  ASSERT_FALSE(texture.empty());
+  std::mt19937_64 rng(5);
+  const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  const cv::Point between(0.5f * (face[62] + face[66]));
+  const cv::Vec3b lips(90, 80, 170);  // B, G, R
+  cv::Mat colour(250, 250, CV_8UC3, cv::Scalar(lips[0], lips[1], lips[2]));
+  texture.apply(colour, face, 2.0, 30.0, cv::Rect(0, 0, colour.cols, colour.rows));
+  const cv::Vec3b after = colour.at<cv::Vec3b>(between);
+  const int shift = after[2] - lips[2];
+  EXPECT_GT(shift, 2);
+  for (int c = 0; c < 2; ++c) EXPECT_NEAR(after[c] - lips[c], shift, 1) << "channel " << c;
+  double expected_grey = 0;  // each channel moved alone, as a grey picture of its level
+  const double weights[3] = {0.114, 0.587, 0.299};
+  for (int c = 0; c < 3; ++c) {
+    cv::Mat flat(250, 250, CV_8UC1, cv::Scalar(lips[c]));
+    texture.apply(flat, face, 2.0, 30.0, cv::Rect(0, 0, flat.cols, flat.rows));
+    expected_grey += weights[c] * (flat.at<std::uint8_t>(between) - lips[c]);
+  }
+  EXPECT_NEAR(shift, expected_grey, 1.0);
+}
+
 TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt) {
   const fs::path dir = fs::temp_directory_path() / ("emotune_face_texture_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -35,10 +35,12 @@ struct MouthTexture {
   // Adds the change for `strength_change` to `image` for a face with `landmarks` in it
   // (where the edit put them): each crop pixel's change times `contrast` (the grey-level
   // standard deviation of the face's crop, 8-bit units; 1/255 of the full range per unit)
-  // changes every colour channel alike, any depth (8U, 16U, 32F in 0..1), in the logistic
-  // domain: logit(u') = logit(u) + 4 d, exactly the change d at mid-grey and less towards
-  // black and white (black and white stay), so nothing is blown out or crushed and dark
-  // cavities stay dark; a 4th (alpha) channel is not touched. Only pixels inside `region` change. strength_change = 0 or an empty texture
+  // moves each value in the logistic domain, any depth (8U, 16U, 32F in 0..1):
+  // logit(u') = logit(u) + 4 d, exactly the change d at mid-grey and less towards black and
+  // white (black and white stay), so nothing is blown out or crushed and dark cavities stay
+  // dark. In colour, every channel shifts by the luma change (BT.601) that moving each
+  // channel so would give: the grey level changes as for a grey photo, the chroma stays
+  // (red lips stay red). A 4th (alpha) channel is not touched. Only pixels inside `region` change. strength_change = 0 or an empty texture
   // changes nothing. Throws InvalidArgument when the landmarks give no crop
   // (mouth_crop_transform).
   void apply(cv::Mat& image, const Landmarks& landmarks, double strength_change, double contrast,
