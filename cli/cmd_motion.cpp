@@ -341,12 +341,14 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
                  {"mean_wrist_speed", wrist},
                  {"peak_joint_speed", speeds.size() ? speeds.maxCoeff() : 0.0},
                  {"synthesis_seconds", synth_seconds}};
+  const std::string beyond = model.beyond_training_note(o.strength);
+  if (!beyond.empty()) result["beyond_training"] = beyond;
   if (o.json)
     std::cout << result.dump(2) << "\n";
   else
-    std::printf("%s: %s at %s %.2f, %d frames (%.2f s at %.0f Hz), mean wrist speed %.2f m/s\n", o.out.c_str(),
+    std::printf("%s: %s at %s %.2f, %d frames (%.2f s at %.0f Hz), mean wrist speed %.2f m/s%s%s\n", o.out.c_str(),
                 o.action.c_str(), o.emotion.c_str(), o.strength, motion.frame_count(), motion.duration(),
-                motion.frame_rate, wrist);
+                motion.frame_rate, wrist, beyond.empty() ? "" : "; ", beyond.c_str());
   return kExitOk;
 }
 

@@ -250,21 +250,24 @@ void MotionTab::resynthesize() {
   synthesizer_->request([this, library, action, emotion, strengths]() -> std::function<void()> {
     std::vector<motion::Motion> motions;
     std::vector<SkeletonClip> clips;
-    QString error;
+    QString error, note;
     try {
       for (double s : strengths) {
         motions.push_back(library->synthesize(action, emotion, s));
+        const std::string beyond = library->model(action, emotion).beyond_training_note(s);
+        if (!beyond.empty() && note.isEmpty()) note = tr("Strength %1 is %2").arg(s, 0, 'f', 2).arg(QString::fromStdString(beyond));
         clips.push_back(skeleton_clip(motions.back(), tr("%1 %2").arg(QString::fromStdString(emotion)).arg(s, 0, 'f', 2)));
       }
     } catch (const std::exception& e) {
       error = QString::fromLocal8Bit(e.what());
     }
-    return [this, motions = std::move(motions), clips = std::move(clips), error]() mutable {
+    return [this, motions = std::move(motions), clips = std::move(clips), error, note]() mutable {
       if (!error.isEmpty()) {
         message_->show_error(tr("Could not synthesize: %1").arg(error));
         return;
       }
       show_motions(std::move(motions), std::move(clips));
+      if (!note.isEmpty()) message_->show_info(note);
     };
   });
 }

@@ -294,6 +294,20 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
   return m;
 }
 
+std::string MotionModel::beyond_training_note(double strength) const {
+  const double nearest = std::clamp(strength, min_training_strength, max_training_strength);
+  if (nearest == strength) return {};
+  std::ostringstream note;
+  note.setf(std::ios::fixed);
+  note.precision(2);
+  note << "beyond the training strengths " << min_training_strength << ".." << max_training_strength << ": ";
+  if (tempo_held)
+    note << "the motion is the one at " << nearest;
+  else
+    note << "the poses are those at " << nearest << ", the timing " << strength << "'s";
+  return note.str();
+}
+
 double MotionModel::tempo_at(double s) const {
   if (tempo_held) s = std::clamp(s, min_training_strength, max_training_strength);
   return tempo.output_dimension() == 1 ? std::exp(tempo.predict(s)[0]) : 0.0;

@@ -64,6 +64,12 @@ TEST(CliMotion, TrainListSynthesizeAndStats) {
   const emotune::motion::Motion m = emotune::motion::load_motion(bvh);
   EXPECT_EQ(m.frame_count(), result["frames"].get<int>());
   EXPECT_EQ(m.skeleton.joint_count(), 11);
+  EXPECT_FALSE(result.contains("beyond_training")) << synth.output;
+  // Beyond the training strengths the output says what is held.
+  const std::string far = (root / "walk_far.bvh").string();
+  CliRun beyond = run_emotune("synth --action walk --emotion energy --strength 1.5 -o " + far + models);
+  ASSERT_EQ(beyond.exit_code, 0) << beyond.output;
+  EXPECT_NE(beyond.output.find("beyond the training strengths"), std::string::npos) << beyond.output;
   EXPECT_EQ(run_emotune("synth --action walk --emotion energy --strength 0.8 -o " + csv + models).exit_code, 0);
   EXPECT_TRUE(fs::exists(csv));
   // An existing output is kept unless --overwrite.

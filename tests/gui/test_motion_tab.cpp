@@ -33,6 +33,7 @@ class MotionTabTest : public QObject {
   void plays();
   void compares_two_strengths();
   void exports_bvh_and_csv();
+  void says_what_is_held_beyond_the_training_strengths();
 
  private:
   std::unique_ptr<MainWindow> window_;
@@ -112,6 +113,16 @@ void MotionTabTest::exports_bvh_and_csv() {
   QVERIFY(!tab_->export_to(dir_.filePath("motion.txt")));  // unknown format: a message, no file
   QVERIFY(!tab_->message().isEmpty());
   QVERIFY(!QFileInfo::exists(dir_.filePath("motion.txt")));
+}
+
+// A strength past the model's training takes shows what synthesis holds there.
+void MotionTabTest::says_what_is_held_beyond_the_training_strengths() {
+  tab_->set_compare(false, 0.0);
+  tab_->set_strength(1.5);
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("beyond the training strengths"), kTimeoutMs);
+  qInfo("at 1.5: %s", qPrintable(tab_->message()));
+  tab_->set_strength(0.5);
+  QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy() && tab_->message().isEmpty(), kTimeoutMs);
 }
 
 EMOTUNE_STUDIO_TEST_MAIN(MotionTabTest)

@@ -140,6 +140,10 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   EXPECT_EQ(held.tempo_at(1.5), held.tempo_at(model.max_training_strength));
   EXPECT_EQ(held.tempo_at(0.5), model.tempo_at(0.5));
   EXPECT_TRUE(model.synthesize_unchecked(3.0).positions.allFinite());
+  // What is held beyond the training strengths is said, and nothing inside them.
+  EXPECT_EQ(model.beyond_training_note(0.5), "");
+  EXPECT_NE(model.beyond_training_note(1.5).find("the poses are those at"), std::string::npos);
+  EXPECT_NE(held.beyond_training_note(1.5).find("the motion is the one at"), std::string::npos);
 
   // A version-1 file (no tempo) still loads and keeps Eq. 2's timing.
   MotionModel old = model;

@@ -85,6 +85,10 @@ struct MotionModel {
   // tempo_held): a mean joint or wrist speed (m/s) or a duration (s) as tempo_target
   // says; 0 for a model without a tempo.
   double tempo_at(double strength) const;
+  // Empty within [min_training_strength, max_training_strength]; beyond it, a sentence
+  // saying what synthesis holds there (the poses at the nearest end, and the timing too
+  // when tempo_held), so a user asking for 1.5 learns why it looks like 1.
+  std::string beyond_training_note(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
   // restored, placed as normalized (root starts at the origin facing +Z): the motion
   // vector at `strength` timed to tempo_at(strength). Throws as motion_vector_at.
