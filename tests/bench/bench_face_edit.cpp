@@ -80,7 +80,9 @@ void BM_SliderUpdate(benchmark::State& state) {
 BENCHMARK(BM_SliderUpdate)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Calibrating one node of a face's gain curve (a fresh editor each time; its
-// construction is not timed). Counter: the gain found.
+// construction is not timed): the node 1 (args 1, 12: megapixels) or, with a second arg
+// 2, the node 2, which ends with the full detector's check on the whole photo
+// (EditCalibration::redetect_from). Counter: the gain found.
 void BM_CalibrateNode(benchmark::State& state) {
   cv::setNumThreads(1);
   if (test::landmark_model().empty()) {
@@ -93,11 +95,11 @@ void BM_CalibrateNode(benchmark::State& state) {
     state.PauseTiming();
     const FaceEditor editor = sample_editor(s);
     state.ResumeTiming();
-    gain = editor.gain(0, 1.0);
+    gain = editor.gain(0, static_cast<double>(state.range(1)));
   }
   state.counters["gain"] = gain;
 }
-BENCHMARK(BM_CalibrateNode)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CalibrateNode)->Args({1, 1})->Args({12, 1})->Args({1, 2})->Args({12, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The coarse flow alone, per interpolator, on the 1 MP sample; counters: the flow's error
 // at the moved points (pixels) and its smallest Jacobian determinant.
