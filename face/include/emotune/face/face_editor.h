@@ -73,7 +73,8 @@ struct EditCalibration {
   // change stays below |reached|. 0: every node aims at itself.
   double reach_node = 2.0;
   // A node's gain is chosen among the tried gains whose change has the node's sign (and
-  // stays below the reach, above); when none has, up to extra_steps halved gains are tried.
+  // stays below the reach, above); when none has, up to extra_steps halved gains (down to
+  // 0.05) are tried: faces that barely respond often see a small warp the right way.
   int extra_steps = 2;
   // Nodes with |n| >= redetect_from get a final check with the full detector (the HOG
   // detector on the whole edited photo, then the predictor in the box overlapping the
