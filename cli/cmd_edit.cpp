@@ -183,6 +183,7 @@ struct EvalEditOptions {
   std::string lfw, cache, landmarks, sheet, model, save_model;
   double max_gain = EditCalibration{}.max_gain, max_shift = -1, texture_weight = -1, regularization = -1;
   int max_steps = EditCalibration{}.max_steps;
+  double redetect_from = EditCalibration{}.redetect_from;
   int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
   std::uint64_t seed = 1;
   bool json = false;
@@ -298,6 +299,7 @@ void configure(FaceEditor& editor, const EvalEditOptions& o) {
   EditCalibration calibration = editor.calibration();
   calibration.max_gain = o.max_gain;
   calibration.max_steps = o.max_steps;
+  calibration.redetect_from = o.redetect_from;
   editor.set_calibration(calibration);
   if (o.max_shift >= 0) editor.set_max_shift(o.max_shift);
   if (o.texture_weight >= 0) editor.set_texture_weight(o.texture_weight);
@@ -431,6 +433,9 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-gain", o->max_gain, "the editor's largest calibration gain (EditCalibration)")
       ->capture_default_str();
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
+      ->capture_default_str();
+  cmd->add_option("--redetect-from", o->redetect_from,
+                  "nodes |n| >= this get the full detector's final check (EditCalibration; 0: none)")
       ->capture_default_str();
   cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
   cmd->add_option("--texture-weight", o->texture_weight,
