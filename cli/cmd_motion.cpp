@@ -90,7 +90,7 @@ int run_train(const TrainOptions& o) {
                     {"ranker_scope", m.ranker_scope},
                     {"tempo", tempo_target_name(m.tempo_target)},
                     {"tempo_held", m.tempo_held},
-                    {"keyframes", m.keyframes_registered ? "registered" : "per take"},
+                    {"keyframes", keyframes_name(m)},
                     {"file", path},
                     {"ranker_seconds", result.times[i].ranker},
                     {"regressor_seconds", result.times[i].regressor},
@@ -255,7 +255,7 @@ int run_eval(const EvalOptions& o) {
                                 {"ranker_scope", m.ranker_scope},
                                 {"tempo", tempo_target_name(m.tempo_target)},
                                 {"tempo_held", m.tempo_held},
-                                {"keyframes", m.keyframes_registered ? "registered" : "per take"},
+                                {"keyframes", keyframes_name(m)},
                                 {"ranker_seconds", trained.times[i].ranker},
                                 {"regressor_seconds", trained.times[i].regressor},
                                 {"rho_wrist_speed", finite_or_null(r.rho_wrist_speed)},
@@ -269,7 +269,7 @@ int run_eval(const EvalOptions& o) {
                   "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
                   "%.2f s%s\n",
                   m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(),
-                  m.keyframes_registered ? "registered" : "per take", tempo_target_name(m.tempo_target),
+                  keyframes_name(m), tempo_target_name(m.tempo_target),
                   m.tempo_held ? " (held)" : "", trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
                   r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
@@ -424,10 +424,12 @@ void add_keyframes_option(CLI::App* command, MotionModelTrainer::KeyframeChoice&
   using Choice = MotionModelTrainer::KeyframeChoice;
   command
       ->add_option("--keyframes", choice,
-                   "Keyframes for synthesis: per-take, registered (in phase across an action's takes) or chosen "
-                   "per model (default)")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, Choice>{{"per-take", Choice::PerTake}, {"registered", Choice::Registered}, {"chosen", Choice::Chosen}}));
+                   "Keyframes for synthesis: per-take, registered (in phase across an action's takes), "
+                   "registered-poses (registered poses, travel and timing per take) or chosen per model (default)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, Choice>{{"per-take", Choice::PerTake},
+                                                                         {"registered", Choice::Registered},
+                                                                         {"registered-poses", Choice::RegisteredPoses},
+                                                                         {"chosen", Choice::Chosen}}));
 }
 
 }  // namespace

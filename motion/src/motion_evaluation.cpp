@@ -301,14 +301,23 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
     const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
     // The class mean on the keyframes the model learned from.
     if (model.keyframes_registered) train_features = trainer.registered_features(train_takes, all);
-    std::map<int, std::pair<Vector, int>> class_sum;  // level -> (sum of motion vectors, count)
-    for (std::size_t k = 0; k < train_takes.size(); ++k) {
-      const int level = scale.level(train_takes[k].style);
-      const Vector v = motion_vector(train_features[k], pca);
-      auto& [sum, count] = class_sum[level];
-      sum = count == 0 ? v : Vector(sum + v);
-      ++count;
-    }
+    // level -> mean motion vector (and mean registered one, for registered poses)
+    const auto class_means = [&](const std::vector<Matrix>& keyframe_features, const emotune::Pca* basis) {
+      std::map<int, std::pair<Vector, int>> sums;
+      for (std::size_t k = 0; k < train_takes.size(); ++k) {
+        const Vector v = motion_vector(keyframe_features[k], basis);
+        auto& [sum, count] = sums[scale.level(train_takes[k].style)];
+        sum = count == 0 ? v : Vector(sum + v);
+        ++count;
+      }
+      std::map<int, Vector> means;
+      for (const auto& [level, sum] : sums) means[level] = sum.first / sum.second;
+      return means;
+    };
+    const std::map<int, Vector> class_mean = class_means(train_features, pca);
+    const std::map<int, Vector> class_mean_poses =
+        model.registered_poses ? class_means(trainer.registered_features(train_takes, all), model.use_pca ? &model.pose_pca : nullptr)
+                               : std::map<int, Vector>{};
     SynthesisError e;
     e.action = action;
     for (int i : test) {
@@ -316,8 +325,10 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
       const double s = model.strength(t.motion);
       const Matrix target = t.motion.positions;
       const Matrix synthesized = model.synthesize_unchecked(s).positions * model.metres_per_unit;
-      const auto& [sum, count] = class_sum.at(scale.level(t.style));
-      const Matrix mean_motion = model.decode(sum / count).positions * model.metres_per_unit;
+      const int level = scale.level(t.style);
+      const Matrix mean_motion =
+          model.decode(class_mean.at(level), 0.0, model.registered_poses ? &class_mean_poses.at(level) : nullptr).positions *
+          model.metres_per_unit;
       e.model += dtw_mean_joint_error(synthesized, target);
       e.class_mean += dtw_mean_joint_error(mean_motion, target);
       ++e.takes;

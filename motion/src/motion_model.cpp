@@ -236,8 +236,14 @@ Vector MotionModel::motion_vector_at(double s) const {
   return pose_vector(*this, s);
 }
 
-Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
-  Matrix features = keyframe_features_from_vector(vector, keyframes, use_pca ? &pca : nullptr);
+namespace {
+// MotionModel::decode of one motion vector on `basis`, timed to `target`.
+Motion decode_vector(const MotionModel& model, const Vector& vector, const emotune::Pca* basis, TempoTarget tempo_target,
+                     double tempo_value) {
+  const auto& [keyframes, skeleton, frame_rate, metres_per_unit, bone_lengths, rigid, root_joint, max_joint_speed] =
+      std::tie(model.keyframes, model.skeleton, model.frame_rate, model.metres_per_unit, model.bone_lengths, model.rigid,
+               model.root_joint, model.max_joint_speed);
+  Matrix features = keyframe_features_from_vector(vector, keyframes, basis);
   // A segment's average joint speed (relative to the root) stays under 2/3 of the fastest
   // joint seen in training: an eased cubic segment peaks at about 1.5 x its average.
   Vector durations =
@@ -293,6 +299,31 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value) const {
   m.positions = positions / metres_per_unit;
   return m;
 }
+}  // namespace
+
+Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector) const {
+  Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value);
+  if (!pose_vector) return travel;
+  Motion posed = decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration());
+  // The travel's root path, linearly resampled to the posed frames (the same duration but
+  // where the speed limit slowed a posed segment), under the posed root-relative poses.
+  const Eigen::Index n = posed.positions.rows(), from = travel.positions.rows();
+  Matrix positions = root_relative_poses(posed.positions, root_joint);
+  for (Eigen::Index f = 0; f < n; ++f) {
+    const double u = n > 1 ? static_cast<double>(f) * (from - 1) / (n - 1) : 0.0;
+    const Eigen::Index a = std::min(static_cast<Eigen::Index>(u), from - 1), b = std::min(a + 1, from - 1);
+    const double x = (1 - (u - a)) * travel.positions(a, 3 * root_joint) + (u - a) * travel.positions(b, 3 * root_joint);
+    const double z =
+        (1 - (u - a)) * travel.positions(a, 3 * root_joint + 2) + (u - a) * travel.positions(b, 3 * root_joint + 2);
+    for (int j = 0; j < skeleton.joint_count(); ++j) positions(f, 3 * j) += x, positions(f, 3 * j + 2) += z;
+  }
+  posed.positions = positions;
+  return posed;
+}
+
+const char* keyframes_name(const MotionModel& model) {
+  return model.registered_poses ? "registered poses" : model.keyframes_registered ? "registered" : "per take";
+}
 
 std::string MotionModel::beyond_training_note(double strength) const {
   const double nearest = std::clamp(strength, min_training_strength, max_training_strength);
@@ -314,12 +345,14 @@ double MotionModel::tempo_at(double s) const {
 }
 
 Motion MotionModel::synthesize(double s) const {
-  const Vector vector = motion_vector_at(s);  // the range check first
-  return decode(vector, tempo_at(s));
+  motion_vector_at(s);  // the range check
+  return synthesize_unchecked(s);
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
-  return decode(pose_vector(*this, s), tempo_at(s));
+  if (!registered_poses) return decode(pose_vector(*this, s), tempo_at(s));
+  const Vector poses = pose_regressor.predict(std::clamp(s, min_training_strength, max_training_strength));
+  return decode(pose_vector(*this, s), tempo_at(s), &poses);
 }
 
 namespace {
@@ -590,28 +623,41 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   // refitted on them when asked); returns fit_tempo's monotone count.
   std::vector<int> in_order(own.size());
   std::iota(in_order.begin(), in_order.end(), 0);
-  auto fit_synthesis = [&](MotionModel& m, const std::vector<Matrix>& own_features, bool refit_pca) {
-    if (refit_pca) m.pca = fit_pca(own_features, in_order);
-    const Matrix own_vectors = motion_vectors(own_features, in_order, m.use_pca ? &m.pca : nullptr);
+  auto fit_regressor = [&](const Matrix& own_vectors) {
     emotune::MlpRegressorTrainer mlp = regressor;
     if (!weight_decays.empty() && static_cast<int>(own.size()) >= min_samples_for_mlp)
       mlp.weight_decay =
           cross_validated_weight_decay(regressor, weight_decays, regressor_folds, strengths, own_vectors, own_levels);
-    m.regressor = emotune::train_strength_regressor(strengths, own_vectors, mlp, min_samples_for_mlp);
+    return emotune::train_strength_regressor(strengths, own_vectors, mlp, min_samples_for_mlp);
+  };
+  auto fit_synthesis = [&](MotionModel& m, const std::vector<Matrix>& own_features, bool refit_pca) {
+    if (refit_pca) m.pca = fit_pca(own_features, in_order);
+    const Matrix own_vectors = motion_vectors(own_features, in_order, m.use_pca ? &m.pca : nullptr);
+    m.regressor = fit_regressor(own_vectors);
     return fit_tempo(m, strengths, own_vectors, takes, own, own_levels, neutral, strongest);
   };
   std::vector<Matrix> own_features;
   for (int i : own) own_features.push_back(features[i]);
-  const int per_take = fit_synthesis(model, own_features, false);
-  // Registered keyframes where the ranker does not score motion vectors (its keyframes
-  // stay per take): kept when their synthesis follows the data better. On ties the
-  // per-take keyframes stay: registered ones cost held-out synthesis error (energy run
-  // 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
-  if (keyframe_choice != KeyframeChoice::PerTake && ranker_input == RankerInput::Statistics) {
-    MotionModel registered = model;
-    registered.keyframes_registered = true;
-    const int monotone = fit_synthesis(registered, registered_features(takes, own), true);
-    if (keyframe_choice == KeyframeChoice::Registered || monotone > per_take) model = std::move(registered);
+  if (keyframe_choice == KeyframeChoice::RegisteredPoses && ranker_input == RankerInput::Statistics) {
+    // The tempo is fitted with the poses in place: they set the wrist speed it is chosen by.
+    const std::vector<Matrix> registered = registered_features(takes, own);
+    model.registered_poses = true;
+    if (model.use_pca) model.pose_pca = fit_pca(registered, in_order);
+    model.pose_regressor = fit_regressor(motion_vectors(registered, in_order, model.use_pca ? &model.pose_pca : nullptr));
+    fit_synthesis(model, own_features, false);
+  } else {
+    const int per_take = fit_synthesis(model, own_features, false);
+    // Registered keyframes where the ranker does not score motion vectors (its keyframes
+    // stay per take): kept when their synthesis follows the data better. On ties the
+    // per-take keyframes stay: registered ones cost held-out synthesis error (energy run
+    // 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
+    if ((keyframe_choice == KeyframeChoice::Registered || keyframe_choice == KeyframeChoice::Chosen) &&
+        ranker_input == RankerInput::Statistics) {
+      MotionModel registered = model;
+      registered.keyframes_registered = true;
+      const int monotone = fit_synthesis(registered, registered_features(takes, own), true);
+      if (keyframe_choice == KeyframeChoice::Registered || monotone > per_take) model = std::move(registered);
+    }
   }
   if (times)
     times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
@@ -619,7 +665,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
 }
 
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 3, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, 4, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -631,6 +677,11 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "tempo_target" << tempo_target_name(m.tempo_target);
     emotune::write_regressor(fs, "tempo", m.tempo);
     fs << "tempo_held" << (m.tempo_held ? 1 : 0) << "keyframes_registered" << (m.keyframes_registered ? 1 : 0);
+    fs << "registered_poses" << (m.registered_poses ? 1 : 0);
+    if (m.registered_poses) {
+      if (m.use_pca) emotune::write_pca(fs, "pose_pca", m.pose_pca);
+      emotune::write_regressor(fs, "pose_regressor", m.pose_regressor);
+    }
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
@@ -653,7 +704,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
 
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 3, [&](const emotune::ModelReader& r, int version) {
+  emotune::load_model_file(path, kModelFormat, 4, [&](const emotune::ModelReader& r, int version) {
     m.action = r.text("action");
     m.emotion = r.text("emotion");
     if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
@@ -681,6 +732,11 @@ MotionModel load_motion_model(const std::string& path) {
     if (version >= 3) {  // earlier files: the tempo extrapolates, keyframes per take
       m.tempo_held = r.integer("tempo_held") != 0;
       m.keyframes_registered = r.integer("keyframes_registered") != 0;
+    }
+    if (version >= 4) m.registered_poses = r.integer("registered_poses") != 0;
+    if (m.registered_poses) {
+      if (m.use_pca) m.pose_pca = emotune::read_pca(r.child("pose_pca"));
+      m.pose_regressor = emotune::read_regressor(r.child("pose_regressor"));
     }
     m.frame_rate = r.real("frame_rate");
     if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
@@ -724,6 +780,11 @@ MotionModel load_motion_model(const std::string& path) {
       r.fail("regressor", "output dimension does not match the motion vector");
     if (m.use_pca && m.pca.input_dimension() != 6 * J)
       r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+    if (m.registered_poses && m.use_pca && m.pose_pca.input_dimension() != 6 * J)
+      r.fail("pose_pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+    if (m.registered_poses &&
+        m.pose_regressor.output_dimension() != m.keyframes * (m.use_pca ? m.pose_pca.output_dimension() : 6 * J))
+      r.fail("pose_regressor", "output dimension does not match the registered motion vector");
   });
   return m;
 }

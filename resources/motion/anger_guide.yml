@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 3
+version: 4
 action: guide
 emotion: anger
 ranker_scope: pooled
@@ -2303,6 +2303,7 @@ tempo:
    b2: [ 0. ]
 tempo_held: 1
 keyframes_registered: 0
+registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.0944741071686401e+00

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 3
+version: 4
 action: run
 emotion: happiness
 ranker_scope: pooled
@@ -3463,6 +3463,7 @@ tempo:
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
+registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.2934329182952409e+00

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "emotune/core/model_io.h"
+#include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_library.h"
 #include "emotune/motion/motion_training.h"
@@ -154,7 +155,7 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
 
 // Keyframes registered across the action's takes: the trainer's registered features have
 // the per-take shape, a model forced onto them says so, synthesizes sanely and keeps it
-// through its file (version 3), with its tempo target and whether the tempo is held.
+// through its file (version 4), with its tempo target and whether the tempo is held.
 TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   MotionModelTrainer trainer;
   std::vector<int> walk;
@@ -188,19 +189,67 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   EXPECT_EQ(loaded.tempo_target, TempoTarget::MeanWristSpeed);
   EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
 
-  // A version-2 file (neither key) loads with the tempo extrapolating and per-take keyframes.
+  // A version-2 file (none of these keys) loads with the tempo extrapolating and per-take keyframes.
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
-  for (const std::string line : {"tempo_held: 1\n", "keyframes_registered: 1\n"}) {
+  for (const std::string line : {"tempo_held: 1\n", "keyframes_registered: 1\n", "registered_poses: 0\n"}) {
     ASSERT_NE(text.find(line), std::string::npos) << line;
     text.erase(text.find(line), line.size());
   }
-  ASSERT_NE(text.find("version: 3"), std::string::npos);
-  text.replace(text.find("version: 3"), 10, "version: 2");
+  ASSERT_NE(text.find("version: 4"), std::string::npos);
+  text.replace(text.find("version: 4"), 10, "version: 2");
   std::ofstream(path) << text;
   const MotionModel version2 = load_motion_model(path.string());
   EXPECT_FALSE(version2.tempo_held);
   EXPECT_FALSE(version2.keyframes_registered);
   EXPECT_EQ(version2.tempo_target, TempoTarget::MeanWristSpeed);
+  std::filesystem::remove(path);
+}
+
+// Registered poses with the travel per take: the synthesized root ends where the per-take
+// vector alone takes it, over the same duration, the root-relative poses are the
+// registered vector's, and the model keeps all of it through its file (version 4).
+TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
+  MotionModelTrainer trainer;
+  trainer.keyframe_choice = MotionModelTrainer::KeyframeChoice::RegisteredPoses;
+  const TrainingResult result = train_motion_models(takes(), trainer);
+  ASSERT_EQ(result.models.size(), 2u);
+  const MotionModel& model = result.models[0];
+  ASSERT_TRUE(model.registered_poses);
+  EXPECT_FALSE(model.keyframes_registered);
+  EXPECT_STREQ(keyframes_name(model), "registered poses");
+  const StrengthResponse r = strength_response(model);
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.worst_bone_error, 0.01);
+  EXPECT_LE(r.peak_joint_speed, r.speed_limit);
+
+  const Motion synthesized = model.synthesize(0.5);
+  const Motion travel = model.decode(model.motion_vector_at(0.5), model.tempo_at(0.5));
+  const int root = model.root_joint;
+  EXPECT_NEAR(synthesized.duration(), travel.duration(), 1.5 / model.frame_rate);
+  const Eigen::Index last = synthesized.positions.rows() - 1, travel_last = travel.positions.rows() - 1;
+  EXPECT_NEAR(synthesized.positions(last, 3 * root), travel.positions(travel_last, 3 * root), 1e-9);
+  EXPECT_NEAR(synthesized.positions(last, 3 * root + 2), travel.positions(travel_last, 3 * root + 2), 1e-9);
+  const Vector registered = model.pose_regressor.predict(0.5);
+  MotionModel poses_only = model;
+  poses_only.pca = model.pose_pca;
+  poses_only.tempo_target = TempoTarget::Duration;
+  const Motion posed = poses_only.decode(registered, travel.duration());
+  ASSERT_EQ(posed.positions.rows(), synthesized.positions.rows());
+  EXPECT_LT((root_relative_poses(posed.positions, root) - root_relative_poses(synthesized.positions, root))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-9);
+
+  const auto path = std::filesystem::temp_directory_path() / "emotune_registered_poses_model.yml";
+  save_motion_model(path.string(), model);
+  const MotionModel loaded = load_motion_model(path.string());
+  EXPECT_TRUE(loaded.registered_poses);
+  EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
+  // A version-3 file has no registered poses.
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
+  text.replace(text.find("version: 4"), 10, "version: 3");
+  std::ofstream(path) << text;
+  EXPECT_FALSE(load_motion_model(path.string()).registered_poses);
   std::filesystem::remove(path);
 }
 

@@ -63,6 +63,14 @@ struct MotionModel {
   // Learned from keyframes registered in phase across the action's takes
   // (MotionModelTrainer::registered_features) rather than per take (false before version 3).
   bool keyframes_registered = false;
+  // The root-relative poses from keyframes registered in phase (pose_pca, pose_regressor:
+  // strength -> registered motion vector), the root's horizontal travel and the timing from
+  // `regressor` on per-take keyframes: registered poses step where per-take ones glide
+  // (an energy walk's toes), and a blend of registered vectors strays in its root path
+  // (docs/EVALUATION.md). False before version 4.
+  bool registered_poses = false;
+  emotune::Pca pose_pca;           // when use_pca
+  emotune::StrengthRegressor pose_regressor;
   Skeleton skeleton;               // source skeleton, offsets in source units
   double metres_per_unit = 0.01;   // source length unit
   double frame_rate = 30.0;
@@ -97,9 +105,15 @@ struct MotionModel {
   Motion synthesize_unchecked(double strength) const;
   // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
   // uniformly rescaled to `tempo` (tempo_target's units) when it is positive, then
-  // slowed where a joint would outrun max_joint_speed.
-  Motion decode(const Vector& motion_vector, double tempo = 0.0) const;
+  // slowed where a joint would outrun max_joint_speed. With `pose_vector` (a registered
+  // motion vector, for registered_poses) the root-relative poses are that vector's,
+  // decoded to the same duration, and the root's (x, z) path is motion_vector's,
+  // resampled to their frames; without it, motion_vector's own poses.
+  Motion decode(const Vector& motion_vector, double tempo = 0.0, const Vector* pose_vector = nullptr) const;
 };
+
+// "per take", "registered" or "registered poses" (travel per take): the keyframes a model learned from.
+const char* keyframes_name(const MotionModel& model);
 
 // Settings. pca_components 0 = no PCA.
 struct MotionModelTrainer {
@@ -132,8 +146,9 @@ struct MotionModelTrainer {
   // simplification; Registered, keyframes registered in phase across the action's takes
   // (registered_features); Chosen, registered where their synthesis changes more of
   // wrist speed and duration monotonically the data's way (fit_tempo's count, on the
-  // training takes), per take otherwise.
-  enum class KeyframeChoice { PerTake, Registered, Chosen };
+  // training takes), per take otherwise; RegisteredPoses, per take for the travel and the
+  // timing and registered for the root-relative poses (MotionModel::registered_poses).
+  enum class KeyframeChoice { PerTake, Registered, Chosen, RegisteredPoses };
   KeyframeChoice keyframe_choice = KeyframeChoice::Chosen;
 
   // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
@@ -185,8 +200,9 @@ struct MotionModelTrainer {
                     Times* times = nullptr) const;
 };
 
-// Model files (YAML, format "emotune-motion-model", version 3: version 2 lacks tempo_held
-// and keyframes_registered, version 1 the tempo too; both still load) via core's model_io.
+// Model files (YAML, format "emotune-motion-model", version 4: version 3 lacks
+// registered_poses, version 2 tempo_held and keyframes_registered too, version 1 the tempo
+// too; all still load) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 
