@@ -59,6 +59,32 @@ void keep_lips_apart(const Landmarks& detected, Landmarks& moved) {
   }
 }
 
+void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved) {
+  // Facing lip points: inner (61-67, 62-66, 63-65) and outer (50-58, 51-57, 52-56).
+  constexpr int kLips[6][2] = {{61, 67}, {62, 66}, {63, 65}, {50, 58}, {51, 57}, {52, 56}};
+  const FaceFrame frame = face_frame(detected);
+  const cv::Point2f across(static_cast<float>(frame.cos_angle), static_cast<float>(frame.sin_angle));
+  const cv::Point2f down(-across.y, across.x);
+  for (const auto& lip : kLips) {
+    const double before = (detected[lip[1]] - detected[lip[0]]).dot(down);
+    clamp_opening(moved, lip, down, -std::numeric_limits<double>::infinity(), before);
+  }
+  // How far the corners drop below the lips' middle, and how much narrower the mouth gets.
+  const auto shift = [&](int i, const cv::Point2f& axis) { return (moved[i] - detected[i]).dot(axis); };
+  const double drop = 0.5 * (shift(48, down) + shift(54, down)) - 0.5 * (shift(51, down) + shift(57, down));
+  const double loss = shift(48, across) - shift(54, across);  // how much narrower
+  // Twice the drop, the proportion of the model's own smiles (wider by about twice as much
+  // as the corners rise): at once the drop, the D = -2 ratio fell by 0.03 (EVALUATION.md).
+  const double allowed = 2.0 * std::max(drop, 0.0);
+  if (loss <= allowed && loss >= 0) return;
+  // The mouth points' motion across the face, about its mean, scaled by `keep`.
+  const double keep = loss > 0 ? allowed / loss : 0.0;
+  double mean = 0;
+  for (int i = 48; i <= 67; ++i) mean += shift(i, across) / 20.0;
+  for (int i = 48; i <= 67; ++i)
+    moved[i] -= across * static_cast<float>((1.0 - keep) * (shift(i, across) - mean));
+}
+
 cv::Mat detection_image(const cv::Mat& image) {
   if (image.depth() == CV_8U) return image;
   cv::Mat eight_bit;
@@ -157,6 +183,9 @@ Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) cons
   const EditorFace& f = faces_[static_cast<std::size_t>(face)];
   const Landmarks& detected = f.detected.landmarks;
   Landmarks moved = model_->moved_landmarks(detected, f.score, delta);
+  // Before the bound: the constraint is the same at any gain, and the shift it takes away
+  // (mostly the corners moving in) is left to the rest of the change.
+  if (delta < 0) keep_mouth_from_rounding(detected, moved);
   double factor = gain;
   if (max_shift_ > 0) {
     double largest = 0;

@@ -181,6 +181,57 @@ TEST(FaceEditor, InnerLipsDoNotCross) {
   EXPECT_EQ(unchanged, detected);
 }
 
+// The "o" of the models' low tail (mouth narrowed a lot, lips opened down the face) on an
+// open mouth: the lips open no wider than detected, the mouth narrows by at most twice the
+// corners' drop, and a mouth that would widen keeps its width.
+TEST(FaceEditor, LessHappyMouthDoesNotRoundIntoAnO) {
+  Landmarks detected = astronaut_landmarks();  // upright: down the face is +y
+  for (int i : {65, 66, 67, 56, 57, 58}) detected[i].y += 4;  // an open mouth
+  const auto opening = [](const Landmarks& p, int upper, int lower) { return p[lower].y - p[upper].y; };
+  const auto width = [](const Landmarks& p) { return p[54].x - p[48].x; };
+  const auto drop = [](const Landmarks& p) { return 0.5 * (p[48].y + p[54].y) - 0.5 * (p[51].y + p[57].y); };
+  Landmarks rounded = detected;
+  rounded[48] += cv::Point2f(8, 3);  // corners in by 8 px each, down by 3 px
+  rounded[54] += cv::Point2f(-8, 3);
+  for (int i : {61, 62, 63, 50, 51, 52}) rounded[i].y -= 2.5f;  // and the lips opened by 5 px
+  for (int i : {65, 66, 67, 56, 57, 58}) rounded[i].y += 2.5f;
+  keep_mouth_from_rounding(detected, rounded);
+  for (const auto& lip : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}, std::pair{50, 58},
+                          std::pair{51, 57}, std::pair{52, 56}})
+    EXPECT_LE(opening(rounded, lip.first, lip.second), opening(detected, lip.first, lip.second) + 0.05) << lip.first;
+  const double narrower = width(detected) - width(rounded);
+  EXPECT_GT(narrower, 0);  // still narrower: the corners dropped
+  EXPECT_LE(narrower, 2 * (drop(rounded) - drop(detected)) + 0.1);  // the face is upright within a degree
+  EXPECT_LT(narrower, 16 - 8);
+
+  Landmarks wider = detected;
+  wider[48].x -= 5, wider[54].x += 5;
+  keep_mouth_from_rounding(detected, wider);
+  EXPECT_NEAR(width(wider), width(detected), 0.1);
+
+  Landmarks frown = detected;  // corners down 3 px, in by 2 px, lips closing: left alone
+  frown[48] += cv::Point2f(2, 3), frown[54] += cv::Point2f(-2, 3);
+  for (int i : {65, 66, 67}) frown[i].y -= 2;
+  Landmarks kept = frown;
+  keep_mouth_from_rounding(detected, kept);
+  for (int i = 0; i < kLandmarkCount; ++i) EXPECT_NEAR(cv::norm(kept[i] - frown[i]), 0, 1e-3) << i;
+}
+
+// The editor applies it to every less happy edit: a D = -2 edit of the open mouth does not
+// open it wider.
+TEST(FaceEditor, LessHappyEditDoesNotOpenTheMouth) {
+  DetectedFace open_mouth = astronaut_face();
+  for (int i : {65, 66, 67, 56, 57, 58}) open_mouth.landmarks[i].y += 4;
+  const FaceEditor editor(astronaut_photo(), smile_model(), {open_mouth});
+  for (double d : {-1.0, -2.0, -3.0}) {
+    const Landmarks moved = editor.moved_landmarks(0, d);
+    for (const auto& lip : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}, std::pair{51, 57}})
+      EXPECT_LE(moved[lip.second].y - moved[lip.first].y,
+                open_mouth.landmarks[lip.second].y - open_mouth.landmarks[lip.first].y + 1e-3)
+          << "D = " << d << ", lip " << lip.first;
+  }
+}
+
 TEST(FaceEditor, WithoutAVerifierOrWithCalibrationOffTheGainIsOne) {
   FaceEditor open_loop(astronaut_photo(), smile_model(), {astronaut_face()});
   EXPECT_FALSE(open_loop.can_verify());

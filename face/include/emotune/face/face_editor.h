@@ -45,6 +45,16 @@ void keep_eyes_open(const Landmarks& detected, Landmarks& moved);
 // make the warp fold, and then be damped away.
 void keep_lips_apart(const Landmarks& detected, Landmarks& moved);
 
+// For a less happy edit: keeps the mouth of `moved` from rounding into an "o" (the model's
+// low tail, learnt from talking faces, narrows the mouth and opens it down the face). Each
+// facing pair of inner (61-67, 62-66, 63-65) and outer (50-58, 51-57, 52-56) lip points
+// opens down the face (perpendicular to the eye line) at most as far as `detected`, both
+// points moved about their middle; and the mouth narrows (48-54 across the face) by at
+// most twice as much as its corners drop below the lips' middle (51, 57), never widens: the
+// mouth points' motion across the face, about its mean, is scaled down to that. Every
+// constraint is on the displacement's direction, so it holds alike at any gain.
+void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
+
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
 
@@ -110,8 +120,9 @@ class FaceEditor {
 
   // The landmarks the edit of face `face` by `delta` (cluster standard deviations) warps
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
-  // gain(face, delta), bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips
-  // uncrossed (keep_lips_apart).
+  // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
+  // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
+  // (keep_lips_apart).
   // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there
