@@ -220,9 +220,9 @@ double MotionModel::strength(const Motion& normalized) const {
 }
 
 namespace {
-// The regressor's motion vector at `s`, held at the ends of the training strengths beyond them.
-Vector pose_vector(const MotionModel& m, double s) {
-  return m.regressor.predict(std::clamp(s, m.min_training_strength, m.max_training_strength));
+// `regressor`'s motion vector at `s`, held at the ends of m's training strengths beyond them.
+Vector held_vector(const MotionModel& m, const emotune::StrengthRegressor& regressor, double s) {
+  return regressor.predict(std::clamp(s, m.min_training_strength, m.max_training_strength));
 }
 }  // namespace
 
@@ -233,13 +233,14 @@ Vector MotionModel::motion_vector_at(double s) const {
         << "] (0 = neutral, 1 = the mean of the strongest class, '" << emotion << "')";
     throw std::out_of_range(msg.str());
   }
-  return pose_vector(*this, s);
+  return held_vector(*this, regressor, s);
 }
 
 namespace {
 // MotionModel::decode of one motion vector on `basis`, timed to `target`.
 Motion decode_vector(const MotionModel& model, const Vector& vector, const emotune::Pca* basis, TempoTarget tempo_target,
                      double tempo_value) {
+  // The model's settings under the names the member function used before it had two bases.
   const auto& [keyframes, skeleton, frame_rate, metres_per_unit, bone_lengths, rigid, root_joint, max_joint_speed] =
       std::tie(model.keyframes, model.skeleton, model.frame_rate, model.metres_per_unit, model.bone_lengths, model.rigid,
                model.root_joint, model.max_joint_speed);
@@ -350,9 +351,9 @@ Motion MotionModel::synthesize(double s) const {
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
-  if (!registered_poses) return decode(pose_vector(*this, s), tempo_at(s));
-  const Vector poses = pose_regressor.predict(std::clamp(s, min_training_strength, max_training_strength));
-  return decode(pose_vector(*this, s), tempo_at(s), &poses);
+  if (!registered_poses) return decode(held_vector(*this, regressor, s), tempo_at(s));
+  const Vector poses = held_vector(*this, pose_regressor, s);
+  return decode(held_vector(*this, regressor, s), tempo_at(s), &poses);
 }
 
 namespace {
