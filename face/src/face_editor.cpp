@@ -273,7 +273,8 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
 
 FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double target, double ceiling,
                                                   bool redetect) const {
-  double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
+  const double max_gain = delta < 0 ? calibration_.max_gain_less_happy : calibration_.max_gain;
+  double g = std::clamp(calibration_.first_gain, 0.25, max_gain);
   Calibrated best{g, 0.0};
   double best_error = std::numeric_limits<double>::infinity();
   bool best_acceptable = false;
@@ -302,7 +303,7 @@ FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double
     sum_gg += g * g;
     const double slope = sum_ag / sum_gg;
     // A slope of the wrong sign or tiny: the face barely responds; try more displacement.
-    double next = std::clamp(slope * target > 0 ? target / slope : 2.0 * g, 0.25, calibration_.max_gain);
+    double next = std::clamp(slope * target > 0 ? target / slope : 2.0 * g, 0.25, max_gain);
     // The same gain again (short even at max_gain): the re-fitted change often falls again
     // at large gains (the predictor loses the mouth), so try half the smallest gain tried,
     // and halve on only while that came closer.

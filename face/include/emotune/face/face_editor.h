@@ -72,6 +72,10 @@ struct EditCalibration {
   double tolerance = 0.1;   // stop when a gain's |achieved - delta| <= tolerance * |delta|
   int max_steps = 4;        // re-fits per node at most
   double max_gain = 2.0;    // the largest factor on the model's displacement (more looks wrong)
+  // The same for less happy changes (delta < 0): keep_mouth_from_rounding takes away part of
+  // the model's displacement there (the "o"), so the rest, corners dropping and the mouth
+  // closing, may be scaled further.
+  double max_gain_less_happy = 2.5;
   double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
   // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
   // exactly (and cached).
