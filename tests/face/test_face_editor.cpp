@@ -232,6 +232,21 @@ TEST(FaceEditor, LessHappyEditDoesNotOpenTheMouth) {
   }
 }
 
+// Less happy changes have their own largest gain (the mouth kept from rounding leaves them
+// less displacement): each side is calibrated within its own bound.
+TEST(FaceEditor, LessHappyChangesHaveTheirOwnLargestGain) {
+  EMOTUNE_REQUIRE_LANDMARK_MODEL();
+  FaceEditor editor(astronaut_photo(), smile_model(), {astronaut_face()}, LandmarkDetector());
+  EditCalibration calibration;
+  calibration.max_gain = 1.0;
+  calibration.max_gain_less_happy = 1.5;
+  editor.set_calibration(calibration);
+  EXPECT_LE(editor.gain(0, 2.0), 1.0);
+  EXPECT_LE(editor.gain(0, -2.0), 1.5);
+  // The predictor sees about half a warp's shift, so D = -2 wants more than 1.
+  EXPECT_GT(editor.gain(0, -2.0), 1.0);
+}
+
 TEST(FaceEditor, WithoutAVerifierOrWithCalibrationOffTheGainIsOne) {
   FaceEditor open_loop(astronaut_photo(), smile_model(), {astronaut_face()});
   EXPECT_FALSE(open_loop.can_verify());
