@@ -71,7 +71,7 @@ struct EditCalibration {
   bool enabled = true;      // false: open loop (gain 1, the model's displacement as it is)
   double tolerance = 0.1;   // stop when a gain's |achieved - delta| <= tolerance * |delta|
   int max_steps = 4;        // re-fits per node at most
-  double max_gain = 2.0;    // the largest factor on the model's displacement (more looks wrong)
+  double max_gain = 2.0;    // the largest factor on the model's displacement for delta > 0 (more looks wrong)
   // The same for less happy changes (delta < 0): keep_mouth_from_rounding takes away part of
   // the model's displacement there (the "o"), so the rest, corners dropping and the mouth
   // closing, may be scaled further.
