@@ -29,6 +29,11 @@ constexpr int kMaxSpeedPasses = 20;
 // Mean squared log error per take (speed and duration) by which the duration must beat
 // the mean joint speed as the tempo's target: about 10 % in either, less is noise.
 constexpr double kTimingErrorFloor = 0.01;
+// Registered poses are chosen only when they reproduce the takes' limb speeds better by more
+// than this (mean squared log ratio of synthesized to take limb speed).
+constexpr double kLimbSpeedErrorFloor = 0.01;
+// m/s of straight-line travel of the root: the actions that walk or run somewhere.
+constexpr double kMinTravelSpeedForRegisteredPoses = 0.3;
 
 // A unit direction as the rotation vector (axis x angle) that turns `reference` onto it the
 // shortest way, and back (Rodrigues' formula).
@@ -495,6 +500,41 @@ double data_direction(const std::vector<Take>& takes, const std::vector<int>& ow
 // to noise, and a class mean of 20 takes does not. `model` is complete but for its tempo;
 // `levels` are the class levels of the `own` takes.
 // Returns how many of the two (wrist speed, duration) the chosen tempo makes monotone.
+// Mean speed of the joints about the root's horizontal position (m/s; metres in): how much
+// the limbs move, whatever the travel.
+double mean_limb_speed(const Motion& motion, int root) {
+  Motion relative = motion;
+  relative.positions = root_relative_poses(motion.positions, root);
+  const Matrix speeds = joint_speeds(relative);
+  return speeds.size() > 0 ? speeds.mean() : 0.0;
+}
+
+// Mean over `own` of the root's straight-line horizontal travel per second (m/s; metres in).
+double mean_travel_speed(const std::vector<Take>& takes, const std::vector<int>& own, int root) {
+  double sum = 0.0;
+  for (int i : own) {
+    const Motion& m = takes[i].motion;
+    if (m.frame_count() < 2 || m.duration() <= 0) continue;
+    const Eigen::Vector3d travel = m.position(m.frame_count() - 1, root) - m.position(0, root);
+    sum += std::hypot(travel.x(), travel.z()) / m.duration();
+  }
+  return sum / static_cast<double>(own.size());
+}
+
+// Mean squared log ratio of the synthesis' limb speed at each own take's strength to the take's.
+double limb_speed_error(const MotionModel& model, const Vector& strengths, const std::vector<Take>& takes,
+                        const std::vector<int>& own) {
+  double error = 0.0;
+  for (std::size_t k = 0; k < own.size(); ++k) {
+    Motion synthesized = model.synthesize_unchecked(strengths[static_cast<Eigen::Index>(k)]);
+    synthesized.positions *= model.metres_per_unit;
+    const double ratio = mean_limb_speed(synthesized, model.root_joint) /
+                         std::max(mean_limb_speed(takes[own[k]].motion, model.root_joint), 1e-9);
+    error += std::pow(std::log(std::max(ratio, 1e-9)), 2);
+  }
+  return error / static_cast<double>(own.size());
+}
+
 int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vectors, const std::vector<Take>& takes,
               const std::vector<int>& own, const std::vector<int>& levels, int neutral, int strongest) {
   const Eigen::Index n = own_vectors.rows();
@@ -639,25 +679,47 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   };
   std::vector<Matrix> own_features;
   for (int i : own) own_features.push_back(features[i]);
-  if (keyframe_choice == KeyframeChoice::RegisteredPoses && ranker_input == RankerInput::Statistics) {
-    // The tempo is fitted with the poses in place: they set the wrist speed it is chosen by.
-    const std::vector<Matrix> registered = registered_features(takes, own);
-    model.registered_poses = true;
-    if (model.use_pca) model.pose_pca = fit_pca(registered, in_order);
-    model.pose_regressor = fit_regressor(motion_vectors(registered, in_order, model.use_pca ? &model.pose_pca : nullptr));
-    fit_synthesis(model, own_features, false);
+  // Registered keyframes only where the ranker does not score motion vectors (its
+  // keyframes stay per take).
+  const bool can_register = ranker_input == RankerInput::Statistics && keyframe_choice != KeyframeChoice::PerTake;
+  const std::vector<Matrix> registered_own = can_register ? registered_features(takes, own) : std::vector<Matrix>{};
+  // Per-take travel and timing, registered root-relative poses; returns fit_tempo's count.
+  // The tempo is fitted with the poses in place: they set the wrist speed it is chosen by.
+  auto fit_registered_poses = [&](MotionModel& m) {
+    m.registered_poses = true;
+    if (m.use_pca) m.pose_pca = fit_pca(registered_own, in_order);
+    m.pose_regressor = fit_regressor(motion_vectors(registered_own, in_order, m.use_pca ? &m.pose_pca : nullptr));
+    return fit_synthesis(m, own_features, false);
+  };
+  if (keyframe_choice == KeyframeChoice::RegisteredPoses && can_register) {
+    fit_registered_poses(model);
   } else {
     const int per_take = fit_synthesis(model, own_features, false);
-    // Registered keyframes where the ranker does not score motion vectors (its keyframes
-    // stay per take): kept when their synthesis follows the data better. On ties the
-    // per-take keyframes stay: registered ones cost held-out synthesis error (energy run
-    // 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
-    if ((keyframe_choice == KeyframeChoice::Registered || keyframe_choice == KeyframeChoice::Chosen) &&
-        ranker_input == RankerInput::Statistics) {
+    int chosen = per_take;
+    if (can_register) {
+      // Registered keyframes are kept when their synthesis follows the data better. On
+      // ties the per-take keyframes stay: registered ones cost held-out synthesis error
+      // (energy run 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
+      const MotionModel per_take_model = model;
       MotionModel registered = model;
       registered.keyframes_registered = true;
-      const int monotone = fit_synthesis(registered, registered_features(takes, own), true);
-      if (keyframe_choice == KeyframeChoice::Registered || monotone > per_take) model = std::move(registered);
+      const int monotone = fit_synthesis(registered, registered_own, true);
+      if (keyframe_choice == KeyframeChoice::Registered || monotone > per_take)
+        model = std::move(registered), chosen = monotone;
+      // Registered poses on the per-take travel for actions that travel, where the limbs
+      // of the synthesis move as much as the takes' limbs do, strength staying as
+      // monotone: a blend of per-take keyframes averages out-of-phase steps away, and the
+      // figure glides (energy walk toe peak 1.5-1.9 m/s against 4.1-5.0 in the takes). In
+      // place (wave, bow) there is no glide to mend, and registered poses cost held-out
+      // error (energy wave 4.19 against 4.05 cm, split 1).
+      if (keyframe_choice == KeyframeChoice::Chosen &&
+          mean_travel_speed(takes, own, model.root_joint) >= kMinTravelSpeedForRegisteredPoses) {
+        MotionModel poses = per_take_model;
+        const int monotone_poses = fit_registered_poses(poses);
+        if (monotone_poses >= chosen && limb_speed_error(poses, strengths, takes, own) <
+                                            limb_speed_error(model, strengths, takes, own) - kLimbSpeedErrorFloor)
+          model = std::move(poses);
+      }
     }
   }
   if (times)

@@ -108,7 +108,15 @@ TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
 // timing moves on.
 TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrengths) {
   const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
-  const MotionModel& model = result.models[1].action == "walk" ? result.models[1] : result.models[0];
+  const MotionModel& chosen = result.models[1].action == "walk" ? result.models[1] : result.models[0];
+  // With registered poses the travel (the per-take vector) is what the tempo times, and
+  // the poses follow over its duration, longer only where the speed limiter slows them.
+  MotionModel model = chosen;
+  model.registered_poses = false;
+  if (chosen.registered_poses) {
+    for (double s : {-0.5, 0.0, 0.5, 1.0, 1.5})
+      EXPECT_GE(chosen.synthesize(s).duration(), model.synthesize(s).duration() - 1.5 / model.frame_rate) << s;
+  }
   ASSERT_EQ(model.tempo.output_dimension(), 1);
   const bool by_speed = model.tempo_target != TempoTarget::Duration;
   const auto timing = [&](double s) {

@@ -99,7 +99,8 @@ struct MotionModel {
   std::string beyond_training_note(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
   // restored, placed as normalized (root starts at the origin facing +Z): the motion
-  // vector at `strength` timed to tempo_at(strength). Throws as motion_vector_at.
+  // vector at `strength` timed to tempo_at(strength) (with registered_poses: the travel
+  // so timed, the registered poses over its duration). Throws as motion_vector_at.
   Motion synthesize(double strength) const;
   // synthesize without the range check, for takes the ranker scores beyond it.
   Motion synthesize_unchecked(double strength) const;
@@ -146,8 +147,12 @@ struct MotionModelTrainer {
   // simplification; Registered, keyframes registered in phase across the action's takes
   // (registered_features); Chosen, registered where their synthesis changes more of
   // wrist speed and duration monotonically the data's way (fit_tempo's count, on the
-  // training takes), per take otherwise; RegisteredPoses, per take for the travel and the
-  // timing and registered for the root-relative poses (MotionModel::registered_poses).
+  // training takes), per take otherwise, and then, for actions whose takes travel (root
+  // >= 0.3 m/s in a straight line), registered poses instead where they
+  // reproduce the takes' limb speeds (root-relative mean joint speed at each take's
+  // strength) better by more than 0.01 mean squared log ratio without a lower count;
+  // RegisteredPoses, per take for the travel and the timing and registered for the
+  // root-relative poses (MotionModel::registered_poses).
   enum class KeyframeChoice { PerTake, Registered, Chosen, RegisteredPoses };
   KeyframeChoice keyframe_choice = KeyframeChoice::Chosen;
 
