@@ -181,7 +181,8 @@ int run_batch_command(const BatchOptions& o) {
 
 struct EvalEditOptions {
   std::string lfw, cache, landmarks, sheet, model, save_model;
-  double max_gain = EditCalibration{}.max_gain, max_shift = -1, texture_weight = -1, regularization = -1;
+  double max_gain = EditCalibration{}.max_gain, max_gain_less_happy = EditCalibration{}.max_gain_less_happy;
+  double max_shift = -1, texture_weight = -1, regularization = -1;
   int max_steps = EditCalibration{}.max_steps;
   double redetect_from = EditCalibration{}.redetect_from;
   int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
@@ -298,6 +299,7 @@ cv::Mat sheet_cell(const cv::Mat& image, const cv::Rect& box, int size) {
 void configure(FaceEditor& editor, const EvalEditOptions& o) {
   EditCalibration calibration = editor.calibration();
   calibration.max_gain = o.max_gain;
+  calibration.max_gain_less_happy = o.max_gain_less_happy;
   calibration.max_steps = o.max_steps;
   calibration.redetect_from = o.redetect_from;
   editor.set_calibration(calibration);
@@ -430,7 +432,10 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->capture_default_str();
   cmd->add_option("--model", o->model, "use this model (trained on the same training half) instead of training");
   cmd->add_option("--save-model", o->save_model, "save the model trained on the training half");
-  cmd->add_option("--max-gain", o->max_gain, "the editor's largest calibration gain (EditCalibration)")
+  cmd->add_option("--max-gain", o->max_gain, "the editor's largest calibration gain for D > 0 (EditCalibration)")
+      ->capture_default_str();
+  cmd->add_option("--max-gain-less-happy", o->max_gain_less_happy,
+                  "the editor's largest calibration gain for D < 0 (EditCalibration)")
       ->capture_default_str();
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
       ->capture_default_str();
