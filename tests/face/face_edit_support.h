@@ -34,8 +34,10 @@ inline Landmarks astronaut_landmarks() {
 }
 
 // A smile-like change of `amount` (about 0.1 eye distances at the mouth corners per unit):
-// corners out and up, lips part, lower lids rise. Negative amounts frown.
-inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
+// corners out and up, lips part, lower lids rise. Negative amounts frown; with
+// `frown_opens` they also drop the lower lip (0.06 eye distances per unit), as LFW's least
+// happy faces, many of them talking, teach the real model: a narrowing, opening "o".
+inline Landmarks synthetic_smile(const Landmarks& detected, double amount, bool frown_opens = false) {
   Landmarks moved = detected;
   const float e = static_cast<float>(face_frame(detected).scale * amount);
   auto move = [&](int i, float dx, float dy) { moved[i] += cv::Point2f(dx * e, dy * e); };
@@ -46,6 +48,8 @@ inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
   move(59, -0.03f, -0.02f);
   move(55, 0.03f, -0.02f);
   for (int i : {56, 57, 58, 65, 66, 67}) move(i, 0, 0.03f);
+  if (frown_opens && amount < 0)
+    for (int i : {56, 57, 58, 65, 66, 67}) move(i, 0, -0.09f);
   for (int i : {40, 41, 46, 47}) move(i, 0, -0.02f);
   return moved;
 }
@@ -53,7 +57,7 @@ inline Landmarks synthetic_smile(const Landmarks& detected, double amount) {
 // A one-cluster happiness model trained on 80 synthetic smiles of the astronaut's face
 // (amount uniform in [-1.5, 1.5], labels = amount, small landmark jitter): a real
 // FaceModel, so the editor and the command line can be tested without the LFW data.
-inline FaceModel synthetic_smile_model() {
+inline FaceModel synthetic_smile_model(bool frown_opens = false) {
   const Landmarks base = astronaut_landmarks();
   cv::RNG rng(3);
   FaceDataset data;
@@ -62,7 +66,7 @@ inline FaceModel synthetic_smile_model() {
   data.poses.resize(n, kPoseFeatureDimension);
   for (int i = 0; i < n; ++i) {
     const double amount = rng.uniform(-1.5, 1.5);
-    Landmarks face = synthetic_smile(base, amount);
+    Landmarks face = synthetic_smile(base, amount, frown_opens);
     for (auto& p : face) p += cv::Point2f(rng.gaussian(0.3), rng.gaussian(0.3));
     data.files.push_back("synthetic/" + std::to_string(i) + ".png");
     data.persons.push_back("synthetic");

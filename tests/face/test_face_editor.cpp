@@ -219,15 +219,23 @@ TEST(FaceEditor, LessHappyMouthDoesNotRoundIntoAnO) {
 
 // The editor applies it to every less happy edit: a D = -2 edit of the open mouth does not
 // open it wider.
+// A model whose least happy faces talk (its frown drops the lower lip) must not open the
+// mouth when an edit makes the face less happy.
 TEST(FaceEditor, LessHappyEditDoesNotOpenTheMouth) {
   DetectedFace open_mouth = astronaut_face();
   for (int i : {65, 66, 67, 56, 57, 58}) open_mouth.landmarks[i].y += 4;
-  const FaceEditor editor(astronaut_photo(), smile_model(), {open_mouth});
+  static const auto talking_frowns = std::make_shared<const FaceModel>(emotune::test::synthetic_smile_model(true));
+  const FaceEditor editor(astronaut_photo(), talking_frowns, {open_mouth});
+  // The model itself asks for an opening mouth.
+  const Landmarks asked = talking_frowns->moved_landmarks(open_mouth.landmarks, editor.faces()[0].score, -2.0);
+  EXPECT_GT(asked[66].y - asked[62].y, open_mouth.landmarks[66].y - open_mouth.landmarks[62].y + 1.0);
   for (double d : {-1.0, -2.0, -3.0}) {
     const Landmarks moved = editor.moved_landmarks(0, d);
     for (const auto& lip : {std::pair{61, 67}, std::pair{62, 66}, std::pair{63, 65}, std::pair{51, 57}})
+      // Image rows here; the constraint holds down the face, which the astronaut's slight
+      // tilt turns by hundredths of a pixel.
       EXPECT_LE(moved[lip.second].y - moved[lip.first].y,
-                open_mouth.landmarks[lip.second].y - open_mouth.landmarks[lip.first].y + 1e-3)
+                open_mouth.landmarks[lip.second].y - open_mouth.landmarks[lip.first].y + 0.05)
           << "D = " << d << ", lip " << lip.first;
   }
 }
