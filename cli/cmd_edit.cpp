@@ -208,10 +208,13 @@ struct FaceFidelity {
   double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - targeted| / eye distance
   double intended[4] = {0, 0, 0, 0};        // strength of the targeted landmarks - before
   double gain[4] = {1, 1, 1, 1};            // the editor's factor on the model's displacement
+  int nearby_agrees = 0;                    // edits whose nearby re-detection (the editor's check) found the ruler's box
 };
 
 // Edits face 0 of `editor` by each of kEvalDeltas, re-detects the edited photo with the
-// full detector (HOG and shape predictor) and re-scores it.
+// full detector (HOG and shape predictor: the ruler) and re-scores it. Also counts the
+// edits where the editor's own check, detect_nearby, finds the ruler's box (not a figure
+// of the issue's: how well the editor predicts the ruler).
 FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, LandmarkDetector& detector) {
   FaceFidelity r;
   const EditorFace& face = editor.faces()[0];
@@ -225,6 +228,10 @@ FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, 
     const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it
     const DetectedFace* again = overlapping_face(found, face.detected.box);
     if (!again) return r;  // lost: the face is left out of the figures (counted below)
+    // How often the editor's cheaper check (LandmarkDetector::detect_nearby) sees the ruler's box.
+    const std::vector<DetectedFace> near = detector.detect_nearby(edited, face.detected.box);
+    const DetectedFace* seen = overlapping_face(near, face.detected.box);
+    r.nearby_agrees += seen && seen->box == again->box;
     r.achieved[d] = model.score(edited, again->landmarks).strength - before;
     std::vector<double> errors;
     for (int i = 0; i < kLandmarkCount; ++i)
@@ -237,12 +244,13 @@ FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, 
 
 // The figures over the faces measured in both loops (the same faces for both).
 nlohmann::json fidelity_summary(const std::vector<FaceFidelity>& results, const std::vector<bool>& use) {
-  std::size_t measured = 0, monotonic = 0, sign_ok = 0;
+  std::size_t measured = 0, monotonic = 0, sign_ok = 0, nearby_agrees = 0;
   std::vector<double> ratio[4], error[4], intended[4], gain[4], all_ratio, all_error, all_intended;
   for (std::size_t k = 0; k < results.size(); ++k) {
     if (!use[k]) continue;
     const FaceFidelity& r = results[k];
     ++measured;
+    nearby_agrees += static_cast<std::size_t>(r.nearby_agrees);
     const double s[5] = {r.achieved[0], r.achieved[1], 0.0, r.achieved[2], r.achieved[3]};
     monotonic += s[0] < s[1] && s[1] < s[2] && s[2] < s[3] && s[3] < s[4];
     for (int d = 0; d < 4; ++d) {
@@ -269,6 +277,7 @@ nlohmann::json fidelity_summary(const std::vector<FaceFidelity>& results, const 
           {"median_intended_over_requested", rounded(median(all_intended), 3)},
           {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 4) : 0.0},
           {"median_landmark_error", rounded(median(all_error), 4)},
+          {"nearby_agreement", measured ? rounded(nearby_agrees / (4.0 * measured), 4) : 0.0},
           {"per_delta", per_delta}};
 }
 
@@ -279,6 +288,8 @@ void print_fidelity(const char* title, const nlohmann::json& f) {
   std::printf("  (the targeted landmarks alone:       %.3f)\n", f["median_intended_over_requested"].get<double>());
   std::printf("  monotonic in D (-2 < -1 < 0 < 1 < 2): %.1f %%\n", 100.0 * f["monotonic"].get<double>());
   std::printf("  median landmark error / eye distance: %.4f\n", f["median_landmark_error"].get<double>());
+  std::printf("  (the editor's nearby re-detection finds the ruler's box: %.2f %% of the edits)\n",
+              100.0 * f["nearby_agreement"].get<double>());
   for (const auto& row : f["per_delta"])
     std::printf("  D = %+.0f: median ratio %.3f, landmark error %.4f, gain %.2f\n", row["delta"].get<double>(),
                 row["median_achieved_over_requested"].get<double>(), row["median_landmark_error"].get<double>(),
@@ -440,7 +451,7 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
       ->capture_default_str();
   cmd->add_option("--redetect-from", o->redetect_from,
-                  "nodes |n| >= this get the full detector's final check (EditCalibration; 0: none)")
+                  "nodes |n| >= this get the HOG detector's final check (EditCalibration; 0: none)")
       ->capture_default_str();
   cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
   cmd->add_option("--texture-weight", o->texture_weight,

@@ -224,14 +224,18 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
   Landmarks shifted = moved;
   for (cv::Point2f& p : shifted) p -= origin;
   add_texture(warped, face, shifted, texture_change, warp.region);
-  if (redetect) {  // the whole photo, as the HOG detector's pyramid depends on its size
-    cv::Mat whole = detection_.clone();
-    warped.copyTo(whole(crop));
+  if (redetect) {  // the whole photo in grey, as the HOG detector's pyramid depends on its size
+    std::call_once(cache_->grey_once, [this] { cache_->grey = landmark_grey(detection_).clone(); });
+    cv::Mat whole = cache_->grey.clone();
+    landmark_grey(warped).copyTo(whole(crop));
     LandmarkDetector detector = take_detector();
-    const std::vector<DetectedFace> found = detector.detect(whole);
+    const std::vector<DetectedFace> found = detector.detect_nearby(whole, box);
     give_back(std::move(detector));
-    if (const DetectedFace* again = overlapping_face(found, box))
-      return model_->score(whole, again->landmarks).strength - f.score.strength;
+    if (const DetectedFace* again = overlapping_face(found, box)) {
+      Landmarks in_crop = again->landmarks;
+      for (cv::Point2f& p : in_crop) p -= origin;
+      return model_->score(warped, in_crop).strength - f.score.strength;
+    }
   }
   const Landmarks fitted = verifier_->fit(warped, box - crop.tl());
   return model_->score(warped, fitted).strength - f.score.strength;
@@ -261,7 +265,7 @@ FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double targ
   Calibrated c = calibrate_with(face, delta, target, ceiling, false);
   const double from = calibration_.redetect_from;
   if (from <= 0 || std::abs(delta) < from) return c;
-  // The final check with the full detector: a moved HOG box re-fits the edit differently.
+  // The final check with the HOG detector run again: a moved HOG box re-fits the edit differently.
   double found = c.change;
   try {
     found = verified_change(face, scaled_landmarks(face, delta, c.gain), texture_change(delta, c.gain), true);

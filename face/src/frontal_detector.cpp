@@ -1,5 +1,8 @@
 #include "emotune/face/frontal_detector.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -13,6 +16,9 @@ namespace emotune {
 namespace {
 
 using Avx2Pointer = std::unique_ptr<avx2::Detector, void (*)(avx2::Detector*)>;
+using avx2::frontal_detections;
+
+#include "frontal_detector_nearby.h"
 
 // dlib keeps its frontal detector compressed inside its header, and decoding it takes about
 // 0.4 s: decoded once per process, then copied (0.1 ms) by each detector.
@@ -29,6 +35,12 @@ const avx2::Detector& decoded_avx2_detector() {
     return Avx2Pointer(avx2::new_detector(out.str()), avx2::delete_detector);
   }();
   return *detector;
+}
+
+// Its filter banks for nearby() (built once: an SVD of each filter).
+const std::vector<NearbyFilterBank>& decoded_banks() {
+  static const std::vector<NearbyFilterBank> banks = nearby_filter_banks(decoded_detector());
+  return banks;
 }
 
 }  // namespace
@@ -78,6 +90,13 @@ std::vector<FrontalDetection> FrontalDetector::operator()(const cv::Mat& grey) {
   std::vector<dlib::rect_detection> found;
   (*impl_->portable)(dlib::cv_image<unsigned char>(grey), found);
   return avx2::frontal_detections(found);
+}
+
+std::vector<FrontalDetection> FrontalDetector::nearby(const cv::Mat& grey, const cv::Rect& box, const NearbyScan& scan) {
+  if (grey.type() != CV_8UC1) throw std::invalid_argument("FrontalDetector: expected an 8-bit grey image");
+  if (box.width <= 0 || box.height <= 0) throw std::invalid_argument("FrontalDetector::nearby: empty box");
+  if (impl_->avx2) return avx2::nearby(*impl_->avx2, grey, box, scan);
+  return detect_nearby(*impl_->portable, decoded_banks(), grey, box, scan);
 }
 
 }  // namespace emotune

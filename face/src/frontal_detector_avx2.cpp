@@ -82,14 +82,18 @@
 
 namespace emotune::avx2 {
 
+#include "frontal_detector_nearby.h"
+
 struct Detector {
   dlib::frontal_face_detector detector;
+  std::vector<NearbyFilterBank> banks;  // for nearby(): built once, copied with the detector
 };
 
 Detector* new_detector(const std::string& serialized) {
   auto d = std::make_unique<Detector>();
   std::istringstream in(serialized);
   dlib::deserialize(d->detector, in);
+  d->banks = nearby_filter_banks(d->detector);
   return d.release();
 }
 
@@ -101,6 +105,11 @@ std::vector<FrontalDetection> detect(Detector& detector, const cv::Mat& grey) {
   std::vector<dlib::rect_detection> found;
   detector.detector(dlib::cv_image<unsigned char>(grey), found);
   return frontal_detections(found);
+}
+
+std::vector<FrontalDetection> nearby(Detector& detector, const cv::Mat& grey, const cv::Rect& box,
+                                     const NearbyScan& scan) {
+  return detect_nearby(detector.detector, detector.banks, grey, box, scan);
 }
 
 }  // namespace emotune::avx2

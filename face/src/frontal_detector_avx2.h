@@ -30,5 +30,8 @@ void delete_detector(Detector* detector);
 
 // As FrontalDetector::operator(); `grey` is CV_8UC1. Call only where cpu_supports_avx2().
 std::vector<FrontalDetection> detect(Detector& detector, const cv::Mat& grey);
+// As FrontalDetector::nearby; the same conditions.
+std::vector<FrontalDetection> nearby(Detector& detector, const cv::Mat& grey, const cv::Rect& box,
+                                     const NearbyScan& scan);
 
 }  // namespace emotune::avx2

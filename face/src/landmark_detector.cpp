@@ -21,6 +21,21 @@ cv::Rect fit_neighbourhood(const cv::Rect& box) {
   return {box.x - box.width / 2, box.y - box.height / 2, 2 * box.width, 2 * box.height};
 }
 
+// dlib works on grey intensities here (the detector and predictor both use them).
+cv::Mat landmark_grey(const cv::Mat& image) {
+  if (image.empty()) throw std::invalid_argument("LandmarkDetector: empty image");
+  cv::Mat grey;
+  switch (image.type()) {
+    case CV_8UC1: grey = image; break;
+    case CV_8UC3: cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY); break;
+    case CV_8UC4: cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY); break;
+    default:
+      throw std::invalid_argument(
+          "LandmarkDetector: expected an 8-bit grey, BGR or BGRA image (convert 16-bit or float first)");
+  }
+  return grey.isContinuous() ? grey : grey.clone();
+}
+
 std::string resolve_landmark_model_path(const std::string& model_path) {
   if (!model_path.empty()) return model_path;
   if (const char* env = std::getenv("EMOTUNE_LANDMARKS"); env && *env) return env;
@@ -148,21 +163,6 @@ std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
   return predictor;
 }
 
-// dlib works on grey intensities here (the detector and predictor both use them).
-cv::Mat to_grey(const cv::Mat& image) {
-  if (image.empty()) throw std::invalid_argument("LandmarkDetector: empty image");
-  cv::Mat grey;
-  switch (image.type()) {
-    case CV_8UC1: grey = image; break;
-    case CV_8UC3: cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY); break;
-    case CV_8UC4: cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY); break;
-    default:
-      throw std::invalid_argument(
-          "LandmarkDetector: expected an 8-bit grey, BGR or BGRA image (convert 16-bit or float first)");
-  }
-  return grey.isContinuous() ? grey : grey.clone();
-}
-
 Landmarks fit_grey(const ShapePredictor& predictor, const cv::Mat& grey, const cv::Rect& box,
                    cv::Point origin = {0, 0}) {
   const dlib::cv_image<unsigned char> img(grey);
@@ -227,29 +227,47 @@ const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, con
 
 Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
   const cv::Rect around = fit_neighbourhood(box) & cv::Rect(0, 0, image.cols, image.rows);
-  if (around.empty()) return fit_grey(*impl_->predictor, to_grey(image), box);
-  return fit_grey(*impl_->predictor, to_grey(image(around)), box, around.tl());
+  if (around.empty()) return fit_grey(*impl_->predictor, landmark_grey(image), box);
+  return fit_grey(*impl_->predictor, landmark_grey(image(around)), box, around.tl());
+}
+
+double LandmarkDetector::working_scale(cv::Size size) const {
+  const int longer = std::max(size.width, size.height);
+  double scale = 1.0;
+  if (impl_->options.working_size > 0 && longer > impl_->options.working_size)
+    scale = static_cast<double>(impl_->options.working_size) / longer;
+  return scale * std::pow(2.0, std::max(0, impl_->options.upsample));
 }
 
 std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
-  const cv::Mat grey = to_grey(image);
+  return detect_with(image, [](FrontalDetector& detector, const cv::Mat& work, double) { return detector(work); });
+}
+
+std::vector<DetectedFace> LandmarkDetector::detect_nearby(const cv::Mat& image, const cv::Rect& box) {
+  return detect_with(image, [&box](FrontalDetector& detector, const cv::Mat& work, double scale) {
+    const cv::Rect scaled(static_cast<int>(std::lround(box.x * scale)), static_cast<int>(std::lround(box.y * scale)),
+                          std::max(1, static_cast<int>(std::lround(box.width * scale))),
+                          std::max(1, static_cast<int>(std::lround(box.height * scale))));
+    return detector.nearby(work, scaled);
+  });
+}
+
+template <class Find>
+std::vector<DetectedFace> LandmarkDetector::detect_with(const cv::Mat& image, const Find& find) {
+  const cv::Mat grey = landmark_grey(image);
   std::vector<DetectedFace> faces;
   if (impl_->options.whole_image_face) {
     const cv::Rect box(0, 0, grey.cols, grey.rows);
     faces.push_back({box, fit_grey(*impl_->predictor, grey, box), 0.0});
     return faces;
   }
-  const int longer = std::max(grey.cols, grey.rows);
-  double scale = 1.0;
-  if (impl_->options.working_size > 0 && longer > impl_->options.working_size)
-    scale = static_cast<double>(impl_->options.working_size) / longer;
-  scale *= std::pow(2.0, std::max(0, impl_->options.upsample));
+  const double scale = working_scale(grey.size());
   cv::Mat work = grey;
   if (scale != 1.0)
     cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
 
   if (!impl_->detector) impl_->detector.emplace();
-  for (const FrontalDetection& d : (*impl_->detector)(work)) {
+  for (const FrontalDetection& d : find(*impl_->detector, work, scale)) {
     const cv::Rect& r = d.box;
     const cv::Rect box(static_cast<int>(std::lround(r.x / scale)), static_cast<int>(std::lround(r.y / scale)),
                        static_cast<int>(std::lround(r.width / scale)), static_cast<int>(std::lround(r.height / scale)));

@@ -115,6 +115,24 @@ TEST_F(Detector, GreyBgraAndLargeCopiesAgree) {
   EXPECT_LT(cv::norm(f[0].landmarks[30] - 4.0f * base[0].landmarks[30]), 12.0);
 }
 
+// detect_nearby finds what detect() finds, on an LFW photo and on a 12-megapixel photo
+// (the sample photo enlarged 5.5 times on a 4000 x 3000 canvas: searched at the working size).
+TEST_F(Detector, DetectNearbyFindsTheSameFaces) {
+  cv::Mat large(3000, 4000, CV_8UC3, cv::Scalar(90, 120, 150)), sample;
+  cv::resize(cv::imread(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png"), sample,
+             cv::Size(2816, 2816), 0, 0, cv::INTER_CUBIC);
+  sample.copyTo(large(cv::Rect(700, 100, 2816, 2816)));
+  for (const cv::Mat& image : {lfw_face(), large}) {
+    const auto faces = detector_->detect(image);
+    ASSERT_EQ(faces.size(), 1u) << image.size();
+    const auto near = detector_->detect_nearby(image, faces[0].box);
+    ASSERT_EQ(near.size(), 1u) << image.size();
+    EXPECT_EQ(near[0].box, faces[0].box);
+    EXPECT_EQ(near[0].landmarks, faces[0].landmarks);
+    EXPECT_EQ(near[0].detection_score, faces[0].detection_score);
+  }
+}
+
 TEST_F(Detector, WholeImageFaceAndFitUseTheGivenBox) {
   LandmarkDetectorOptions o = detector_->options();
   o.whole_image_face = true;

@@ -51,9 +51,20 @@ void keep_lips_apart(const Landmarks& detected, Landmarks& moved);
 // opens down the face (perpendicular to the eye line) at most as far as `detected`, both
 // points moved about their middle; and the mouth narrows (48-54 across the face) by at
 // most twice as much as its corners drop below the lips' middle (51, 57), never widens: the
-// mouth points' motion across the face, about its mean, is scaled down to that. Every
+// mouth points' motion across the face, about its mean, is scaled down to that. No corner
+// (48, 54) ends above the lips' middle (51, 57) down the face: a corner that would is moved
+// down to it, the outer lip points beside it (49, 59; 53, 55) half as far. Every
 // constraint is on the displacement's direction, so it holds alike at any gain.
 void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
+
+// For a happier edit: a mouth closed in `detected` stays closed in `moved`, wider and with
+// its corners up as the model asks, but parted by at most 0.02 eye distances. Per lip
+// column (inner 61-67, 62-66, 63-65 with the outer 50-58, 51-57, 52-56), the widening of
+// the inner opening down the face is kept whole from a detected opening of 0.10 eye
+// distances on, cut to 0.02 below 0.03, smoothly in between; both lips move back about
+// their middle, inner and outer points alike, so they keep their thickness. A warp cannot
+// show teeth the photo does not have: it stretches the closed lips into a flat patch.
+void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
 
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
@@ -90,11 +101,12 @@ struct EditCalibration {
   // stays below the reach, above); when none has, up to extra_steps halved gains (down to
   // 0.05) are tried: faces that barely respond often see a small warp the right way.
   int extra_steps = 2;
-  // Nodes with |n| >= redetect_from get a final check with the full detector (the HOG
-  // detector on the whole edited photo, then the predictor in the box overlapping the
-  // face's most, as eval-edit measures): large warps often move the HOG box, and a moved
-  // box re-fits the edit differently. When the change found differs, the node is
-  // calibrated again with the full detector at every re-fit. 0: never (the box re-fit only).
+  // Nodes with |n| >= redetect_from get a final check with the HOG detector run again on
+  // the edited photo (LandmarkDetector::detect_nearby: the full detector's scan around the
+  // face's box), then the predictor in the box overlapping the face's most, as eval-edit
+  // measures: warps often move the HOG box, and a moved box re-fits the edit differently.
+  // When the change found differs, the node is calibrated again with that re-detection at
+  // every re-fit. 0: never (the box re-fit only).
   double redetect_from = 2.0;
 };
 
@@ -126,7 +138,7 @@ class FaceEditor {
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
   // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
-  // (keep_lips_apart).
+  // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed).
   // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there
@@ -137,9 +149,9 @@ class FaceEditor {
   // `moved` (and, with the model's MouthTexture, shaded for a strength change of
   // `texture_change`): the shape predictor re-fitted in the face's box on the edited 8-bit
   // pixels, scored with FaceModel::score, minus the face's score. With `redetect`, the
-  // predictor fits in the box the HOG detector finds on the whole edited photo
-  // (overlapping_face of the face's box; the face's box when it finds none). Needs a
-  // verifier (std::logic_error otherwise).
+  // predictor fits in the box the HOG detector finds again on the edited photo around the
+  // face (LandmarkDetector::detect_nearby, then overlapping_face of the face's box; the
+  // face's box when it finds none). Needs a verifier (std::logic_error otherwise).
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const { return verifier_.has_value(); }
 
@@ -188,6 +200,8 @@ class FaceEditor {
     std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
     std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
     std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
+    std::once_flag grey_once;
+    cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
   };
   // A clone of the verifier for one redetection (detect() is not thread safe), and back.
   LandmarkDetector take_detector() const;
@@ -202,9 +216,9 @@ class FaceEditor {
   double reach(int face, double node) const;
   // The gain for the model's displacement for `delta` whose verified change comes closest
   // to `target` among those of target's sign below `ceiling` (any, if none is), with the
-  // full detector's final check from redetect_from on.
+  // HOG re-detection's final check from redetect_from on.
   Calibrated calibrate(int face, double delta, double target, double ceiling) const;
-  // The same with the box re-fit, or the full detector at every re-fit (`redetect`).
+  // The same with the box re-fit, or the HOG re-detection at every re-fit (`redetect`).
   Calibrated calibrate_with(int face, double delta, double target, double ceiling, bool redetect) const;
   // The strength change the texture is applied for, for a change `delta` at `gain`.
   static double texture_change(double delta, double gain);

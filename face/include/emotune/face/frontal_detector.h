@@ -17,6 +17,12 @@ struct FrontalDetection {
   double confidence = 0.0;  // dlib's detection_confidence
 };
 
+// Which part of the image pyramid FrontalDetector::nearby scans around a box.
+struct NearbyScan {
+  int levels = 2;  // pyramid levels on each side of the one whose boxes' size is nearest the box's
+  int cells = 2;   // window positions on each side of the one nearest the box's centre, in HOG cells
+};
+
 // True when this CPU runs the AVX2 build (the CPU has AVX2).
 bool cpu_supports_avx2();
 
@@ -35,6 +41,13 @@ class FrontalDetector {
   // The faces dlib's frontal_face_detector finds in `grey` (CV_8UC1; other types throw
   // std::invalid_argument), in dlib's order.
   std::vector<FrontalDetection> operator()(const cv::Mat& grey);
+  // The faces operator()(grey) finds near `box` (in grey's pixels, say a face it found
+  // before an edit), from the window positions of `scan` only: the same pyramid, features,
+  // scores (to the bit) and non-max suppression, on crops of the levels. It misses what
+  // operator() finds elsewhere (other faces, boxes of levels further off), so a box it
+  // returns can differ from operator()'s when a detection outside the scan wins there
+  // (docs/EVALUATION.md, session 5, counts how often). Same types as operator().
+  std::vector<FrontalDetection> nearby(const cv::Mat& grey, const cv::Rect& box, const NearbyScan& scan = {});
   bool uses_avx2() const;
 
   // Decodes dlib's detector (and builds the AVX2 one) now rather than on the first

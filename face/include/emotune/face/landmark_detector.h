@@ -43,6 +43,10 @@ inline constexpr const char* kDefaultLandmarkModel =
 // on every side (the 68-point predictor samples near the face; may reach past the border).
 cv::Rect fit_neighbourhood(const cv::Rect& box);
 
+// The grey image LandmarkDetector reads from `image` (CV_8UC1 as it is, CV_8UC3 BGR or
+// CV_8UC4 BGRA converted; continuous). Other types throw std::invalid_argument.
+cv::Mat landmark_grey(const cv::Mat& image);
+
 // The face of `faces` whose box overlaps `box` most, by intersection over union, if that
 // is above 0.3 (the same face found again, say in an edited photo); else nullptr.
 const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box);
@@ -72,6 +76,11 @@ class LandmarkDetector {
   // With whole_image_face: exactly one face whose box is the whole image.
   // An empty result means no face was found.
   std::vector<DetectedFace> detect(const cv::Mat& image);
+  // The faces detect() finds near `box` (a face box detect() found in an image of this size,
+  // say before an edit), with the HOG detector scanning only around it
+  // (FrontalDetector::nearby on the same working copy): a few times cheaper than detect(),
+  // and the same faces unless one from outside the scan wins there. Same image types.
+  std::vector<DetectedFace> detect_nearby(const cv::Mat& image, const cv::Rect& box);
 
   // The shape predictor alone on a given face box (what detect() runs after the HOG
   // detector), at full resolution. Same image types. Reads only the pixels within
@@ -82,6 +91,12 @@ class LandmarkDetector {
   const std::string& model_path() const;  // the resolved path actually loaded
 
  private:
+  // The factor from the image to the HOG detector's working copy.
+  double working_scale(cv::Size size) const;
+  // detect() with `find(detector, working copy, scale)` as the HOG step.
+  template <class Find>
+  std::vector<DetectedFace> detect_with(const cv::Mat& image, const Find& find);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
