@@ -14,6 +14,7 @@ add_library(emotune_motion
   src/monotone_spline.cpp
   src/keyframes.cpp
   src/keyframe_registration.cpp
+  src/floor_contact.cpp
   src/motion_features.cpp
   src/emotion_scale.cpp
   src/motion_dataset.cpp

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "emotune/core/model_io.h"
 #include "emotune/core/pairs.h"
 #include "emotune/core/parallel.h"
+#include "emotune/motion/floor_contact.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -302,6 +304,7 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
     features.col(velocity) = features.col(velocity).cwiseQuotient(stretch);
     features.col(velocity + 2) = features.col(velocity + 2).cwiseQuotient(stretch);
   }
+  if (model.feet_above_floor) keep_feet_above_floor(positions, find_legs(skeleton), model.floor_height);
   m.positions = positions / metres_per_unit;
   return m;
 }
@@ -651,11 +654,16 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.rigid = rigid_bones(first.motion);
   model.root_joint = moving_root(first.motion);
   model.bone_lengths = Vector::Zero(first.motion.joint_count());
+  const std::vector<Leg> legs = find_legs(first.motion.skeleton);
+  model.feet_above_floor = !legs.empty();
+  model.floor_height = std::numeric_limits<double>::infinity();
   for (int i : own) {
+    model.floor_height = std::min(model.floor_height, lowest_foot_height(takes[i].motion.positions, legs));
     model.bone_lengths += median_bone_lengths(takes[i].motion) / static_cast<double>(own.size());
     const Matrix speeds = joint_speeds(takes[i].motion);
     if (speeds.size() > 0) model.max_joint_speed = std::max(model.max_joint_speed, speeds.maxCoeff());
   }
+  if (!model.feet_above_floor) model.floor_height = 0.0;
 
   const auto regressor_start = std::chrono::steady_clock::now();
   std::vector<int> own_levels;
@@ -728,7 +736,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
 }
 
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 4, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, 5, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -747,6 +755,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     }
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
+    fs << "feet_above_floor" << (m.feet_above_floor ? 1 : 0) << "floor_height" << m.floor_height;
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
     Vector rigid(m.rigid.size());
     for (std::size_t j = 0; j < m.rigid.size(); ++j) rigid[j] = m.rigid[j] ? 1.0 : 0.0;
@@ -767,7 +776,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
 
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 4, [&](const emotune::ModelReader& r, int version) {
+  emotune::load_model_file(path, kModelFormat, 5, [&](const emotune::ModelReader& r, int version) {
     m.action = r.text("action");
     m.emotion = r.text("emotion");
     if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
@@ -806,6 +815,10 @@ MotionModel load_motion_model(const std::string& path) {
     m.metres_per_unit = r.real("metres_per_unit");
     if (!(m.metres_per_unit > 0)) r.fail("metres_per_unit", "must be positive");
     m.max_joint_speed = r.real("max_joint_speed");
+    if (version >= 5) {  // earlier files: feet as decoded
+      m.feet_above_floor = r.integer("feet_above_floor") != 0;
+      m.floor_height = r.real("floor_height");
+    }
     const emotune::ModelReader joints = r.child("joints");
     for (int j = 0; j < joints.size(); ++j) {
       const emotune::ModelReader e = joints.element(j);

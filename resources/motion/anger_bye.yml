@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: bye
 emotion: anger
 ranker_scope: pooled
@@ -2292,8 +2292,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ -2.9806753493904923e+00 ]
-   output_std: [ 5.1007129978255838e-01 ]
+   output_mean: [ -2.9808499930973924e+00 ]
+   output_std: [ 5.0982431628367741e-01 ]
    W1: []
    b1: []
    W2:
@@ -2307,6 +2307,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.3854124707657096e+00
+feet_above_floor: 1
+floor_height: 4.2483595693322079e-02
 bone_lengths: [ 0., 9.2565994172422972e-01, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000078e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

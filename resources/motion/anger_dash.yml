@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: dash
 emotion: anger
 ranker_scope: pooled
@@ -2338,14 +2338,14 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 1.3589547136380995e+00 ]
-   output_std: [ 1.2567983525976376e-01 ]
+   output_mean: [ 1.3587382626319686e+00 ]
+   output_std: [ 1.2568726466765351e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ -9.9999900000100028e-01 ]
+      data: [ -9.9999900000100006e-01 ]
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
@@ -2353,6 +2353,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 9.4953866825449875e+00
+feet_above_floor: 1
+floor_height: 2.4698894709452121e-02
 bone_lengths: [ 0., 1.9115447280938986e+00, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000072e-01,
     6.4567200000001282e-02, 1.3918061260418274e-01,

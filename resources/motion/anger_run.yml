@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: run
 emotion: anger
 ranker_scope: pooled
@@ -2338,8 +2338,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 9.6895774977240112e-01 ]
-   output_std: [ 2.3307849784993763e-02 ]
+   output_mean: [ 9.6865873992544294e-01 ]
+   output_std: [ 2.3258630547684577e-02 ]
    W1: []
    b1: []
    W2:
@@ -2353,6 +2353,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 7.3924045096801843e+00
+feet_above_floor: 1
+floor_height: 3.4225049092551245e-02
 bone_lengths: [ 0., 1.4669865687045094e+00, 1.5735700000000841e-01,
     8.9937279717228064e-02, 1.6377300000000072e-01,
     6.4567200000001268e-02, 1.3918061260418274e-01,

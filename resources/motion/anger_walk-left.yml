@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk-left
 emotion: anger
 ranker_scope: pooled
@@ -2292,8 +2292,8 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 4.1888155123141209e-02 ]
-   output_std: [ 9.1688003545932678e-02 ]
+   output_mean: [ 3.9557161303392534e-02 ]
+   output_std: [ 9.0988088970833270e-02 ]
    W1: []
    b1: []
    W2:
@@ -2307,6 +2307,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.1181277422301088e+00
+feet_above_floor: 1
+floor_height: 4.1291638407140091e-02
 bone_lengths: [ 0., 1.5454507823137089e+00, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418274e-01,

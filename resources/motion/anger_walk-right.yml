@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk-right
 emotion: anger
 ranker_scope: pooled
@@ -2292,14 +2292,14 @@ tempo:
    input_std: 7.0710678118654757e-01
    s_min: 0.
    s_max: 1.
-   output_mean: [ 4.9513161353922100e-02 ]
-   output_std: [ 1.6392387008052081e-02 ]
+   output_mean: [ 4.7518690987239529e-02 ]
+   output_std: [ 1.5802660944257425e-02 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.9999900000100017e-01 ]
+      data: [ 9.9999900000100028e-01 ]
    b2: [ 0. ]
 tempo_held: 1
 keyframes_registered: 1
@@ -2307,6 +2307,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 3.9334093573857478e+00
+feet_above_floor: 1
+floor_height: 4.1378637679016721e-02
 bone_lengths: [ 0., 1.5621355006071322e+00, 1.5735700000000841e-01,
     8.9937279717228064e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418274e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk
 emotion: anger
 ranker_scope: pooled
@@ -3616,7 +3616,7 @@ regressor:
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.,
        0., 0., 0., 0., 0., 0., 0., 0. ]
-tempo_target: mean joint speed
+tempo_target: mean wrist speed
 tempo:
    kind: linear
    output_dimension: 1
@@ -3625,14 +3625,14 @@ tempo:
    input_std: 5.7748305730737037e-01
    s_min: -1.4022583369311482e-02
    s_max: 1.0057783536800613e+00
-   output_mean: [ 3.3025172675701275e-01 ]
-   output_std: [ 2.8358595853793456e-01 ]
+   output_mean: [ 4.6177917823027814e-01 ]
+   output_std: [ 3.9468392025598165e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 1.2353939704536005e-02 ]
+      data: [ 1.5838415657656879e-01 ]
    b2: [ 0. ]
 tempo_held: 1
 keyframes_registered: 0
@@ -7163,6 +7163,8 @@ pose_regressor:
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.1186694585787507e+00
+feet_above_floor: 1
+floor_height: 3.1659943394508810e-02
 bone_lengths: [ 0., 1.9861761176564083e+00, 1.5735700000000841e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001268e-02, 1.3918061260418274e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: run
 emotion: energy
 ranker_scope: per-action
@@ -6218,14 +6218,14 @@ tempo:
    input_std: 8.2261720098286395e-01
    s_min: -1.0508860414918908e+00
    s_max: 1.0292701326017504e+00
-   output_mean: [ 1.0040045843079668e+00 ]
-   output_std: [ 2.4601296867610964e-01 ]
+   output_mean: [ 1.0032450222464508e+00 ]
+   output_std: [ 2.4632721839092683e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 8.6401171400372889e-01 ]
+      data: [ 8.6414892061024040e-01 ]
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
@@ -12358,6 +12358,8 @@ pose_regressor:
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.0278050095859534e+01
+feet_above_floor: 1
+floor_height: 4.2011997411927099e-02
 bone_lengths: [ 0., 2.3996714955366341e+00, 1.5735700000000810e-01,
     8.9937279717227897e-02, 1.6377300000000045e-01,
     6.4567200000000810e-02, 1.3918061260418282e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk
 emotion: energy
 ranker_scope: per-action
@@ -6225,14 +6225,14 @@ tempo:
    input_std: 8.2022925302203553e-01
    s_min: -1.0216771456954228e+00
    s_max: 1.0167739580099993e+00
-   output_mean: [ 1.7463316140638571e-01 ]
-   output_std: [ 1.5576737514947819e-01 ]
+   output_mean: [ 1.7217951531004788e-01 ]
+   output_std: [ 1.5549916749739187e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 8.9123103912650248e-01 ]
+      data: [ 8.9159107876350785e-01 ]
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
@@ -12361,6 +12361,8 @@ pose_regressor:
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.9523636810495075e+00
+feet_above_floor: 1
+floor_height: 4.1579861896499752e-02
 bone_lengths: [ 0., 2.6657686945160579e+00, 1.5735700000000813e-01,
     8.9937279717227897e-02, 1.6377300000000047e-01,
     6.4567200000000810e-02, 1.3918061260418282e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: wave-both-hands
 emotion: energy
 ranker_scope: per-action
@@ -6237,6 +6237,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.0420234601706877e+00
+feet_above_floor: 1
+floor_height: 4.2482659799562665e-02
 bone_lengths: [ 0., 9.1462480582864281e-01, 1.5735700000000810e-01,
     8.9937279717227883e-02, 1.6377300000000045e-01,
     6.4567200000000810e-02, 1.3918061260418282e-01,

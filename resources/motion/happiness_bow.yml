@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: bow
 emotion: happiness
 ranker_scope: pooled
@@ -3383,14 +3383,14 @@ tempo:
    input_std: 1.0002054278710764e+00
    s_min: -1.0004108416791344e+00
    s_max: 1.
-   output_mean: [ -2.7826001848653288e+00 ]
-   output_std: [ 5.6342799156597989e-01 ]
+   output_mean: [ -2.7827232584647099e+00 ]
+   output_std: [ 5.6327047098801819e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 9.7687997105385682e-01 ]
+      data: [ 9.7682543425302493e-01 ]
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
@@ -3398,6 +3398,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.6259534854409217e+00
+feet_above_floor: 1
+floor_height: 4.1641853622879393e-02
 bone_lengths: [ 0., 9.3065532644947735e-01, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: bye
 emotion: happiness
 ranker_scope: pooled
@@ -3383,14 +3383,14 @@ tempo:
    input_std: 1.0005665500032406e+00
    s_min: -1.0011329930942703e+00
    s_max: 1.
-   output_mean: [ -3.6444503361042959e+00 ]
-   output_std: [ 5.0211108508812252e-01 ]
+   output_mean: [ -3.6447347774643890e+00 ]
+   output_std: [ 5.0190051084521814e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 8.5263955963071958e-01 ]
+      data: [ 8.5220389402106622e-01 ]
    b2: [ 0. ]
 tempo_held: 1
 keyframes_registered: 0
@@ -3398,6 +3398,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.0732799511720899e+00
+feet_above_floor: 1
+floor_height: 4.2325958283366084e-02
 bone_lengths: [ 0., 9.2875260831784068e-01, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: byebye
 emotion: happiness
 ranker_scope: pooled
@@ -3383,14 +3383,14 @@ tempo:
    input_std: 9.9946918111823968e-01
    s_min: -9.9893826824705967e-01
    s_max: 1.
-   output_mean: [ -2.7923911467959179e+00 ]
-   output_std: [ 5.7988130395550541e-01 ]
+   output_mean: [ -2.7988557347782526e+00 ]
+   output_std: [ 5.7410730369697549e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 8.7881010057904319e-01 ]
+      data: [ 8.7074217354829864e-01 ]
    b2: [ 0. ]
 tempo_held: 0
 keyframes_registered: 0
@@ -3398,6 +3398,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.6138350999721811e+00
+feet_above_floor: 1
+floor_height: 3.8497198929881578e-02
 bone_lengths: [ 0., 9.2369649548060706e-01, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: dash
 emotion: happiness
 ranker_scope: pooled
@@ -3467,6 +3467,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 9.4953866825449875e+00
+feet_above_floor: 1
+floor_height: 2.4698894709452121e-02
 bone_lengths: [ 0., 2.2151680318916886e+00, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -3452,14 +3452,14 @@ tempo:
    input_std: 9.9873238040625822e-01
    s_min: -9.9746422428579340e-01
    s_max: 1.
-   output_mean: [ -2.1148962866393128e-01 ]
-   output_std: [ 5.6503351079185737e-01 ]
+   output_mean: [ -2.1221535840888728e-01 ]
+   output_std: [ 5.6512172051781751e-01 ]
    W1: []
    b1: []
    W2:
       rows: 1
       cols: 1
-      data: [ 7.9877774385311962e-01 ]
+      data: [ 7.9817525365789355e-01 ]
    b2: [ 0. ]
 tempo_held: 1
 keyframes_registered: 0
@@ -6817,6 +6817,8 @@ pose_regressor:
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9714070049697154e+00
+feet_above_floor: 1
+floor_height: 4.0417505109351576e-02
 bone_lengths: [ 0., 1.5938143871780350e+00, 1.5735700000000838e-01,
     8.9937279717228077e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

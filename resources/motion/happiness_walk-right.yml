@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 4
+version: 5
 action: walk-right
 emotion: happiness
 ranker_scope: pooled
@@ -3398,6 +3398,8 @@ registered_poses: 0
 frame_rate: 30.
 metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.6770925437149726e+00
+feet_above_floor: 1
+floor_height: 4.1378637679016721e-02
 bone_lengths: [ 0., 1.5506491972360683e+00, 1.5735700000000841e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -78,6 +78,11 @@ struct MotionModel {
   std::vector<bool> rigid;         // J, bones restored after synthesis
   int root_joint = 0;              // the moving root: poses are relative to its (x, z)
   double max_joint_speed = 0.0;    // m/s, largest joint speed over the training takes
+  // Synthesis keeps every leg's ankle and toe at or above floor_height (metres, the lowest
+  // ankle or toe of the training takes; floor_contact.h): blended steps otherwise put the
+  // feet through the takes' floor. False in files before version 5 and without legs.
+  bool feet_above_floor = false;
+  double floor_height = 0.0;
   double min_training_strength = 0.0, max_training_strength = 1.0;
 
   // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.
@@ -106,7 +111,8 @@ struct MotionModel {
   Motion synthesize_unchecked(double strength) const;
   // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
   // uniformly rescaled to `tempo` (tempo_target's units) when it is positive, then
-  // slowed where a joint would outrun max_joint_speed. With `pose_vector` (a registered
+  // slowed where a joint would outrun max_joint_speed, feet then kept above the floor
+  // when feet_above_floor. With `pose_vector` (a registered
   // motion vector, for registered_poses) the root-relative poses are that vector's,
   // decoded to the same duration, and the root's (x, z) path is motion_vector's,
   // resampled to their frames; without it, motion_vector's own poses.
@@ -205,9 +211,9 @@ struct MotionModelTrainer {
                     Times* times = nullptr) const;
 };
 
-// Model files (YAML, format "emotune-motion-model", version 4: version 3 lacks
-// registered_poses, version 2 tempo_held and keyframes_registered too, version 1 the tempo
-// too; all still load) via core's model_io.
+// Model files (YAML, format "emotune-motion-model", version 5: version 4 lacks the floor,
+// version 3 registered_poses too, version 2 tempo_held and keyframes_registered too,
+// version 1 the tempo too; all still load) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 

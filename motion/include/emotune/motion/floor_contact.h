@@ -1,0 +1,33 @@
+#pragma once
+// Feet kept on or above the floor the takes stand on. A blend of takes whose steps are
+// out of phase averages each leg's swing towards a straight leg, which reaches lower
+// than any bent one: the synthesized walks' toes went 3-7 cm through the takes' floor in
+// 40-57 % of their frames (docs/EVALUATION.md, Motion, session 5).
+#include <vector>
+
+#include "emotune/motion/motion.h"
+
+namespace emotune::motion {
+
+// A leg: four joints, each the parent of the next, ending in a joint named like a toe.
+struct Leg {
+  int hip = -1, knee = -1, ankle = -1, toe = -1;
+};
+
+// Every chain hip -> knee -> ankle -> toe whose last joint's name contains "toe"
+// (case-insensitive) and which has three ancestors. Empty when there is none.
+std::vector<Leg> find_legs(const Skeleton& skeleton);
+
+// The lowest height (y) of any leg's ankle or toe over all frames of `positions`
+// (frames x 3J, Y up); +infinity without legs or frames.
+double lowest_foot_height(const Matrix& positions, const std::vector<Leg>& legs);
+
+// In every frame where a leg's ankle or toe is below `floor`, the foot (ankle and toe)
+// is raised by that depth and the knee re-solved by two-bone inverse kinematics: the
+// hip stays, thigh and shin keep their lengths in that frame, the knee bends in the
+// plane it bent in, or towards the toe when the leg was straight. An ankle the raised
+// leg cannot reach is raised only as far as it reaches. Nothing changes for a floor of
+// -infinity or frames already above it.
+void keep_feet_above_floor(Matrix& positions, const std::vector<Leg>& legs, double floor);
+
+}  // namespace emotune::motion
