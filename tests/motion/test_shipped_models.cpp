@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -39,4 +41,24 @@ TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
   }
   if (models == 0) GTEST_SKIP() << "SKIPPED: " << dir << " holds no shipped models";
   EXPECT_EQ(models, 24);
+}
+
+// The same energy walk read as a version-4 file (no floor) puts its feet through the floor
+// its takes stand on: what keep_feet_above_floor is for.
+TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
+  const fs::path file = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_walk.yml";
+  if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
+  const MotionModel model = load_motion_model(file.string());
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
+  ASSERT_NE(text.find("version: 5"), std::string::npos);
+  text.replace(text.find("version: 5"), 10, "version: 4");
+  const fs::path old_file = fs::temp_directory_path() / "emotune_energy_walk_version4.yml";
+  std::ofstream(old_file) << text;
+  const MotionModel old = load_motion_model(old_file.string());
+  fs::remove(old_file);
+  EXPECT_FALSE(old.feet_above_floor);
+  const Motion sinking = old.synthesize(0.0), standing = model.synthesize(0.0);
+  const auto legs = find_legs(model.skeleton);
+  EXPECT_LT(lowest_foot_height(sinking.positions * sinking.metres_per_unit, legs), model.floor_height - 0.02);
+  EXPECT_GE(lowest_foot_height(standing.positions * standing.metres_per_unit, legs), model.floor_height - 1e-9);
 }
