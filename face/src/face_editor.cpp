@@ -207,38 +207,60 @@ Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
 double FaceEditor::verified_change(int face, const Landmarks& moved, double texture_change, bool redetect) const {
   if (!verifier_) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
   if (!model_) throw std::logic_error("FaceEditor: no face model to score the edit with");
+  const EditedCrop edited = edited_crop(face, moved, texture_change);
+  const cv::Rect& box = faces_.at(static_cast<std::size_t>(face)).detected.box;
+  return change_in(face, edited, redetect ? redetected_box(face, edited) : box);
+}
+
+FaceEditor::EditedCrop FaceEditor::edited_crop(int face, const Landmarks& moved, double texture_change) const {
   const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
   const cv::Rect bounds(0, 0, detection_.cols, detection_.rows);
   FaceWarp warp = landmark_warp(f.detected.landmarks, moved, detection_.size());
   // Only the neighbourhood of the face is warped, re-fitted and scored (the score is the
   // same for shifted landmarks and pixels).
-  const cv::Rect& box = f.detected.box;
-  const cv::Rect crop = (warp.region | fit_neighbourhood(box)) & bounds;
-  const cv::Point2f origin(static_cast<float>(crop.x), static_cast<float>(crop.y));
-  warp.region -= crop.tl();
+  EditedCrop edited;
+  edited.crop = (warp.region | fit_neighbourhood(f.detected.box)) & bounds;
+  const cv::Point2f origin(static_cast<float>(edited.crop.x), static_cast<float>(edited.crop.y));
+  warp.region -= edited.crop.tl();
   for (auto* points : {&warp.source, &warp.target})
     for (cv::Point2f& p : *points) p -= origin;
-  const cv::Mat before = detection_(crop);
-  cv::Mat warped = before.clone();
-  warp_faces_into(before, {warp}, warp_settings_, warped);
+  const cv::Mat before = detection_(edited.crop);
+  edited.pixels = before.clone();
+  warp_faces_into(before, {warp}, warp_settings_, edited.pixels);
   Landmarks shifted = moved;
   for (cv::Point2f& p : shifted) p -= origin;
-  add_texture(warped, face, shifted, texture_change, warp.region);
-  if (redetect) {  // the whole photo in grey, as the HOG detector's pyramid depends on its size
-    std::call_once(cache_->grey_once, [this] { cache_->grey = landmark_grey(detection_).clone(); });
-    cv::Mat whole = cache_->grey.clone();
-    landmark_grey(warped).copyTo(whole(crop));
-    LandmarkDetector detector = take_detector();
-    const std::vector<DetectedFace> found = detector.detect_nearby(whole, box);
-    give_back(std::move(detector));
-    if (const DetectedFace* again = overlapping_face(found, box)) {
-      Landmarks in_crop = again->landmarks;
-      for (cv::Point2f& p : in_crop) p -= origin;
-      return model_->score(warped, in_crop).strength - f.score.strength;
-    }
+  add_texture(edited.pixels, face, shifted, texture_change, warp.region);
+  return edited;
+}
+
+cv::Mat FaceEditor::edited_grey(const EditedCrop& edited) const {
+  std::call_once(cache_->grey_once, [this] { cache_->grey = landmark_grey(detection_).clone(); });
+  cv::Mat whole = cache_->grey.clone();
+  landmark_grey(edited.pixels).copyTo(whole(edited.crop));
+  return whole;
+}
+
+cv::Rect FaceEditor::redetected_box(int face, const EditedCrop& edited) const {
+  const cv::Rect& box = faces_.at(static_cast<std::size_t>(face)).detected.box;
+  const cv::Mat whole = edited_grey(edited);  // the whole photo: the HOG pyramid depends on its size
+  LandmarkDetector detector = take_detector();
+  const std::vector<cv::Rect> found = detector.boxes_nearby(whole, box);
+  give_back(std::move(detector));
+  const cv::Rect* again = overlapping_box(found, box);
+  return again ? *again : box;
+}
+
+double FaceEditor::change_in(int face, const EditedCrop& edited, const cv::Rect& box) const {
+  const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
+  Landmarks fitted;
+  if (box == f.detected.box) {
+    fitted = verifier_->fit(edited.pixels, box - edited.crop.tl());
+  } else {  // another box may read pixels beyond the crop: fitted on the whole photo
+    fitted = verifier_->fit(edited_grey(edited), box);
+    const cv::Point2f origin(static_cast<float>(edited.crop.x), static_cast<float>(edited.crop.y));
+    for (cv::Point2f& p : fitted) p -= origin;
   }
-  const Landmarks fitted = verifier_->fit(warped, box - crop.tl());
-  return model_->score(warped, fitted).strength - f.score.strength;
+  return model_->score(edited.pixels, fitted).strength - f.score.strength;
 }
 
 LandmarkDetector FaceEditor::take_detector() const {
@@ -262,21 +284,24 @@ void FaceEditor::give_back(LandmarkDetector detector) const {
 // at max_gain tries halved gains next (its change often peaks below max_gain), up to
 // max_steps re-fits.
 FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target, double ceiling) const {
-  Calibrated c = calibrate_with(face, delta, target, ceiling, false);
+  EditedCrop edited;  // the edit at the gain kept
+  Calibrated c = calibrate_with(face, delta, target, ceiling, false, &edited);
   const double from = calibration_.redetect_from;
-  if (from <= 0 || std::abs(delta) < from) return c;
-  // The final check with the HOG detector run again: a moved HOG box re-fits the edit differently.
-  double found = c.change;
+  if (from <= 0 || std::abs(delta) < from || edited.pixels.empty()) return c;
+  // The final check with the HOG detector run again: a moved HOG box re-fits the edit
+  // differently (the same box re-fits it exactly as the calibration saw).
+  const cv::Rect& box = faces_[static_cast<std::size_t>(face)].detected.box;
+  cv::Rect found = box;
   try {
-    found = verified_change(face, scaled_landmarks(face, delta, c.gain), texture_change(delta, c.gain), true);
+    found = redetected_box(face, edited);
   } catch (const std::exception&) {
     return c;  // degenerate: keep what the box re-fit saw
   }
-  return std::abs(found - c.change) <= 1e-3 ? c : calibrate_with(face, delta, target, ceiling, true);
+  return found == box ? c : calibrate_with(face, delta, target, ceiling, true);
 }
 
 FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double target, double ceiling,
-                                                  bool redetect) const {
+                                                  bool redetect, EditedCrop* kept) const {
   const double max_gain = delta < 0 ? calibration_.max_gain_less_happy : calibration_.max_gain;
   double g = std::clamp(calibration_.first_gain, 0.25, max_gain);
   Calibrated best{g, 0.0};
@@ -286,16 +311,21 @@ FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double
   // crop: warp no further). An acceptable change (the sign of target, below the ceiling)
   // beats any other, then the closest wins.
   double a = 0;
+  const cv::Rect& box = faces_[static_cast<std::size_t>(face)].detected.box;
   const auto try_gain = [&] {
+    EditedCrop edited;
     try {
-      a = verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), redetect);
+      edited = edited_crop(face, scaled_landmarks(face, delta, g), texture_change(delta, g));
+      a = change_in(face, edited, redetect ? redetected_box(face, edited) : box);
     } catch (const std::exception&) {
       return false;
     }
     const double error = std::abs(a - target);
     const bool acceptable = a * target > 0 && std::abs(a) < ceiling;
-    if (acceptable > best_acceptable || (acceptable == best_acceptable && error < best_error))
+    if (acceptable > best_acceptable || (acceptable == best_acceptable && error < best_error)) {
       best_error = error, best = {g, a}, best_acceptable = acceptable;
+      if (kept) *kept = std::move(edited);
+    }
     return true;
   };
   double sum_ag = 0, sum_gg = 0, lowest = g;

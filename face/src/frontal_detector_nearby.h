@@ -68,8 +68,10 @@ std::vector<FrontalDetection> detect_nearby(const dlib::frontal_face_detector& d
     const double off = std::abs(std::log(static_cast<double>(position_box(ref_col, ref_row, l).width()) / box.width));
     if (off < nearest) nearest = off, face_level = l;
   }
-  const unsigned long first_level = face_level > static_cast<unsigned long>(scan.levels) ? face_level - scan.levels : 0;
-  const unsigned long last_level = std::min(level_count - 1, face_level + static_cast<unsigned long>(scan.levels));
+  const unsigned long below = static_cast<unsigned long>(std::max(scan.levels_below, 0));
+  const unsigned long first_level = face_level > below ? face_level - below : 0;
+  const unsigned long last_level =
+      std::min(level_count - 1, face_level + static_cast<unsigned long>(std::max(scan.levels_above, 0)));
 
   std::vector<dlib::rect_detection> found;
   dlib::array<dlib::array2d<float>> hog, planes;

@@ -214,15 +214,28 @@ LandmarkDetector::~LandmarkDetector() = default;
 const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_->options; }
 const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
 
-const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
-  const DetectedFace* best = nullptr;
+namespace {
+// The element of `items` whose box (box_of) overlaps `box` most, by IoU, if above 0.3.
+template <class T, class BoxOf>
+const T* best_overlap(const std::vector<T>& items, const cv::Rect& box, const BoxOf& box_of) {
+  const T* best = nullptr;
   double best_overlap = 0.3;
-  for (const DetectedFace& f : faces) {
-    const double inter = (f.box & box).area();
-    const double iou = inter / (f.box.area() + box.area() - inter);
-    if (iou > best_overlap) best_overlap = iou, best = &f;
+  for (const T& item : items) {
+    const cv::Rect& b = box_of(item);
+    const double inter = (b & box).area();
+    const double iou = inter / (b.area() + box.area() - inter);
+    if (iou > best_overlap) best_overlap = iou, best = &item;
   }
   return best;
+}
+}  // namespace
+
+const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box) {
+  return best_overlap(faces, box, [](const DetectedFace& f) -> const cv::Rect& { return f.box; });
+}
+
+const cv::Rect* overlapping_box(const std::vector<cv::Rect>& boxes, const cv::Rect& box) {
+  return best_overlap(boxes, box, [](const cv::Rect& b) -> const cv::Rect& { return b; });
 }
 
 Landmarks LandmarkDetector::fit(const cv::Mat& image, const cv::Rect& box) const {
@@ -239,26 +252,39 @@ double LandmarkDetector::working_scale(cv::Size size) const {
   return scale * std::pow(2.0, std::max(0, impl_->options.upsample));
 }
 
-std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
-  return detect_with(image, [](FrontalDetector& detector, const cv::Mat& work, double) { return detector(work); });
-}
-
-std::vector<DetectedFace> LandmarkDetector::detect_nearby(const cv::Mat& image, const cv::Rect& box) {
-  return detect_with(image, [&box](FrontalDetector& detector, const cv::Mat& work, double scale) {
+namespace {
+// FrontalDetector::nearby around `box` (image pixels) as detect_with's HOG step.
+auto nearby_finder(const cv::Rect& box) {
+  return [box](FrontalDetector& detector, const cv::Mat& work, double scale) {
     const cv::Rect scaled(static_cast<int>(std::lround(box.x * scale)), static_cast<int>(std::lround(box.y * scale)),
                           std::max(1, static_cast<int>(std::lround(box.width * scale))),
                           std::max(1, static_cast<int>(std::lround(box.height * scale))));
     return detector.nearby(work, scaled);
-  });
+  };
+}
+}  // namespace
+
+std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
+  return detect_with(image, true, [](FrontalDetector& detector, const cv::Mat& work, double) { return detector(work); });
+}
+
+std::vector<DetectedFace> LandmarkDetector::detect_nearby(const cv::Mat& image, const cv::Rect& box) {
+  return detect_with(image, true, nearby_finder(box));
+}
+
+std::vector<cv::Rect> LandmarkDetector::boxes_nearby(const cv::Mat& image, const cv::Rect& box) {
+  std::vector<cv::Rect> boxes;
+  for (const DetectedFace& f : detect_with(image, false, nearby_finder(box))) boxes.push_back(f.box);
+  return boxes;
 }
 
 template <class Find>
-std::vector<DetectedFace> LandmarkDetector::detect_with(const cv::Mat& image, const Find& find) {
+std::vector<DetectedFace> LandmarkDetector::detect_with(const cv::Mat& image, bool fit, const Find& find) {
   const cv::Mat grey = landmark_grey(image);
   std::vector<DetectedFace> faces;
   if (impl_->options.whole_image_face) {
     const cv::Rect box(0, 0, grey.cols, grey.rows);
-    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), 0.0});
+    faces.push_back({box, fit ? fit_grey(*impl_->predictor, grey, box) : Landmarks{}, 0.0});
     return faces;
   }
   const double scale = working_scale(grey.size());
@@ -271,7 +297,7 @@ std::vector<DetectedFace> LandmarkDetector::detect_with(const cv::Mat& image, co
     const cv::Rect& r = d.box;
     const cv::Rect box(static_cast<int>(std::lround(r.x / scale)), static_cast<int>(std::lround(r.y / scale)),
                        static_cast<int>(std::lround(r.width / scale)), static_cast<int>(std::lround(r.height / scale)));
-    faces.push_back({box, fit_grey(*impl_->predictor, grey, box), d.confidence});
+    faces.push_back({box, fit ? fit_grey(*impl_->predictor, grey, box) : Landmarks{}, d.confidence});
   }
   std::stable_sort(faces.begin(), faces.end(),
                    [](const DetectedFace& a, const DetectedFace& b) { return a.box.area() > b.box.area(); });

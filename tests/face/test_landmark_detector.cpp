@@ -26,6 +26,9 @@ TEST(LandmarkDetector, OverlappingFaceIsTheBestMatchAboveAThird) {
   faces[2].box = cv::Rect(10, 10, 100, 100);  // IoU 8100 / 11900
   const cv::Rect box(0, 0, 100, 100);
   EXPECT_EQ(overlapping_face(faces, box), &faces[2]);
+  const std::vector<cv::Rect> boxes = {faces[0].box, faces[1].box, faces[2].box};
+  EXPECT_EQ(overlapping_box(boxes, box), &boxes[2]);
+  EXPECT_EQ(overlapping_box({faces[0].box}, box), nullptr);
   faces.pop_back();
   EXPECT_EQ(overlapping_face(faces, box), &faces[1]);
   faces[1].box = cv::Rect(60, 0, 100, 100);  // IoU 40 / 160: below a third

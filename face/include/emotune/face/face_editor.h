@@ -96,7 +96,7 @@ struct EditCalibration {
   // measures: warps often move the HOG box, and a moved box re-fits the edit differently.
   // When the change found differs, the node is calibrated again with that re-detection at
   // every re-fit. 0: never (the box re-fit only).
-  double redetect_from = 2.0;
+  double redetect_from = 0.5;
 };
 
 class FaceEditor {
@@ -192,6 +192,19 @@ class FaceEditor {
     std::once_flag grey_once;
     cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
   };
+  // Face `face` alone warped to `moved` and shaded, in its neighbourhood of detection_.
+  struct EditedCrop {
+    cv::Rect crop;   // in the photo
+    cv::Mat pixels;  // detection_(crop), edited
+  };
+  EditedCrop edited_crop(int face, const Landmarks& moved, double texture_change) const;
+  // The whole photo in grey with `edited` in place.
+  cv::Mat edited_grey(const EditedCrop& edited) const;
+  // The box the HOG detector finds again for the face on the photo with `edited` in place
+  // (LandmarkDetector::boxes_nearby, overlapping_box), or the face's box when it finds none.
+  cv::Rect redetected_box(int face, const EditedCrop& edited) const;
+  // The verified change of `edited` with the shape predictor fitted in `box`.
+  double change_in(int face, const EditedCrop& edited, const cv::Rect& box) const;
   // A clone of the verifier for one redetection (detect() is not thread safe), and back.
   LandmarkDetector take_detector() const;
   void give_back(LandmarkDetector detector) const;
@@ -207,8 +220,10 @@ class FaceEditor {
   // to `target` among those of target's sign below `ceiling` (any, if none is), with the
   // HOG re-detection's final check from redetect_from on.
   Calibrated calibrate(int face, double delta, double target, double ceiling) const;
-  // The same with the box re-fit, or the HOG re-detection at every re-fit (`redetect`).
-  Calibrated calibrate_with(int face, double delta, double target, double ceiling, bool redetect) const;
+  // The same with the box re-fit, or the HOG re-detection at every re-fit (`redetect`);
+  // the edit at the gain kept into `kept` when given (empty when no gain re-fitted).
+  Calibrated calibrate_with(int face, double delta, double target, double ceiling, bool redetect,
+                            EditedCrop* kept = nullptr) const;
   // The strength change the texture is applied for, for a change `delta` at `gain`.
   static double texture_change(double delta, double gain);
   // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.

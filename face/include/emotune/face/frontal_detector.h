@@ -19,8 +19,10 @@ struct FrontalDetection {
 
 // Which part of the image pyramid FrontalDetector::nearby scans around a box.
 struct NearbyScan {
-  int levels = 2;  // pyramid levels on each side of the one whose boxes' size is nearest the box's
-  int cells = 2;   // window positions on each side of the one nearest the box's centre, in HOG cells
+  // Pyramid levels below (smaller boxes) and above (larger boxes) the one whose boxes' size
+  // is nearest the box's: edits that move a face's box mostly enlarge it.
+  int levels_below = 1, levels_above = 2;
+  int cells = 2;  // window positions on each side of the one nearest the box's centre, in HOG cells
 };
 
 // True when this CPU runs the AVX2 build (the CPU has AVX2).

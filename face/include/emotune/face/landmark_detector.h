@@ -50,6 +50,8 @@ cv::Mat landmark_grey(const cv::Mat& image);
 // The face of `faces` whose box overlaps `box` most, by intersection over union, if that
 // is above 0.3 (the same face found again, say in an edited photo); else nullptr.
 const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box);
+// The same for plain boxes.
+const cv::Rect* overlapping_box(const std::vector<cv::Rect>& boxes, const cv::Rect& box);
 
 // The model path the options mean: options.model_path, else $EMOTUNE_LANDMARKS, else
 // kDefaultLandmarkModel. Does not check that the file exists.
@@ -81,6 +83,8 @@ class LandmarkDetector {
   // (FrontalDetector::nearby on the same working copy): a few times cheaper than detect(),
   // and the same faces unless one from outside the scan wins there. Same image types.
   std::vector<DetectedFace> detect_nearby(const cv::Mat& image, const cv::Rect& box);
+  // The boxes of detect_nearby alone, no landmarks fitted (for a caller that fits one).
+  std::vector<cv::Rect> boxes_nearby(const cv::Mat& image, const cv::Rect& box);
 
   // The shape predictor alone on a given face box (what detect() runs after the HOG
   // detector), at full resolution. Same image types. Reads only the pixels within
@@ -93,9 +97,10 @@ class LandmarkDetector {
  private:
   // The factor from the image to the HOG detector's working copy.
   double working_scale(cv::Size size) const;
-  // detect() with `find(detector, working copy, scale)` as the HOG step.
+  // detect() with `find(detector, working copy, scale)` as the HOG step, the landmarks
+  // fitted when `fit` (else left zero).
   template <class Find>
-  std::vector<DetectedFace> detect_with(const cv::Mat& image, const Find& find);
+  std::vector<DetectedFace> detect_with(const cv::Mat& image, bool fit, const Find& find);
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
