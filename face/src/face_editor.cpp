@@ -69,8 +69,18 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved) {
     const double before = (detected[lip[1]] - detected[lip[0]]).dot(down);
     clamp_opening(moved, lip, down, -std::numeric_limits<double>::infinity(), before);
   }
-  // How far the corners drop below the lips' middle, and how much narrower the mouth gets.
   const auto shift = [&](int i, const cv::Point2f& axis) { return (moved[i] - detected[i]).dot(axis); };
+  // No corner rises above the lips' middle (where the regressor's curve turns back, its
+  // less happy displacement lifts them); the outer lip points beside it follow half way.
+  constexpr int kCorners[2][3] = {{48, 49, 59}, {54, 53, 55}};
+  const double middle = 0.5 * (shift(51, down) + shift(57, down));
+  for (const auto& corner : kCorners) {
+    const double rise = middle - shift(corner[0], down);
+    if (rise <= 0) continue;
+    moved[corner[0]] += down * static_cast<float>(rise);
+    for (int i : {corner[1], corner[2]}) moved[i] += down * static_cast<float>(0.5 * rise);
+  }
+  // How far the corners drop below the lips' middle, and how much narrower the mouth gets.
   const double drop = 0.5 * (shift(48, down) + shift(54, down)) - 0.5 * (shift(51, down) + shift(57, down));
   const double loss = shift(48, across) - shift(54, across);  // how much narrower
   // Twice the drop, the proportion of the model's own smiles (wider by about twice as much
@@ -83,6 +93,28 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved) {
   for (int i = 48; i <= 67; ++i) mean += shift(i, across) / 20.0;
   for (int i = 48; i <= 67; ++i)
     moved[i] -= across * static_cast<float>((1.0 - keep) * (shift(i, across) - mean));
+}
+
+void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved) {
+  // Each lip column, inner and outer points: upper inner, lower inner, upper outer, lower outer.
+  constexpr int kColumns[3][4] = {{61, 67, 50, 58}, {62, 66, 51, 57}, {63, 65, 52, 56}};
+  // In eye distances: closed below kClosed, open from kOpen on, parted by at most kParted when closed.
+  constexpr double kClosed = 0.03, kOpen = 0.10, kParted = 0.02;
+  const FaceFrame frame = face_frame(detected);
+  const cv::Point2f down(static_cast<float>(-frame.sin_angle), static_cast<float>(frame.cos_angle));
+  for (const auto& column : kColumns) {
+    const double before = (detected[column[1]] - detected[column[0]]).dot(down);
+    const double wider = (moved[column[1]] - moved[column[0]]).dot(down) - before;
+    if (wider <= 0) continue;
+    const double t = std::clamp((before / frame.scale - kClosed) / (kOpen - kClosed), 0.0, 1.0);
+    const double open = t * t * (3 - 2 * t);
+    const double excess = wider - std::min(wider, kParted * frame.scale + open * wider);
+    if (excess <= 0) continue;
+    // Both lips move back about their middle, keeping their thickness.
+    const cv::Point2f half = down * static_cast<float>(0.5 * excess);
+    moved[column[0]] += half, moved[column[2]] += half;
+    moved[column[1]] -= half, moved[column[3]] -= half;
+  }
 }
 
 cv::Mat detection_image(const cv::Mat& image) {
@@ -196,6 +228,7 @@ Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) cons
   for (int i = 0; i < kLandmarkCount; ++i) moved[i] = detected[i] + (moved[i] - detected[i]) * static_cast<float>(factor);
   keep_eyes_open(detected, moved);
   keep_lips_apart(detected, moved);
+  if (delta > 0) keep_closed_mouth_closed(detected, moved);
   return moved;
 }
 

@@ -50,6 +50,24 @@ cv::Point2d apply_affine(const cv::Matx23d& a, const cv::Point2d& p) {
   return {a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2)};
 }
 
+// What the change does between the moved inner lips, where it follows what each pixel shows.
+// Teeth: brighter than the lower face's mean grey by 0.10 of the full range and less
+// saturated than 0.25 ((max - min) / max); nothing brighter than the mean - 0.05 or more
+// saturated than 0.45 (lips, beard, skin, the cavity) is; smooth in between. Measured on
+// the sheet's LFW faces: teeth 0.17-0.35, lips and skin 0.35-0.65.
+constexpr float kTeethBrighter[2] = {-0.05f, 0.10f};
+constexpr float kTeethSaturation[2] = {0.25f, 0.45f};
+// The learnt darkening (nasolabial folds, mouth corners) of a happier change is applied
+// this much more: it carries what the teeth brightening no longer does where there are no teeth.
+constexpr float kHappierShading = 1.5f;
+// The opening's edge is feathered over this many crop pixels (a Gaussian's sigma).
+constexpr double kOpeningFeather = 1.0;
+
+float smoothstep(const float (&edges)[2], float v) {
+  const float t = std::clamp((v - edges[0]) / (edges[1] - edges[0]), 0.f, 1.f);
+  return t * t * (3 - 2 * t);
+}
+
 // 0 on the crop's outermost pixels, rising as a raised cosine to 1 at `width` pixels in.
 cv::Mat feather_window(int width) {
   cv::Mat w(kCrop, CV_32F);
@@ -91,10 +109,21 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
                          const cv::Rect& region) const {
   if (empty() || strength_change == 0.0) return;
   const cv::Matx23d to_crop = mouth_crop_transform(landmarks);
-  // The change in this face's crop: each crop pixel reads the mean-shape pixel it came from.
+  // The change in this face's crop: each crop pixel reads the mean-shape pixel it came from;
+  // beside it, how much each crop pixel lies between the moved inner lips (60-67).
+  cv::Mat change_in_crop;
+  cv::remap(change, change_in_crop, crop_spline_map(texture_points(landmarks), mean_shape), cv::noArray(),
+            cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<cv::Point> inner_lips;
+  for (int i = 60; i <= 67; ++i) {
+    const cv::Point2d p = apply_affine(to_crop, landmarks[static_cast<std::size_t>(i)]) * 16.0;
+    inner_lips.emplace_back(cvRound(p.x), cvRound(p.y));
+  }
+  cv::Mat opening = cv::Mat::zeros(kCrop, CV_32F);
+  cv::fillPoly(opening, std::vector<std::vector<cv::Point>>{inner_lips}, cv::Scalar(1.0), cv::LINE_AA, 4);
+  cv::GaussianBlur(opening, opening, cv::Size(), kOpeningFeather);
   cv::Mat in_crop;
-  cv::remap(change, in_crop, crop_spline_map(texture_points(landmarks), mean_shape), cv::noArray(), cv::INTER_LINEAR,
-            cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::merge(std::vector<cv::Mat>{change_in_crop, opening}, in_crop);
   // The image pixels the crop covers.
   cv::Matx23d to_image;
   cv::invertAffineTransform(to_crop, to_image);
@@ -106,11 +135,10 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   if (window.empty()) return;
   cv::Matx23d from_window = to_crop;  // window pixel -> crop pixel
   for (int r = 0; r < 2; ++r) from_window(r, 2) += to_crop(r, 0) * window.x + to_crop(r, 1) * window.y;
-  cv::Mat delta;
+  cv::Mat delta;  // per window pixel: the change (in units of the full range) and the opening
   cv::warpAffine(in_crop, delta, from_window, window.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_CONSTANT, cv::Scalar(0));
-  // In units of the full range (255 grey levels in 8 bits).
-  delta *= strength_change * contrast / 255.0;
+                 cv::BORDER_CONSTANT, cv::Scalar(0, 0));
+  const double scale = strength_change * contrast / 255.0;  // 255 grey levels in 8 bits
   const double full = image.depth() == CV_16U ? 65535.0 : image.depth() == CV_32F ? 1.0 : 255.0;
   const int colours = std::min(image.channels(), 3);  // a 4th (alpha) channel stays
   cv::Mat target = image(window), pixels;
@@ -124,13 +152,38 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   // chroma stays, so red lips become lighter or darker red instead of grey (moving each
   // channel on its own moved the darker channels most, which greyed them).
   const float luma[3] = {0.114f, 0.587f, 0.299f};  // B, G, R
+  const auto grey = [&](const float* px) {
+    return colours < 3 ? px[0] : luma[0] * px[0] + luma[1] * px[1] + luma[2] * px[2];
+  };
+  const cv::Scalar window_mean = cv::mean(pixels);
+  const float mean_colour[3] = {static_cast<float>(window_mean[0]), static_cast<float>(window_mean[1]),
+                                static_cast<float>(window_mean[2])};
+  const float mean_grey = grey(mean_colour);
+  const bool happier = strength_change > 0;
   for (int y = 0; y < pixels.rows; ++y) {
     float* row = pixels.ptr<float>(y);
     const float* d = delta.ptr<float>(y);
     for (int x = 0; x < pixels.cols; ++x) {
-      if (d[x] == 0.f) continue;
-      const float e = std::exp(4.f * d[x]);
+      float change_here = static_cast<float>(scale * d[2 * x]);
+      if (change_here == 0.f) continue;
       float* px = row + x * image.channels();
+      const bool brightens_teeth = d[2 * x] > 0;  // the learnt teeth lobe, whichever way D goes
+      if (!brightens_teeth) {
+        if (happier) change_here *= kHappierShading;
+      } else if (const float open = d[2 * x + 1]; open > 0) {
+        // A less happy mouth shows fewer teeth (the lips close over them), not darker ones;
+        // a happier one brightens its teeth, not lips or beard a warp stretched into the
+        // opening (they would turn into a flat pale patch).
+        float saturation = 0;
+        if (colours == 3) {
+          const float most = std::max({px[0], px[1], px[2]}), least = std::min({px[0], px[1], px[2]});
+          saturation = most > 0 ? (most - least) / most : 0.f;
+        }
+        const float teeth = (1 - smoothstep(kTeethSaturation, saturation)) * smoothstep(kTeethBrighter, grey(px) - mean_grey);
+        const float kept = happier ? teeth : 1 - teeth;
+        change_here *= 1 - open + open * kept;
+      }
+      const float e = std::exp(4.f * change_here);
       float u[3], moved[3];
       for (int c = 0; c < colours; ++c) {
         u[c] = std::clamp(px[c], 0.f, 1.f);

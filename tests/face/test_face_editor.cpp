@@ -217,6 +217,28 @@ TEST(FaceEditor, LessHappyMouthDoesNotRoundIntoAnO) {
   for (int i = 0; i < kLandmarkCount; ++i) EXPECT_NEAR(cv::norm(kept[i] - frown[i]), 0, 1e-3) << i;
 }
 
+// Where a regressor's curve turns back, its less happy displacement widens the mouth and
+// lifts the corners: the width is kept, and no corner ends above the lips' middle.
+TEST(FaceEditor, LessHappyMouthCornersDoNotRise) {
+  const Landmarks detected = astronaut_landmarks();  // upright: down the face is +y
+  Landmarks smiling = detected;
+  smiling[48] += cv::Point2f(-2, -3);  // out and up by 3 px
+  smiling[54] += cv::Point2f(2, -2);
+  for (int i : {49, 59, 53, 55}) smiling[i].y -= 1;
+  for (int i : {51, 57}) smiling[i].y += 0.5f;  // the lips' middle a little down
+  keep_mouth_from_rounding(detected, smiling);
+  const auto rise = [&](int i) {
+    const double middle = 0.5 * ((smiling[51].y - detected[51].y) + (smiling[57].y - detected[57].y));
+    return middle - (smiling[i].y - detected[i].y);
+  };
+  // Image rows: down the face within the astronaut's slight tilt.
+  EXPECT_LE(rise(48), 0.05);
+  EXPECT_LE(rise(54), 0.05);
+  EXPECT_NEAR(smiling[54].x - smiling[48].x, detected[54].x - detected[48].x, 0.1);
+  // The lip points beside the corners follow, so the lip line does not kink.
+  for (int i : {49, 59, 53, 55}) EXPECT_GT(smiling[i].y - detected[i].y, -1.0 + 0.2) << i;
+}
+
 // The editor applies it to every less happy edit: a D = -2 edit of the open mouth does not
 // open it wider.
 // A model whose least happy faces talk (its frown drops the lower lip) must not open the
@@ -238,6 +260,38 @@ TEST(FaceEditor, LessHappyEditDoesNotOpenTheMouth) {
                 open_mouth.landmarks[lip.second].y - open_mouth.landmarks[lip.first].y + 0.05)
           << "D = " << d << ", lip " << lip.first;
   }
+}
+
+// A closed mouth made happier gets wider with its corners up, but stays closed (a warp would
+// stretch the closed lips into a flat patch where the model wants teeth); an open one
+// opens further as the model asks.
+TEST(FaceEditor, HappierEditKeepsAClosedMouthClosed) {
+  DetectedFace closed = astronaut_face();
+  for (int k = 0; k < 3; ++k) closed.landmarks[65 + k].y = closed.landmarks[63 - k].y;  // inner lips together
+  const FaceEditor editor(astronaut_photo(), smile_model(), {closed});
+  const Landmarks& detected = editor.faces()[0].detected.landmarks;
+  const double eye_distance = face_frame(detected).scale;
+  const auto opening = [](const Landmarks& p) { return p[66].y - p[62].y; };  // upright: image rows
+  const Landmarks asked = smile_model()->moved_landmarks(detected, editor.faces()[0].score, 2.0);
+  ASSERT_GT(opening(asked) - opening(detected), 0.04 * eye_distance);  // the model parts the lips
+  const Landmarks moved = editor.moved_landmarks(0, 2.0);
+  // (Down the face; image rows differ by the astronaut's slight tilt.)
+  EXPECT_LE(opening(moved) - opening(detected), 0.02 * eye_distance + 0.15);
+  EXPECT_LT(moved[48].y, detected[48].y - 0.5);  // still a smile: corners up
+  EXPECT_LT(moved[54].y, detected[54].y - 0.5);
+  // The lips keep their thickness: each outer point moved as its inner one.
+  EXPECT_NEAR(moved[57].y - moved[66].y, detected[57].y - detected[66].y, 0.6);
+
+  DetectedFace open = astronaut_face();
+  for (int i : {65, 66, 67, 56, 57, 58}) open.landmarks[i].y += 0.15f * static_cast<float>(eye_distance);
+  const FaceEditor open_editor(astronaut_photo(), smile_model(), {open});
+  const Landmarks& open_detected = open_editor.faces()[0].detected.landmarks;
+  const Landmarks open_asked = smile_model()->moved_landmarks(open_detected, open_editor.faces()[0].score, 2.0);
+  const Landmarks open_moved = open_editor.moved_landmarks(0, 2.0);
+  // The shift bound scales the whole change alike: the corner shows by how much.
+  const double bound = (open_moved[48].y - open_detected[48].y) / (open_asked[48].y - open_detected[48].y);
+  EXPECT_GT(opening(open_asked) - opening(open_detected), 0.04 * eye_distance);
+  EXPECT_NEAR(opening(open_moved) - opening(open_detected), bound * (opening(open_asked) - opening(open_detected)), 0.1);
 }
 
 // Less happy changes have their own largest gain (the mouth kept from rounding leaves them

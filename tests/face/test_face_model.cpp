@@ -373,28 +373,118 @@ TEST_F(AppearanceModelTest, BrighteningKeepsBlackBlackAndMovesMidGreyMost) {
 }
 
 TEST_F(AppearanceModelTest, ColourKeepsItsChromaAndTheGreyOfEachChannelMovedAlone) {
-  // Red lips brightened must stay red (every channel shifts alike), and their grey level
-  // changes as much as moving each channel on its own would change it (what the detector reads).
+  // Tinted teeth brightened must keep their tint (every channel shifts alike), and their grey
+  // level changes as much as moving each channel on its own would change it (what the
+  // detector reads). Flat pictures: each is as bright as its own mean, and little saturated,
+  // so the colour and the grey ones count as teeth alike.
   const MouthTexture& texture = model_->texture;
   ASSERT_FALSE(texture.empty());
   std::mt19937_64 rng(5);
   const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
   const cv::Point between(0.5f * (face[62] + face[66]));
-  const cv::Vec3b lips(90, 80, 170);  // B, G, R
-  cv::Mat colour(250, 250, CV_8UC3, cv::Scalar(lips[0], lips[1], lips[2]));
+  const cv::Vec3b teeth(170, 190, 205);  // B, G, R: yellowish teeth
+  cv::Mat colour(250, 250, CV_8UC3, cv::Scalar(teeth[0], teeth[1], teeth[2]));
   texture.apply(colour, face, 2.0, 30.0, cv::Rect(0, 0, colour.cols, colour.rows));
   const cv::Vec3b after = colour.at<cv::Vec3b>(between);
-  const int shift = after[2] - lips[2];
+  const int shift = after[2] - teeth[2];
   EXPECT_GT(shift, 2);
-  for (int c = 0; c < 2; ++c) EXPECT_NEAR(after[c] - lips[c], shift, 1) << "channel " << c;
+  for (int c = 0; c < 2; ++c) EXPECT_NEAR(after[c] - teeth[c], shift, 1) << "channel " << c;
   double expected_grey = 0;  // each channel moved alone, as a grey picture of its level
   const double weights[3] = {0.114, 0.587, 0.299};
   for (int c = 0; c < 3; ++c) {
-    cv::Mat flat(250, 250, CV_8UC1, cv::Scalar(lips[c]));
+    cv::Mat flat(250, 250, CV_8UC1, cv::Scalar(teeth[c]));
     texture.apply(flat, face, 2.0, 30.0, cv::Rect(0, 0, flat.cols, flat.rows));
-    expected_grey += weights[c] * (flat.at<std::uint8_t>(between) - lips[c]);
+    expected_grey += weights[c] * (flat.at<std::uint8_t>(between) - teeth[c]);
   }
   EXPECT_NEAR(shift, expected_grey, 1.0);
+}
+
+namespace {
+// A colour picture of `face` with its mouth open (inner lips 10 px apart): skin, red lips,
+// and `inside` between the inner lips (teeth, or lips stretched there by a warp). The
+// opening's core (3 px in from the inner lips) is marked in `core`.
+cv::Mat open_mouth_picture(Landmarks& face, const cv::Scalar& inside, cv::Mat& core) {
+  float middle = 0;
+  for (int i = 60; i <= 67; ++i) middle += face[i].y / 8;
+  for (int i : {61, 62, 63}) face[i].y = middle - 5;
+  for (int i : {65, 66, 67}) face[i].y = middle + 5;
+  for (int i : {50, 51, 52}) face[i].y = std::min(face[i].y, middle - 9);
+  for (int i : {56, 57, 58}) face[i].y = std::max(face[i].y, middle + 9);
+  const auto polygon = [&](int first, int last) {
+    std::vector<cv::Point> p;
+    for (int i = first; i <= last; ++i) p.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
+    return p;
+  };
+  cv::Mat picture(250, 250, CV_8UC3, cv::Scalar(110, 140, 190));  // B, G, R
+  cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{polygon(48, 59)}, cv::Scalar(90, 80, 170));
+  cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{polygon(60, 67)}, inside);
+  core = cv::Mat::zeros(picture.size(), CV_8U);
+  cv::fillPoly(core, std::vector<std::vector<cv::Point>>{polygon(60, 67)}, cv::Scalar(255));
+  cv::erode(core, core, cv::Mat(), cv::Point(-1, -1), 3);
+  return picture;
+}
+
+// The largest and smallest grey change (BT.601, 8-bit levels) inside `mask`.
+std::pair<double, double> grey_change_range(const cv::Mat& before, const cv::Mat& after, const cv::Mat& mask) {
+  cv::Mat grey_before, grey_after, change;
+  cv::cvtColor(before, grey_before, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(after, grey_after, cv::COLOR_BGR2GRAY);
+  cv::subtract(grey_after, grey_before, change, cv::noArray(), CV_32F);
+  double least = 0, most = 0;
+  cv::minMaxLoc(change, &least, &most, nullptr, nullptr, mask);
+  return {least, most};
+}
+}  // namespace
+
+TEST_F(AppearanceModelTest, LessHappyDoesNotDarkenTeeth) {
+  // A less happy mouth shows fewer teeth (the geometry closes the lips over them), not
+  // darker ones; what is not teeth between the lips (here red lips) still darkens.
+  const MouthTexture& texture = model_->texture;
+  ASSERT_FALSE(texture.empty());
+  std::mt19937_64 rng(5);
+  Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  cv::Mat core;
+  const cv::Mat teeth = open_mouth_picture(face, cv::Scalar(215, 225, 230), core);
+  ASSERT_GT(cv::countNonZero(core), 40);
+  cv::Mat edited = teeth.clone();
+  texture.apply(edited, face, -2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
+  EXPECT_GE(grey_change_range(teeth, edited, core).first, -2.0);  // teeth at most 2 levels darker
+  EXPECT_GT(cv::norm(edited, teeth, cv::NORM_INF), 2.0);  // the rest of the texture still acts
+
+  const cv::Mat lips = open_mouth_picture(face, cv::Scalar(90, 80, 170), core);
+  edited = lips.clone();
+  texture.apply(edited, face, -2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
+  EXPECT_LT(grey_change_range(lips, edited, core).first, -4.0);
+}
+
+TEST_F(AppearanceModelTest, HappierBrightensTeethButNoPatchWhereThereAreNone) {
+  // Lips a warp stretched into the opening must not turn into a flat pale patch at D > 0:
+  // they stay about as bright as the lips around; teeth there brighten.
+  const MouthTexture& texture = model_->texture;
+  ASSERT_FALSE(texture.empty());
+  std::mt19937_64 rng(5);
+  Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  cv::Mat core;
+  const cv::Mat lips = open_mouth_picture(face, cv::Scalar(90, 80, 170), core);
+  cv::Mat edited = lips.clone();
+  texture.apply(edited, face, 2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
+  cv::Mat lip_ring = cv::Mat::zeros(lips.size(), CV_8U), opening = cv::Mat::zeros(lips.size(), CV_8U);
+  std::vector<cv::Point> outer, inner;
+  for (int i = 48; i <= 59; ++i) outer.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
+  for (int i = 60; i <= 67; ++i) inner.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
+  cv::fillPoly(lip_ring, std::vector<std::vector<cv::Point>>{outer}, cv::Scalar(255));
+  cv::fillPoly(opening, std::vector<std::vector<cv::Point>>{inner}, cv::Scalar(255));
+  cv::dilate(opening, opening, cv::Mat(), cv::Point(-1, -1), 2);
+  lip_ring &= ~opening;
+  const double in_opening = grey_change_range(lips, edited, core).second;
+  const double on_lips = grey_change_range(lips, edited, lip_ring).second;
+  EXPECT_GT(on_lips, 2.0);                 // the lips themselves still brighten
+  EXPECT_LE(in_opening, on_lips + 2.0);   // no patch brighter than them
+
+  const cv::Mat teeth = open_mouth_picture(face, cv::Scalar(175, 185, 190), core);
+  edited = teeth.clone();
+  texture.apply(edited, face, 2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
+  EXPECT_GT(grey_change_range(teeth, edited, core).first, 4.0);
 }
 
 TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt) {

@@ -51,9 +51,20 @@ void keep_lips_apart(const Landmarks& detected, Landmarks& moved);
 // opens down the face (perpendicular to the eye line) at most as far as `detected`, both
 // points moved about their middle; and the mouth narrows (48-54 across the face) by at
 // most twice as much as its corners drop below the lips' middle (51, 57), never widens: the
-// mouth points' motion across the face, about its mean, is scaled down to that. Every
+// mouth points' motion across the face, about its mean, is scaled down to that. No corner
+// (48, 54) ends above the lips' middle (51, 57) down the face: a corner that would is moved
+// down to it, the outer lip points beside it (49, 59; 53, 55) half as far. Every
 // constraint is on the displacement's direction, so it holds alike at any gain.
 void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
+
+// For a happier edit: a mouth closed in `detected` stays closed in `moved`, wider and with
+// its corners up as the model asks, but parted by at most 0.02 eye distances. Per lip
+// column (inner 61-67, 62-66, 63-65 with the outer 50-58, 51-57, 52-56), the widening of
+// the inner opening down the face is kept whole from a detected opening of 0.10 eye
+// distances on, cut to 0.02 below 0.03, smoothly in between; both lips move back about
+// their middle, inner and outer points alike, so they keep their thickness. A warp cannot
+// show teeth the photo does not have: it stretches the closed lips into a flat patch.
+void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
 
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
@@ -127,7 +138,7 @@ class FaceEditor {
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
   // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
-  // (keep_lips_apart).
+  // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed).
   // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there

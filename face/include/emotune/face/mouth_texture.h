@@ -40,9 +40,16 @@ struct MouthTexture {
   // white (black and white stay), so nothing is blown out or crushed and dark cavities stay
   // dark. In colour, every channel shifts by the luma change (BT.601) that moving each
   // channel so would give: the grey level changes as for a grey photo, the chroma stays
-  // (red lips stay red). A 4th (alpha) channel is not touched. Only pixels inside `region` change. strength_change = 0 or an empty texture
-  // changes nothing. Throws InvalidArgument when the landmarks give no crop
-  // (mouth_crop_transform).
+  // (red lips stay red). Between the moved inner lips (60-67, feathered by a crop pixel)
+  // the learnt teeth brightening follows what each pixel shows: teeth (brighter than the
+  // window's mean grey, little saturated) take it in full for strength_change > 0, and are
+  // not darkened for strength_change < 0 (a less happy mouth shows fewer teeth, as the lips
+  // close over them, not darker ones); anything else there (lips or beard stretched into
+  // an opening, a dark cavity) takes none of the brightening and the whole darkening.
+  // For strength_change > 0 the learnt darkening (nasolabial folds, mouth corners) is
+  // applied 1.5 times. A 4th (alpha) channel is not touched. Only pixels inside `region`
+  // change. strength_change = 0 or an empty texture changes nothing. Throws
+  // InvalidArgument when the landmarks give no crop (mouth_crop_transform).
   void apply(cv::Mat& image, const Landmarks& landmarks, double strength_change, double contrast,
              const cv::Rect& region) const;
 };
