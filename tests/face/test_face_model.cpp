@@ -401,27 +401,43 @@ TEST_F(AppearanceModelTest, ColourKeepsItsChromaAndTheGreyOfEachChannelMovedAlon
 
 namespace {
 // A colour picture of `face` with its mouth open (inner lips 10 px apart): skin, red lips,
-// and `inside` between the inner lips (teeth, or lips stretched there by a warp). The
-// opening's core (3 px in from the inner lips) is marked in `core`.
-cv::Mat open_mouth_picture(Landmarks& face, const cv::Scalar& inside, cv::Mat& core) {
+// and `inside` between the inner lips (teeth, or lips stretched there by a warp); with the
+// opening's core (3 px in from the inner lips) and the lips (2 px away from the opening).
+struct MouthPicture {
+  cv::Mat pixels, core, lips;
+};
+
+MouthPicture open_mouth_picture(Landmarks& face, const cv::Scalar& inside) {
   float middle = 0;
   for (int i = 60; i <= 67; ++i) middle += face[i].y / 8;
   for (int i : {61, 62, 63}) face[i].y = middle - 5;
   for (int i : {65, 66, 67}) face[i].y = middle + 5;
   for (int i : {50, 51, 52}) face[i].y = std::min(face[i].y, middle - 9);
   for (int i : {56, 57, 58}) face[i].y = std::max(face[i].y, middle + 9);
-  const auto polygon = [&](int first, int last) {
+  const auto filled = [&](int first, int last, cv::Mat& image, const cv::Scalar& value) {
     std::vector<cv::Point> p;
     for (int i = first; i <= last; ++i) p.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
-    return p;
+    cv::fillPoly(image, std::vector<std::vector<cv::Point>>{p}, value);
   };
-  cv::Mat picture(250, 250, CV_8UC3, cv::Scalar(110, 140, 190));  // B, G, R
-  cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{polygon(48, 59)}, cv::Scalar(90, 80, 170));
-  cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{polygon(60, 67)}, inside);
-  core = cv::Mat::zeros(picture.size(), CV_8U);
-  cv::fillPoly(core, std::vector<std::vector<cv::Point>>{polygon(60, 67)}, cv::Scalar(255));
-  cv::erode(core, core, cv::Mat(), cv::Point(-1, -1), 3);
-  return picture;
+  MouthPicture m;
+  m.pixels = cv::Mat(250, 250, CV_8UC3, cv::Scalar(110, 140, 190));  // B, G, R
+  filled(48, 59, m.pixels, cv::Scalar(90, 80, 170));
+  filled(60, 67, m.pixels, inside);
+  cv::Mat opening = cv::Mat::zeros(m.pixels.size(), CV_8U);
+  filled(60, 67, opening, cv::Scalar(255));
+  cv::erode(opening, m.core, cv::Mat(), cv::Point(-1, -1), 3);
+  m.lips = cv::Mat::zeros(m.pixels.size(), CV_8U);
+  filled(48, 59, m.lips, cv::Scalar(255));
+  cv::dilate(opening, opening, cv::Mat(), cv::Point(-1, -1), 2);
+  m.lips &= ~opening;
+  return m;
+}
+
+// The picture shaded for `strength` (contrast 30, the whole picture).
+cv::Mat shaded(const MouthTexture& texture, const cv::Mat& picture, const Landmarks& face, double strength) {
+  cv::Mat edited = picture.clone();
+  texture.apply(edited, face, strength, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
+  return edited;
 }
 
 // The largest and smallest grey change (BT.601, 8-bit levels) inside `mask`.
@@ -443,18 +459,14 @@ TEST_F(AppearanceModelTest, LessHappyDoesNotDarkenTeeth) {
   ASSERT_FALSE(texture.empty());
   std::mt19937_64 rng(5);
   Landmarks face = test::synthetic_face(0.0, 0.0, rng);
-  cv::Mat core;
-  const cv::Mat teeth = open_mouth_picture(face, cv::Scalar(215, 225, 230), core);
-  ASSERT_GT(cv::countNonZero(core), 40);
-  cv::Mat edited = teeth.clone();
-  texture.apply(edited, face, -2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
-  EXPECT_GE(grey_change_range(teeth, edited, core).first, -2.0);  // teeth at most 2 levels darker
-  EXPECT_GT(cv::norm(edited, teeth, cv::NORM_INF), 2.0);  // the rest of the texture still acts
+  const MouthPicture teeth = open_mouth_picture(face, cv::Scalar(215, 225, 230));
+  ASSERT_GT(cv::countNonZero(teeth.core), 40);
+  const cv::Mat edited = shaded(texture, teeth.pixels, face, -2.0);
+  EXPECT_GE(grey_change_range(teeth.pixels, edited, teeth.core).first, -2.0);  // at most 2 levels darker
+  EXPECT_GT(cv::norm(edited, teeth.pixels, cv::NORM_INF), 2.0);  // the rest of the texture still acts
 
-  const cv::Mat lips = open_mouth_picture(face, cv::Scalar(90, 80, 170), core);
-  edited = lips.clone();
-  texture.apply(edited, face, -2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
-  EXPECT_LT(grey_change_range(lips, edited, core).first, -4.0);
+  const MouthPicture lips = open_mouth_picture(face, cv::Scalar(90, 80, 170));
+  EXPECT_LT(grey_change_range(lips.pixels, shaded(texture, lips.pixels, face, -2.0), lips.core).first, -4.0);
 }
 
 TEST_F(AppearanceModelTest, HappierBrightensTeethButNoPatchWhereThereAreNone) {
@@ -464,27 +476,15 @@ TEST_F(AppearanceModelTest, HappierBrightensTeethButNoPatchWhereThereAreNone) {
   ASSERT_FALSE(texture.empty());
   std::mt19937_64 rng(5);
   Landmarks face = test::synthetic_face(0.0, 0.0, rng);
-  cv::Mat core;
-  const cv::Mat lips = open_mouth_picture(face, cv::Scalar(90, 80, 170), core);
-  cv::Mat edited = lips.clone();
-  texture.apply(edited, face, 2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
-  cv::Mat lip_ring = cv::Mat::zeros(lips.size(), CV_8U), opening = cv::Mat::zeros(lips.size(), CV_8U);
-  std::vector<cv::Point> outer, inner;
-  for (int i = 48; i <= 59; ++i) outer.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
-  for (int i = 60; i <= 67; ++i) inner.emplace_back(cvRound(face[i].x), cvRound(face[i].y));
-  cv::fillPoly(lip_ring, std::vector<std::vector<cv::Point>>{outer}, cv::Scalar(255));
-  cv::fillPoly(opening, std::vector<std::vector<cv::Point>>{inner}, cv::Scalar(255));
-  cv::dilate(opening, opening, cv::Mat(), cv::Point(-1, -1), 2);
-  lip_ring &= ~opening;
-  const double in_opening = grey_change_range(lips, edited, core).second;
-  const double on_lips = grey_change_range(lips, edited, lip_ring).second;
-  EXPECT_GT(on_lips, 2.0);                 // the lips themselves still brighten
-  EXPECT_LE(in_opening, on_lips + 2.0);   // no patch brighter than them
+  const MouthPicture lips = open_mouth_picture(face, cv::Scalar(90, 80, 170));
+  const cv::Mat edited = shaded(texture, lips.pixels, face, 2.0);
+  const double in_opening = grey_change_range(lips.pixels, edited, lips.core).second;
+  const double on_lips = grey_change_range(lips.pixels, edited, lips.lips).second;
+  EXPECT_GT(on_lips, 2.0);                // the lips themselves still brighten
+  EXPECT_LE(in_opening, on_lips + 2.0);  // no patch brighter than them
 
-  const cv::Mat teeth = open_mouth_picture(face, cv::Scalar(175, 185, 190), core);
-  edited = teeth.clone();
-  texture.apply(edited, face, 2.0, 30.0, cv::Rect(0, 0, edited.cols, edited.rows));
-  EXPECT_GT(grey_change_range(teeth, edited, core).first, 4.0);
+  const MouthPicture teeth = open_mouth_picture(face, cv::Scalar(175, 185, 190));
+  EXPECT_GT(grey_change_range(teeth.pixels, shaded(texture, teeth.pixels, face, 2.0), teeth.core).first, 4.0);
 }
 
 TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt) {
