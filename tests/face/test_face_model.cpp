@@ -433,6 +433,12 @@ MouthPicture open_mouth_picture(Landmarks& face, const cv::Scalar& inside) {
   return m;
 }
 
+// A face without a smile or a turn (the fixed seed of the tests above).
+Landmarks plain_face() {
+  std::mt19937_64 rng(5);
+  return test::synthetic_face(0.0, 0.0, rng);
+}
+
 // The picture shaded for `strength` (contrast 30, the whole picture).
 cv::Mat shaded(const MouthTexture& texture, const cv::Mat& picture, const Landmarks& face, double strength) {
   cv::Mat edited = picture.clone();
@@ -457,8 +463,7 @@ TEST_F(AppearanceModelTest, LessHappyDoesNotDarkenTeeth) {
   // darker ones; what is not teeth between the lips (here red lips) still darkens.
   const MouthTexture& texture = model_->texture;
   ASSERT_FALSE(texture.empty());
-  std::mt19937_64 rng(5);
-  Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  Landmarks face = plain_face();
   const MouthPicture teeth = open_mouth_picture(face, cv::Scalar(215, 225, 230));
   ASSERT_GT(cv::countNonZero(teeth.core), 40);
   const cv::Mat edited = shaded(texture, teeth.pixels, face, -2.0);
@@ -474,8 +479,7 @@ TEST_F(AppearanceModelTest, HappierBrightensTeethButNoPatchWhereThereAreNone) {
   // they stay about as bright as the lips around; teeth there brighten.
   const MouthTexture& texture = model_->texture;
   ASSERT_FALSE(texture.empty());
-  std::mt19937_64 rng(5);
-  Landmarks face = test::synthetic_face(0.0, 0.0, rng);
+  Landmarks face = plain_face();
   const MouthPicture lips = open_mouth_picture(face, cv::Scalar(90, 80, 170));
   const cv::Mat edited = shaded(texture, lips.pixels, face, 2.0);
   const double in_opening = grey_change_range(lips.pixels, edited, lips.core).second;
