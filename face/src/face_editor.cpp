@@ -429,11 +429,14 @@ double FaceEditor::reach(int face, double node) const {
   // One re-fit at the first gain: a lower bound of what the node's own calibration reaches
   // when the face falls short there (it keeps the closest gain tried, this one included).
   // Never the node's calibration itself, even when cached: the inner nodes' gains must not
-  // depend on which node a slider visited first.
+  // depend on which node a slider visited first. Re-detected as the node's own check is
+  // (redetect_from): a box re-fit's reach that the re-detected box does not see let the
+  // inner nodes aim beyond what the outer one ends at.
   const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   double change = 0.0;
   try {
-    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g));
+    const bool redetect = calibration_.redetect_from > 0 && std::abs(node) >= calibration_.redetect_from;
+    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g), redetect);
   } catch (const std::exception&) {
     // degenerate re-fit: no reach known, the inner nodes aim at themselves
   }
