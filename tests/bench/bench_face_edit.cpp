@@ -163,7 +163,9 @@ BENCHMARK(BM_EditLfwPhoto)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Where an LFW photo's time goes, stage by stage (one thread, 50 photos in turn): 0 read
 // (file, decode, metadata), 1 detect (HOG detection and shape predictor), 2 shape predictor
 // alone on the found box, 3 FaceEditor from the found face (score) plus the edit (calibration
-// and warp), 4 encode as JPEG with the metadata. Together about BM_EditLfwPhoto.
+// and warp), 4 encode as JPEG with the metadata. Together about BM_EditLfwPhoto. And 5:
+// the closed loop's re-detection, the HOG detector around the found box only
+// (LandmarkDetector::boxes_nearby: no shape predictor), against stage 1's whole scan.
 void BM_LfwStage(benchmark::State& state) {
   cv::setNumThreads(1);
   if (lfw_photo().empty() || test::landmark_model().empty()) {
@@ -197,13 +199,14 @@ void BM_LfwStage(benchmark::State& state) {
         benchmark::DoNotOptimize(editor.render(1.0).data);
         break;
       }
-      default: benchmark::DoNotOptimize(encode_photo(photos[k], ".jpg").data()); break;
+      case 4: benchmark::DoNotOptimize(encode_photo(photos[k], ".jpg").data()); break;
+      default: benchmark::DoNotOptimize(detector.boxes_nearby(photos[k].pixels, faces[k].box).size()); break;
     }
   }
-  const char* names[] = {"read", "detect", "shape predictor", "score + edit", "encode"};
-  state.SetLabel(names[std::min<int64_t>(state.range(0), 4)]);
+  const char* names[] = {"read", "detect", "shape predictor", "score + edit", "encode", "HOG around the box"};
+  state.SetLabel(names[std::min<int64_t>(state.range(0), 5)]);
 }
-BENCHMARK(BM_LfwStage)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LfwStage)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A batch with 2 jobs: 200 LFW photos (arg 0) or 10 generated 12 MP JPEG portraits
 // (arg 12); items_per_second is photos per second. Outputs are rewritten each iteration.
