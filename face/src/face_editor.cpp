@@ -99,7 +99,7 @@ void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved) {
   // Each lip column, inner and outer points: upper inner, lower inner, upper outer, lower outer.
   constexpr int kColumns[3][4] = {{61, 67, 50, 58}, {62, 66, 51, 57}, {63, 65, 52, 56}};
   // In eye distances: closed below kClosed, open from kOpen on, parted by at most kParted when closed.
-  constexpr double kClosed = 0.03, kOpen = 0.10, kParted = 0.02;
+  constexpr double kClosed = 0.03, kOpen = 0.20, kParted = 0.02;
   const FaceFrame frame = face_frame(detected);
   const cv::Point2f down(static_cast<float>(-frame.sin_angle), static_cast<float>(frame.cos_angle));
   for (const auto& column : kColumns) {

@@ -283,7 +283,7 @@ TEST(FaceEditor, HappierEditKeepsAClosedMouthClosed) {
   EXPECT_NEAR(moved[57].y - moved[66].y, detected[57].y - detected[66].y, 0.6);
 
   DetectedFace open = astronaut_face();
-  for (int i : {65, 66, 67, 56, 57, 58}) open.landmarks[i].y += 0.15f * static_cast<float>(eye_distance);
+  for (int i : {65, 66, 67, 56, 57, 58}) open.landmarks[i].y += 0.25f * static_cast<float>(eye_distance);
   const FaceEditor open_editor(astronaut_photo(), smile_model(), {open});
   const Landmarks& open_detected = open_editor.faces()[0].detected.landmarks;
   const Landmarks open_asked = smile_model()->moved_landmarks(open_detected, open_editor.faces()[0].score, 2.0);

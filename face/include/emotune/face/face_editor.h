@@ -60,9 +60,9 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
 // For a happier edit: a mouth closed in `detected` stays closed in `moved`, wider and with
 // its corners up as the model asks, but parted by at most 0.02 eye distances. Per lip
 // column (inner 61-67, 62-66, 63-65 with the outer 50-58, 51-57, 52-56), the widening of
-// the inner opening down the face is kept whole from a detected opening of 0.10 eye
-// distances on, cut to 0.02 below 0.03, smoothly in between; both lips move back about
-// their middle, inner and outer points alike, so they keep their thickness. A warp cannot
+// the inner opening down the face is kept whole from a detected opening of 0.20 eye
+// distances on (teeth showing), cut to 0.02 below 0.03, smoothly in between; both lips
+// move back about their middle, inner and outer points alike, so they keep their thickness. A warp cannot
 // show teeth the photo does not have: it stretches the closed lips into a flat patch.
 void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
 
