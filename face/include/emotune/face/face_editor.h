@@ -62,8 +62,9 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
 // column (inner 61-67, 62-66, 63-65 with the outer 50-58, 51-57, 52-56), the widening of
 // the inner opening down the face is kept whole from a detected opening of 0.20 eye
 // distances on (teeth showing), cut to 0.02 below 0.03, smoothly in between; both lips
-// move back about their middle, inner and outer points alike, so they keep their thickness. A warp cannot
-// show teeth the photo does not have: it stretches the closed lips into a flat patch.
+// move back about their middle, inner and outer points alike, so they keep their
+// thickness. A warp cannot show teeth the photo does not have: it stretches the closed
+// lips into a flat patch.
 void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
 
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
