@@ -102,12 +102,13 @@ struct EditCalibration {
   // stays below the reach, above); when none has, up to extra_steps halved gains (down to
   // 0.05) are tried: faces that barely respond often see a small warp the right way.
   int extra_steps = 2;
-  // Nodes with |n| >= redetect_from get a final check with the HOG detector run again on
-  // the edited photo (LandmarkDetector::detect_nearby: the full detector's scan around the
-  // face's box), then the predictor in the box overlapping the face's most, as eval-edit
-  // measures: warps often move the HOG box, and a moved box re-fits the edit differently.
-  // When the change found differs, the node is calibrated again with that re-detection at
-  // every re-fit. 0: never (the box re-fit only).
+  // Nodes with |n| >= redetect_from (0.5: every node of the default grid) end with a check
+  // by the HOG detector run again on the edited photo (LandmarkDetector::boxes_nearby: the
+  // full detector's scan around the face's box, the box overlapping the face's most), as
+  // eval-edit measures: warps often move the HOG box, and a moved box re-fits the edit
+  // differently. When the box found is not the face's, the node is calibrated again with
+  // that re-detection, and the predictor in the box found, at every re-fit. The reach of a
+  // reach node from redetect_from on is re-detected alike. 0: never (the box re-fit only).
   double redetect_from = 0.5;
 };
 
