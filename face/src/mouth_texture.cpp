@@ -114,7 +114,7 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   cv::Mat change_in_crop;
   cv::remap(change, change_in_crop, crop_spline_map(texture_points(landmarks), mean_shape), cv::noArray(),
             cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-  std::vector<cv::Point> inner_lips;
+  std::vector<cv::Point> inner_lips;  // in 1/16 crop pixels: fillPoly's 4 fractional bits
   for (int i = 60; i <= 67; ++i) {
     const cv::Point2d p = apply_affine(to_crop, landmarks[static_cast<std::size_t>(i)]) * 16.0;
     inner_lips.emplace_back(cvRound(p.x), cvRound(p.y));
