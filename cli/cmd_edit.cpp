@@ -185,6 +185,7 @@ struct EvalEditOptions {
   double max_shift = -1, texture_weight = -1, regularization = -1;
   int max_steps = EditCalibration{}.max_steps;
   double redetect_from = EditCalibration{}.redetect_from;
+  double redetect_from_less_happy = EditCalibration{}.redetect_from_less_happy;
   int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
   std::uint64_t seed = 1;
   bool json = false;
@@ -313,6 +314,7 @@ void configure(FaceEditor& editor, const EvalEditOptions& o) {
   calibration.max_gain_less_happy = o.max_gain_less_happy;
   calibration.max_steps = o.max_steps;
   calibration.redetect_from = o.redetect_from;
+  calibration.redetect_from_less_happy = o.redetect_from_less_happy;
   editor.set_calibration(calibration);
   if (o.max_shift >= 0) editor.set_max_shift(o.max_shift);
   if (o.texture_weight >= 0) editor.set_texture_weight(o.texture_weight);
@@ -451,7 +453,10 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
       ->capture_default_str();
   cmd->add_option("--redetect-from", o->redetect_from,
-                  "nodes |n| >= this get the HOG detector's final check (EditCalibration; 0: none)")
+                  "nodes |n| >= this get the HOG detector's final check, D > 0 (EditCalibration; 0: none)")
+      ->capture_default_str();
+  cmd->add_option("--redetect-from-less-happy", o->redetect_from_less_happy,
+                  "the same for D < 0 (EditCalibration; 0: none)")
       ->capture_default_str();
   cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
   cmd->add_option("--texture-weight", o->texture_weight,

@@ -319,7 +319,7 @@ void FaceEditor::give_back(LandmarkDetector detector) const {
 FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target, double ceiling) const {
   EditedCrop edited;  // the edit at the gain kept
   Calibrated c = calibrate_with(face, delta, target, ceiling, false, &edited);
-  const double from = calibration_.redetect_from;
+  const double from = delta < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
   if (from <= 0 || std::abs(delta) < from || edited.pixels.empty()) return c;
   // The final check with the HOG detector run again: a moved HOG box re-fits the edit
   // differently (the same box re-fits it exactly as the calibration saw).
@@ -435,7 +435,8 @@ double FaceEditor::reach(int face, double node) const {
   const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   double change = 0.0;
   try {
-    const bool redetect = calibration_.redetect_from > 0 && std::abs(node) >= calibration_.redetect_from;
+    const double from = node < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
+    const bool redetect = from > 0 && std::abs(node) >= from;
     change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g), redetect);
   } catch (const std::exception&) {
     // degenerate re-fit: no reach known, the inner nodes aim at themselves

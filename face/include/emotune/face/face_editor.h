@@ -102,9 +102,9 @@ struct EditCalibration {
   // stays below the reach, above); when none has, up to extra_steps halved gains (down to
   // 0.05) are tried: faces that barely respond often see a small warp the right way.
   int extra_steps = 2;
-  // Nodes with |n| >= redetect_from (2: ±2 and ±3; 0.5 would be every node of the default
-  // grid, 1-2 points more monotone but 25 % more CPU for the LFW batch at D = 1, below its
-  // 120 photos/s: docs/BENCHMARKS.md, session 5) end with a check
+  // Nodes with |n| >= redetect_from (delta > 0: 2, so ±2 and ±3; 0.5 there, every node,
+  // cost the LFW batch at D = +1 25 % more CPU, below its 120 photos/s: docs/BENCHMARKS.md,
+  // session 5) end with a check
   // by the HOG detector run again on the edited photo (LandmarkDetector::boxes_nearby: the
   // full detector's scan around the face's box, the box overlapping the face's most), as
   // eval-edit measures: warps often move the HOG box, and a moved box re-fits the edit
@@ -112,6 +112,9 @@ struct EditCalibration {
   // that re-detection, and the predictor in the box found, at every re-fit. The reach of a
   // reach node from redetect_from on is re-detected alike. 0: never (the box re-fit only).
   double redetect_from = 2.0;
+  // The same for less happy changes (delta < 0): 0.5, every node (the D = +1 batch does not
+  // pay it; seed 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %).
+  double redetect_from_less_happy = 0.5;
 };
 
 class FaceEditor {
