@@ -102,18 +102,19 @@ struct EditCalibration {
   // stays below the reach, above); when none has, up to extra_steps halved gains (down to
   // 0.05) are tried: faces that barely respond often see a small warp the right way.
   int extra_steps = 2;
-  // Nodes with |n| >= redetect_from (delta > 0: 2, so ±2 and ±3; 0.5 there, every node,
-  // cost the LFW batch at D = +1 25 % more CPU, below its 120 photos/s: docs/BENCHMARKS.md,
-  // session 5) end with a check
-  // by the HOG detector run again on the edited photo (LandmarkDetector::boxes_nearby: the
-  // full detector's scan around the face's box, the box overlapping the face's most), as
-  // eval-edit measures: warps often move the HOG box, and a moved box re-fits the edit
-  // differently. When the box found is not the face's, the node is calibrated again with
-  // that re-detection, and the predictor in the box found, at every re-fit. The reach of a
-  // reach node from redetect_from on is re-detected alike. 0: never (the box re-fit only).
+  // Happier nodes with n >= redetect_from end with a check by the HOG detector run again
+  // on the edited photo (LandmarkDetector::boxes_nearby: the full detector's scan around
+  // the face's box, the box overlapping the face's most), as eval-edit measures: warps
+  // often move the HOG box, and a moved box re-fits the edit differently. 2 (so +2, +3):
+  // checking every node costs the LFW batch at D = +1 25 % more CPU, below its 120 photos/s
+  // (docs/BENCHMARKS.md, session 5). When the box found is not the face's, the node is
+  // calibrated again with that re-detection, and the predictor in the box found, at every
+  // re-fit. The reach of a reach node from redetect_from on is re-detected alike. 0: never
+  // (the box re-fit only).
   double redetect_from = 2.0;
-  // The same for less happy changes (delta < 0): 0.5, every node (the D = +1 batch does not
-  // pay it; seed 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %).
+  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node (seed
+  // 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %); a batch at D < 0
+  // pays for it (LFW at D = -1: about 118 photos/s against 133 at D = +1).
   double redetect_from_less_happy = 0.5;
 };
 
