@@ -309,6 +309,11 @@ void FaceEditor::give_back(LandmarkDetector detector) const {
   cache_->detectors.push_back(std::move(detector));
 }
 
+bool FaceEditor::redetects(double node) const {
+  const double from = node < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
+  return from > 0 && std::abs(node) >= from;
+}
+
 // The re-fitted change is a jumpy, roughly linear function of the gain (the predictor's
 // regression trees respond in steps): from first_gain, fit achieved = k * g by least
 // squares through the origin (an unwarped face re-fits to itself) over the gains tried so
@@ -319,8 +324,7 @@ void FaceEditor::give_back(LandmarkDetector detector) const {
 FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target, double ceiling) const {
   EditedCrop edited;  // the edit at the gain kept
   Calibrated c = calibrate_with(face, delta, target, ceiling, false, &edited);
-  const double from = delta < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
-  if (from <= 0 || std::abs(delta) < from || edited.pixels.empty()) return c;
+  if (!redetects(delta) || edited.pixels.empty()) return c;
   // The final check with the HOG detector run again: a moved HOG box re-fits the edit
   // differently (the same box re-fits it exactly as the calibration saw).
   const cv::Rect& box = faces_[static_cast<std::size_t>(face)].detected.box;
@@ -435,9 +439,7 @@ double FaceEditor::reach(int face, double node) const {
   const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
   double change = 0.0;
   try {
-    const double from = node < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
-    const bool redetect = from > 0 && std::abs(node) >= from;
-    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g), redetect);
+    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g), redetects(node));
   } catch (const std::exception&) {
     // degenerate re-fit: no reach known, the inner nodes aim at themselves
   }

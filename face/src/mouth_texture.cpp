@@ -52,7 +52,7 @@ cv::Point2d apply_affine(const cv::Matx23d& a, const cv::Point2d& p) {
 
 // What the change does between the moved inner lips, where it follows what each pixel shows.
 // Teeth: brighter than the lower face's mean grey by 0.10 of the full range and less
-// saturated than 0.25 ((max - min) / max); nothing brighter than the mean - 0.05 or more
+// saturated than 0.25 ((max - min) / max); nothing darker than the mean - 0.05 or more
 // saturated than 0.45 (lips, beard, skin, the cavity) is; smooth in between. Measured on
 // the sheet's LFW faces: teeth 0.17-0.35, lips and skin 0.35-0.65.
 constexpr float kTeethBrighter[2] = {-0.05f, 0.10f};

@@ -235,6 +235,9 @@ class FaceEditor {
   double node_gain(int face, double node) const;
   // The verified change at the reach node `node`: one re-fit at first_gain (cached).
   double reach(int face, double node) const;
+  // Whether the calibration of `node` (or its reach) ends with the HOG re-detection's
+  // check: |node| >= redetect_from (redetect_from_less_happy for node < 0), when positive.
+  bool redetects(double node) const;
   // The gain for the model's displacement for `delta` whose verified change comes closest
   // to `target` among those of target's sign below `ceiling` (any, if none is), with the
   // HOG re-detection's final check from redetect_from on.
