@@ -208,7 +208,9 @@ int run_eval(const EvalOptions& o) {
     for (int seed = 1; seed <= o.repeats; ++seed)
       for (const auto& e : heldout_synthesis_error(takes, features, scale, trainer, seed))
         section["synthesis_error_cm"].push_back({{"action", e.action}, {"split_seed", seed}, {"model", 100 * e.model},
-                                                 {"class_mean", 100 * e.class_mean}, {"takes", e.takes},
+                                                 {"class_mean", 100 * e.class_mean},
+                                                 {"class_mean_with_detail", 100 * e.class_mean_detail},
+                                                 {"detail_gain", e.detail_gain}, {"takes", e.takes},
                                                  {"beats_baseline", e.model < e.class_mean}});
     report["emotions"][scale.name] = section;
     if (o.json) continue;
@@ -231,9 +233,11 @@ int run_eval(const EvalOptions& o) {
     if (section.contains("synthesis_error_cm")) {
       std::printf("Held-out synthesis, mean joint error after DTW (cm):\n");
       for (const auto& e : section["synthesis_error_cm"])
-        std::printf("  %-20s split %d  model %6.2f   class mean %6.2f   (%d takes)%s\n",
+        std::printf("  %-20s split %d  model %6.2f   class mean %6.2f   class mean + detail %6.2f   (detail gain %.1f, "
+                    "%d takes)%s\n",
                     e["action"].get<std::string>().c_str(), e["split_seed"].get<int>(), e["model"].get<double>(),
-                    e["class_mean"].get<double>(), e["takes"].get<int>(),
+                    e["class_mean"].get<double>(), e["class_mean_with_detail"].get<double>(),
+                    e["detail_gain"].get<double>(), e["takes"].get<int>(),
                     e["beats_baseline"].get<bool>() ? "" : "   NOT better than the class mean");
     }
   }

@@ -326,16 +326,21 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
       const Matrix target = t.motion.positions;
       const Matrix synthesized = model.synthesize_unchecked(s).positions * model.metres_per_unit;
       const int level = scale.level(t.style);
-      const Matrix mean_motion =
-          model.decode(class_mean.at(level), 0.0, model.registered_poses ? &class_mean_poses.at(level) : nullptr).positions *
-          model.metres_per_unit;
+      const auto mean_motion = [&](const DetailDonor* donor) -> Matrix {
+        return model.decode(class_mean.at(level), 0.0, model.registered_poses ? &class_mean_poses.at(level) : nullptr,
+                            donor).positions *
+               model.metres_per_unit;
+      };
       e.model += dtw_mean_joint_error(synthesized, target);
-      e.class_mean += dtw_mean_joint_error(mean_motion, target);
+      e.class_mean += dtw_mean_joint_error(mean_motion(nullptr), target);
+      e.class_mean_detail += dtw_mean_joint_error(mean_motion(model.detail.nearest(s)), target);
       ++e.takes;
     }
     if (e.takes == 0) continue;
     e.model /= e.takes;
     e.class_mean /= e.takes;
+    e.class_mean_detail /= e.takes;
+    e.detail_gain = model.detail.empty() ? 0.0 : model.detail.gain;
     results.push_back(e);
   }
   return results;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,6 +15,7 @@
 #include "emotune/core/model_io.h"
 #include "emotune/core/pairs.h"
 #include "emotune/core/parallel.h"
+#include "emotune/motion/dynamic_time_warping.h"
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
@@ -36,6 +38,9 @@ constexpr double kTimingErrorFloor = 0.01;
 constexpr double kLimbSpeedErrorFloor = 0.01;
 // m/s of straight-line travel of the root: the actions that walk or run somewhere.
 constexpr double kMinTravelSpeedForRegisteredPoses = 0.3;
+// The detail is kept only where its cross-validated DTW error is below (1 - this) x the
+// error without it: smaller gains are noise between the two halvings.
+constexpr double kDetailGainFloor = 0.01;
 
 // A unit direction as the rotation vector (axis x angle) that turns `reference` onto it the
 // shortest way, and back (Rodrigues' formula).
@@ -244,9 +249,29 @@ Vector MotionModel::motion_vector_at(double s) const {
 }
 
 namespace {
+// Per keyframe segment (q values, [k] for the segment ending at keyframe k; 1 where no
+// frame is too fast): 1.05 x the largest ratio of a joint's speed between two frames
+// within it to max_speed, where that exceeds 1.
+Vector segment_speed_excess(const Matrix& positions, const Vector& key_times, double frame_rate, double max_speed) {
+  const Eigen::Index q = key_times.size();
+  Vector excess = Vector::Ones(q);
+  for (Eigen::Index f = 0; f + 1 < positions.rows(); ++f) {
+    double fastest = 0.0;
+    for (Eigen::Index j = 0; j < positions.cols() / 3; ++j)
+      fastest = std::max(fastest, (positions.block<1, 3>(f + 1, 3 * j) - positions.block<1, 3>(f, 3 * j)).norm());
+    const double ratio = fastest * frame_rate / max_speed;
+    if (ratio <= 1.0) continue;
+    const double t = (f + 0.5) / frame_rate;
+    Eigen::Index k = 1;
+    while (k + 1 < q && key_times[k] < t) ++k;
+    excess[k] = std::max(excess[k], 1.05 * ratio);
+  }
+  return excess;
+}
+
 // MotionModel::decode of one motion vector on `basis`, timed to `target`.
 Motion decode_vector(const MotionModel& model, const Vector& vector, const emotune::Pca* basis, TempoTarget tempo_target,
-                     double tempo_value) {
+                     double tempo_value, const DetailDonor* donor) {
   // The model's settings under the names the member function used before it had two bases.
   const auto& [keyframes, skeleton, frame_rate, metres_per_unit, bone_lengths, rigid, root_joint, max_joint_speed] =
       std::tie(model.keyframes, model.skeleton, model.frame_rate, model.metres_per_unit, model.bone_lengths, model.rigid,
@@ -280,29 +305,38 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
     }
   }
   Matrix positions;
+  DecodedKeyframes keys;
   for (int pass = 0;; ++pass) {
-    const DecodedKeyframes keys = place_keyframes(features, durations, root_joint);
+    keys = place_keyframes(features, durations, root_joint);
     positions = frames_on_skeleton(skeleton, bone_lengths, rigid, root_joint, keys, frame_rate);
     if (!(max_joint_speed > 0) || pass == kMaxSpeedPasses) break;
     // Where a frame still moves a joint faster than any training take did (a spline
     // overshooting a short segment, a limb turning fast), slow its segment down by as much.
-    Vector stretch = Vector::Ones(keyframes);
-    for (Eigen::Index f = 0; f + 1 < positions.rows(); ++f) {
-      double fastest = 0.0;
-      for (int j = 0; j < skeleton.joint_count(); ++j)
-        fastest = std::max(fastest, (positions.block<1, 3>(f + 1, 3 * j) - positions.block<1, 3>(f, 3 * j)).norm());
-      const double ratio = fastest * frame_rate / max_joint_speed;
-      if (ratio <= 1.0) continue;
-      const double t = (f + 0.5) / frame_rate;
-      Eigen::Index k = 1;
-      while (k + 1 < keyframes && keys.times[k] < t) ++k;
-      stretch[k] = std::max(stretch[k], 1.05 * ratio);
-    }
+    const Vector stretch = segment_speed_excess(positions, keys.times, frame_rate, max_joint_speed);
     if (stretch.maxCoeff() <= 1.0) break;
     // A slower segment covers the same ground: the root's velocity slows with it.
     durations = durations.cwiseProduct(stretch);
     features.col(velocity) = features.col(velocity).cwiseQuotient(stretch);
     features.col(velocity + 2) = features.col(velocity + 2).cwiseQuotient(stretch);
+  }
+  if (donor) {
+    // The detail on the timing as it is: where it outruns the training speed, its segment's
+    // amplitude shrinks by as much (slowing the segment instead made the strongest waves
+    // longer than the normal ones, against the data).
+    Vector amplitude = Vector::Ones(keyframes);
+    for (int pass = 0;; ++pass) {
+      Matrix detailed = positions;
+      add_detail(detailed, keys.times, frame_rate, *donor, model.detail.gain, &amplitude);
+      restore_bone_lengths(detailed, skeleton, bone_lengths, rigid);
+      const Vector excess = max_joint_speed > 0 && pass < kMaxSpeedPasses
+                                ? segment_speed_excess(detailed, keys.times, frame_rate, max_joint_speed)
+                                : Vector::Ones(keyframes);
+      if (excess.maxCoeff() <= 1.0) {
+        positions = detailed;
+        break;
+      }
+      amplitude = amplitude.cwiseQuotient(excess);
+    }
   }
   if (model.feet_above_floor) keep_feet_above_floor(positions, find_legs(skeleton), model.floor_height);
   m.positions = positions / metres_per_unit;
@@ -310,10 +344,13 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
 }
 }  // namespace
 
-Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector) const {
-  Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value);
+Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector,
+                           const DetailDonor* donor) const {
+  Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value,
+                                pose_vector ? nullptr : donor);
   if (!pose_vector) return travel;
-  Motion posed = decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration());
+  Motion posed =
+      decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration(), donor);
   // The travel's root path, linearly resampled to the posed frames (the same duration but
   // where the speed limit slowed a posed segment), under the posed root-relative poses.
   const Eigen::Index n = posed.positions.rows(), from = travel.positions.rows();
@@ -359,9 +396,8 @@ Motion MotionModel::synthesize(double s) const {
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
-  if (!registered_poses) return decode(held_vector(*this, regressor, s), tempo_at(s));
-  const Vector poses = held_vector(*this, pose_regressor, s);
-  return decode(held_vector(*this, regressor, s), tempo_at(s), &poses);
+  const Vector poses = registered_poses ? held_vector(*this, pose_regressor, s) : Vector();
+  return decode(held_vector(*this, regressor, s), tempo_at(s), registered_poses ? &poses : nullptr, detail.nearest(s));
 }
 
 namespace {
@@ -382,8 +418,8 @@ std::vector<Matrix> MotionModelTrainer::features(const std::vector<Take>& takes)
   return out;
 }
 
-std::vector<Matrix> MotionModelTrainer::registered_features(const std::vector<Take>& takes,
-                                                            const std::vector<int>& selected) const {
+std::vector<std::vector<int>> MotionModelTrainer::registered_keyframe_indices(const std::vector<Take>& takes,
+                                                                              const std::vector<int>& selected) const {
   for (int i : selected) require_keyframes(takes.at(i), keyframes);
   const std::size_t n = selected.size();
   std::vector<Matrix> poses(n), coarse(n);
@@ -400,11 +436,19 @@ std::vector<Matrix> MotionModelTrainer::registered_features(const std::vector<Ta
     positions[k] = &takes[selected[k]].motion.positions;
   });
   const std::vector<int> reference_keys = select_common_keyframes(positions, matched, keyframes);
-  std::vector<Matrix> out(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  std::vector<std::vector<int>> out(n);
+  for (std::size_t k = 0; k < n; ++k)
+    out[k] = registered_keyframes(matched[k], reference_keys, takes[selected[k]].motion.frame_count());
+  return out;
+}
+
+std::vector<Matrix> MotionModelTrainer::registered_features(const std::vector<Take>& takes,
+                                                            const std::vector<int>& selected) const {
+  const std::vector<std::vector<int>> keys = registered_keyframe_indices(takes, selected);
+  std::vector<Matrix> out(selected.size());
+  for (std::size_t k = 0; k < selected.size(); ++k) {
     const Motion& m = takes[selected[k]].motion;
-    out[k] = keyframe_features(m.positions, registered_keyframes(matched[k], reference_keys, m.frame_count()), m.frame_rate,
-                               moving_root(m));
+    out[k] = keyframe_features(m.positions, keys[k], m.frame_rate, moving_root(m));
   }
   return out;
 }
@@ -578,6 +622,89 @@ int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vec
 }
 }  // namespace
 
+namespace {
+// The detail donors of `model` (complete but for them): per class level of the `own`
+// takes, `per_class` takes evenly spread over the class's strengths, each one's residual
+// against the decoder's frames through its keyframes (`keys` per own take; per-take
+// keyframes when empty).
+MotionDetail detail_of(const MotionModel& model, const std::vector<Take>& takes, const std::vector<int>& own,
+                       const Vector& strengths, const std::vector<int>& levels, const std::vector<std::vector<int>>& keys,
+                       int per_class) {
+  std::map<int, std::vector<std::size_t>> by_class;
+  for (std::size_t k = 0; k < own.size(); ++k) by_class[levels[k]].push_back(k);
+  std::vector<std::size_t> chosen;
+  for (auto& [level, members] : by_class) {
+    std::stable_sort(members.begin(), members.end(),
+                     [&](std::size_t a, std::size_t b) { return strengths[a] < strengths[b]; });
+    const std::size_t n = members.size(), d = std::min<std::size_t>(n, static_cast<std::size_t>(per_class));
+    for (std::size_t i = 0; i < d; ++i) chosen.push_back(members[(2 * i + 1) * n / (2 * d)]);
+  }
+  MotionDetail detail;
+  for (std::size_t k : chosen) {
+    const Motion& m = takes[own[k]].motion;
+    const std::vector<int> frames = keys.empty() ? select_keyframes(m.positions, model.keyframes) : keys[k];
+    DecodedKeyframes through;
+    through.poses.resize(static_cast<Eigen::Index>(frames.size()), m.positions.cols());
+    through.times.resize(static_cast<Eigen::Index>(frames.size()));
+    for (std::size_t f = 0; f < frames.size(); ++f)
+      through.poses.row(f) = m.positions.row(frames[f]), through.times[f] = frames[f] / m.frame_rate;
+    const Matrix reconstruction =
+        frames_on_skeleton(m.skeleton, model.bone_lengths, model.rigid, model.root_joint, through, m.frame_rate);
+    detail.donors.push_back(detail_donor(m.positions, reconstruction, frames, m.skeleton, m.frame_rate,
+                                         model.root_joint, strengths[static_cast<Eigen::Index>(k)]));
+  }
+  std::stable_sort(detail.donors.begin(), detail.donors.end(),
+                   [](const DetailDonor& a, const DetailDonor& b) { return a.strength < b.strength; });
+  return detail;
+}
+}  // namespace
+
+namespace {
+// MotionModelTrainer::detail_gains' choice for the `own` takes of one action (see there):
+// 0 when no gain wins by kDetailGainFloor or no halving holds every class in both halves.
+// The half models learn from the keyframes `model` chose (choosing again costs twice the time).
+double cross_validated_detail_gain(const MotionModelTrainer& trainer, const MotionModel& model,
+                                   const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                   const EmotionScale& scale, const std::vector<int>& own) {
+  std::vector<Take> action_takes;
+  for (int i : own) action_takes.push_back(takes[i]);
+  MotionModelTrainer inner = trainer;
+  inner.detail_gains = {1.0};
+  using Choice = MotionModelTrainer::KeyframeChoice;
+  inner.keyframe_choice =
+      model.registered_poses ? Choice::RegisteredPoses : model.keyframes_registered ? Choice::Registered : Choice::PerTake;
+  std::vector<double> gains = {0.0};
+  gains.insert(gains.end(), trainer.detail_gains.begin(), trainer.detail_gains.end());
+  std::vector<double> error(gains.size(), 0.0);
+  for (std::uint64_t seed : trainer.detail_cv_seeds) {
+    const TakeSplit split = split_half(action_takes, scale, seed);
+    std::set<int> train_levels, test_levels;
+    for (int i : split.train) train_levels.insert(scale.level(action_takes[i].style));
+    for (int i : split.test) test_levels.insert(scale.level(action_takes[i].style));
+    if (test_levels.size() < scale.levels.size() || train_levels.size() < scale.levels.size()) return 0.0;
+    std::vector<Take> half;
+    std::vector<Matrix> half_features;
+    for (int i : split.train) half.push_back(action_takes[i]), half_features.push_back(features[own[i]]);
+    std::vector<int> all(half.size());
+    std::iota(all.begin(), all.end(), 0);
+    const MotionModel half_model = inner.train(half, half_features, scale, model.action, all, "per-action");
+    std::vector<double> take_error(split.test.size() * gains.size(), 0.0);
+    emotune::parallel_for(take_error.size(), 0, [&](std::size_t task) {
+      const Take& t = action_takes[split.test[task / gains.size()]];
+      MotionModel m = half_model;
+      m.detail.gain = gains[task % gains.size()];
+      take_error[task] =
+          dtw_mean_joint_error(m.synthesize_unchecked(m.strength(t.motion)).positions * m.metres_per_unit, t.motion.positions);
+    });
+    for (std::size_t task = 0; task < take_error.size(); ++task) error[task % gains.size()] += take_error[task];
+  }
+  std::size_t best = 0;
+  for (std::size_t g = 1; g < gains.size(); ++g)
+    if (error[g] < error[best]) best = g;
+  return error[best] < (1.0 - kDetailGainFloor) * error[0] ? gains[best] : 0.0;
+}
+}  // namespace
+
 MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                       const EmotionScale& scale, const std::string& action,
                                       const std::vector<int>& ranker_takes, const std::string& ranker_scope,
@@ -730,13 +857,64 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
       }
     }
   }
+  if (detail_donors_per_class > 0) {
+    // Residuals on the keyframes the poses were learned from (registered ones are computed
+    // again here: cheaper than threading them out of the choice above).
+    const bool registered = model.keyframes_registered || model.registered_poses;
+    const std::vector<std::vector<int>> keys =
+        registered ? registered_keyframe_indices(takes, own) : std::vector<std::vector<int>>{};
+    model.detail = detail_of(model, takes, own, strengths, own_levels, keys, detail_donors_per_class);
+    model.detail.gain = detail_gains.size() == 1 ? detail_gains.front()
+                                                 : cross_validated_detail_gain(*this, model, takes, features, scale, own);
+    if (model.detail.gain == 0.0) model.detail = {};
+  }
   if (times)
     times->regressor = std::chrono::duration<double>(std::chrono::steady_clock::now() - regressor_start).count();
   return model;
 }
 
+namespace {
+// The detail with its residuals in whole millimetres (what detail_donor keeps): a quarter
+// of the text of 17-digit doubles.
+void write_detail(cv::FileStorage& fs, const MotionDetail& detail) {
+  fs << "detail_gain" << detail.gain << "detail_donors" << "[";
+  for (const DetailDonor& d : detail.donors) {
+    fs << "{" << "strength" << d.strength;
+    emotune::write_vector(fs, "key_times", d.key_times);
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mm = (d.residual * 1000.0).array().round();
+    fs << "residual_mm" << "{" << "rows" << static_cast<int>(mm.rows()) << "cols" << static_cast<int>(mm.cols()) << "data"
+       << "[:";
+    for (Eigen::Index i = 0; i < mm.size(); ++i) fs << static_cast<int>(mm.data()[i]);
+    fs << "]" << "}" << "}";
+  }
+  fs << "]";
+}
+
+MotionDetail read_detail(const emotune::ModelReader& r) {
+  MotionDetail detail;
+  detail.gain = r.real("detail_gain");
+  if (detail.gain < 0) r.fail("detail_gain", "must not be negative");
+  const emotune::ModelReader donors = r.child("detail_donors");
+  for (int d = 0; d < donors.size(); ++d) {
+    const emotune::ModelReader e = donors.element(d);
+    DetailDonor donor;
+    donor.strength = e.real("strength");
+    donor.key_times = e.vector("key_times");
+    for (Eigen::Index k = 1; k < donor.key_times.size(); ++k)
+      if (!(donor.key_times[k] > donor.key_times[k - 1])) e.fail("key_times", "must increase");
+    if (donor.key_times.size() > 0 && donor.key_times[0] != 0.0) e.fail("key_times", "must start at 0");
+    donor.residual = e.matrix("residual_mm") / 1000.0;
+    if (donor.residual.rows() == 0) e.fail("residual_mm", "no frames");
+    if (!detail.donors.empty() && donor.strength < detail.donors.back().strength)
+      e.fail("strength", "donors must come in increasing strength");
+    detail.donors.push_back(std::move(donor));
+  }
+  return detail;
+}
+}  // namespace
+
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 5, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, 6, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -756,6 +934,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
     fs << "feet_above_floor" << (m.feet_above_floor ? 1 : 0) << "floor_height" << m.floor_height;
+    write_detail(fs, m.detail);
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
     Vector rigid(m.rigid.size());
     for (std::size_t j = 0; j < m.rigid.size(); ++j) rigid[j] = m.rigid[j] ? 1.0 : 0.0;
@@ -776,7 +955,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
 
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 5, [&](const emotune::ModelReader& r, int version) {
+  emotune::load_model_file(path, kModelFormat, 6, [&](const emotune::ModelReader& r, int version) {
     m.action = r.text("action");
     m.emotion = r.text("emotion");
     if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
@@ -819,6 +998,7 @@ MotionModel load_motion_model(const std::string& path) {
       m.feet_above_floor = r.integer("feet_above_floor") != 0;
       m.floor_height = r.real("floor_height");
     }
+    if (version >= 6) m.detail = read_detail(r);  // earlier files: no detail
     const emotune::ModelReader joints = r.child("joints");
     for (int j = 0; j < joints.size(); ++j) {
       const emotune::ModelReader e = joints.element(j);
@@ -858,6 +1038,14 @@ MotionModel load_motion_model(const std::string& path) {
       r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
     if (m.registered_poses && m.use_pca && m.pose_pca.input_dimension() != 6 * J)
       r.fail("pose_pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+    for (int d = 0; d < static_cast<int>(m.detail.donors.size()); ++d) {
+      const DetailDonor& donor = m.detail.donors[d];
+      const std::string field = "detail_donors[" + std::to_string(d) + "]";
+      if (donor.key_times.size() != m.keyframes) r.fail(field, "needs one key time per keyframe");
+      if (donor.residual.cols() != 3 * J) r.fail(field, "residual needs 3 x " + std::to_string(J) + " columns");
+      if (donor.key_times[m.keyframes - 1] * m.frame_rate > donor.residual.rows() - 1 + 1e-6)
+        r.fail(field, "key times run past the residual's frames");
+    }
     if (m.registered_poses &&
         m.pose_regressor.output_dimension() != m.keyframes * (m.use_pca ? m.pose_pca.output_dimension() : 6 * J))
       r.fail("pose_regressor", "output dimension does not match the registered motion vector");

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: bow
 emotion: anger
 ranker_scope: pooled
@@ -2309,6 +2309,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.2389099153296139e+00
 feet_above_floor: 1
 floor_height: 4.1641853622879393e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 9.2921631799531934e-01, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

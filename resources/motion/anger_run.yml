@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: run
 emotion: anger
 ranker_scope: pooled
@@ -2355,6 +2355,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 7.3924045096801843e+00
 feet_above_floor: 1
 floor_height: 3.4225049092551245e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 1.4669865687045094e+00, 1.5735700000000841e-01,
     8.9937279717228064e-02, 1.6377300000000072e-01,
     6.4567200000001268e-02, 1.3918061260418274e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: raise-up-both-hands
 emotion: energy
 ranker_scope: per-action
@@ -6239,6 +6239,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.6275553576899400e+00
 feet_above_floor: 1
 floor_height: 4.2482886745150293e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 9.1997409819208142e-01, 1.5735700000000810e-01,
     8.9937279717227897e-02, 1.6377300000000045e-01,
     6.4567200000000810e-02, 1.3918061260418282e-01,

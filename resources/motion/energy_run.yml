@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: run
 emotion: energy
 ranker_scope: per-action
@@ -12360,6 +12360,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.0278050095859534e+01
 feet_above_floor: 1
 floor_height: 4.2011997411927099e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 2.3996714955366341e+00, 1.5735700000000810e-01,
     8.9937279717227897e-02, 1.6377300000000045e-01,
     6.4567200000000810e-02, 1.3918061260418282e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: run
 emotion: happiness
 ranker_scope: pooled
@@ -3469,6 +3469,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.2934329182952409e+00
 feet_above_floor: 1
 floor_height: 3.4225049092551245e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 1.8089439304462052e+00, 1.5735700000000838e-01,
     8.9937279717228077e-02, 1.6377300000000072e-01,
     6.4567200000001240e-02, 1.3918061260418274e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -6819,6 +6819,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9714070049697154e+00
 feet_above_floor: 1
 floor_height: 4.0417505109351576e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 1.5938143871780350e+00, 1.5735700000000838e-01,
     8.9937279717228077e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418277e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: walk-left
 emotion: happiness
 ranker_scope: pooled
@@ -6681,6 +6681,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.3403024972397626e+00
 feet_above_floor: 1
 floor_height: 4.1291638407140091e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 1.6075302697491904e+00, 1.5735700000000841e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,
     6.4567200000001240e-02, 1.3918061260418274e-01,

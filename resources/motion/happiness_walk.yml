@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 5
+version: 6
 action: walk
 emotion: happiness
 ranker_scope: pooled
@@ -7165,6 +7165,9 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 5.0741070204824519e+00
 feet_above_floor: 1
 floor_height: 3.1659943394508810e-02
+detail_gain: 0.
+detail_donors:
+   []
 bone_lengths: [ 0., 1.9447339034125937e+00, 1.5735700000000835e-01,
     8.9937279717228064e-02, 1.6377300000000078e-01,
     6.4567200000001254e-02, 1.3918061260418274e-01,

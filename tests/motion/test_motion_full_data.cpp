@@ -67,10 +67,10 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
 }
 
 // Issue 5: held-out synthesis on split 1 (the issue's figure) against the mean motion of
-// the take's class. Measured (docs/EVALUATION.md): the model wins for raise-up-both-hands
-// and walk, and comes within 0.7 % for run and wave-both-hands (not met: it should win for
-// every action), so every action must come within 1 % and at least two must beat it.
-TEST(MotionFullData, HeldOutSynthesisIsNoWorseThanTheClassMean) {
+// the take's class (no detail): the model must beat it for every action (docs/EVALUATION.md:
+// 2.12 / 2.13, 22.51 / 22.54, 23.96 / 25.57, 3.78 / 4.03 cm). The wave wins by its detail
+// (the class mean with the same detail: 3.76), so that is checked too.
+TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanForEveryAction) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
   std::vector<LoadFailure> failures;
   const auto takes =
@@ -79,14 +79,15 @@ TEST(MotionFullData, HeldOutSynthesisIsNoWorseThanTheClassMean) {
   const MotionModelTrainer trainer;
   const auto errors = heldout_synthesis_error(takes, trainer.features(takes), *find_emotion_scale("energy"), trainer, 1);
   ASSERT_EQ(errors.size(), 4u);
-  int wins = 0;
   for (const auto& e : errors) {
     EXPECT_EQ(e.takes, 30) << e.action;
-    EXPECT_LT(e.model, 1.01 * e.class_mean) << e.action << ": model " << 100 * e.model << " cm, class mean "
-                                             << 100 * e.class_mean << " cm";
-    wins += e.model < e.class_mean;
+    EXPECT_LT(e.model, e.class_mean) << e.action << ": model " << 100 * e.model << " cm, class mean "
+                                     << 100 * e.class_mean << " cm";
+    if (e.action == "wave-both-hands") {
+      EXPECT_GT(e.detail_gain, 0.0);
+      EXPECT_LT(e.class_mean_detail, e.class_mean);
+    }
   }
-  EXPECT_GE(wins, 2);
 }
 
 // Issue 5: leave one action out on bandai1, the pooled ranker's scaling chosen on the nine

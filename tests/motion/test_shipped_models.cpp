@@ -50,8 +50,8 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
   std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
-  ASSERT_NE(text.find("version: 5"), std::string::npos);
-  text.replace(text.find("version: 5"), 10, "version: 4");
+  ASSERT_NE(text.find("version: 6"), std::string::npos);
+  text.replace(text.find("version: 6"), 10, "version: 4");
   const fs::path old_file = fs::temp_directory_path() / "emotune_energy_walk_version4.yml";
   std::ofstream(old_file) << text;
   const MotionModel old = load_motion_model(old_file.string());
@@ -61,4 +61,26 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
   const auto legs = find_legs(model.skeleton);
   EXPECT_LT(lowest_foot_height(sinking.positions * sinking.metres_per_unit, legs), model.floor_height - 0.02);
   EXPECT_GE(lowest_foot_height(standing.positions * standing.metres_per_unit, legs), model.floor_height - 1e-9);
+}
+
+// The shipped wave keeps its detail (docs/EVALUATION.md, session 6): its hands move about
+// twice as fast at strength 0 as without it (0.59 against 0.29 m/s; the normal takes
+// 0.78-0.85), and the same file read as version 5 has no detail.
+TEST(ShippedModels, TheWaveWavesWithItsDetail) {
+  const fs::path file = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_wave-both-hands.yml";
+  if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
+  const MotionModel model = load_motion_model(file.string());
+  ASSERT_FALSE(model.detail.empty());
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
+  ASSERT_NE(text.find("version: 6"), std::string::npos);
+  text.replace(text.find("version: 6"), 10, "version: 5");
+  const fs::path old_file = fs::temp_directory_path() / "emotune_energy_wave_version5.yml";
+  std::ofstream(old_file) << text;
+  const MotionModel old = load_motion_model(old_file.string());
+  fs::remove(old_file);
+  EXPECT_TRUE(old.detail.empty());
+  Motion waving = model.synthesize(0.0), holding = old.synthesize(0.0);
+  waving.positions *= waving.metres_per_unit;
+  holding.positions *= holding.metres_per_unit;
+  EXPECT_GT(mean_wrist_speed(waving), 1.5 * mean_wrist_speed(holding));
 }

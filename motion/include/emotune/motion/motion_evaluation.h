@@ -77,12 +77,16 @@ struct SynthesisError {
   std::string action;
   double model = 0.0;       // mean DTW joint error (metres) of synthesis at the take's strength
   double class_mean = 0.0;  // same for the mean motion vector of the take's class
+  double class_mean_detail = 0.0;  // the class mean with the model's detail (its donor at the take's strength)
+  double detail_gain = 0.0;        // the model's detail gain (0: none)
   int takes = 0;            // test takes
 };
 
 // Per action with a split: model trained on the training half (per-action ranker), each
 // test take synthesized at the strength its ranker gives it (unclamped) and compared
-// with the take after DTW; the baseline decodes the training mean of the take's class.
+// with the take after DTW; the baseline decodes the training mean of the take's class
+// (no detail); class_mean_detail adds the model's detail to it, to show what the detail
+// itself wins and what the regressor does.
 std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                                     const EmotionScale& scale, const MotionModelTrainer& trainer,
                                                     std::uint64_t seed = 1);

@@ -12,6 +12,7 @@
 #include "emotune/motion/emotion_scale.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_dataset.h"
+#include "emotune/motion/motion_detail.h"
 
 namespace emotune::motion {
 
@@ -84,6 +85,10 @@ struct MotionModel {
   bool feet_above_floor = false;
   double floor_height = 0.0;
   double min_training_strength = 0.0, max_training_strength = 1.0;
+  // Detail between the keyframes from the training take nearest in strength (motion_detail.h),
+  // added after the spline: a faster tempo plays it faster, the bones, the speed limit and
+  // the floor then hold as without it. Empty before version 6 and where it did not help.
+  MotionDetail detail;
 
   // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.
   double strength(const Motion& normalized) const;
@@ -110,13 +115,15 @@ struct MotionModel {
   // synthesize without the range check, for takes the ranker scores beyond it.
   Motion synthesize_unchecked(double strength) const;
   // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
-  // uniformly rescaled to `tempo` (tempo_target's units) when it is positive, then
-  // slowed where a joint would outrun max_joint_speed, feet then kept above the floor
-  // when feet_above_floor. With `pose_vector` (a registered
+  // uniformly rescaled to `tempo` (tempo_target's units) when it is positive (measured
+  // without detail), `donor`'s detail added at detail.gain (none when null), bones
+  // restored, then slowed where a joint would outrun max_joint_speed, feet then kept above
+  // the floor when feet_above_floor. With `pose_vector` (a registered
   // motion vector, for registered_poses) the root-relative poses are that vector's,
-  // decoded to the same duration, and the root's (x, z) path is motion_vector's,
-  // resampled to their frames; without it, motion_vector's own poses.
-  Motion decode(const Vector& motion_vector, double tempo = 0.0, const Vector* pose_vector = nullptr) const;
+  // decoded to the same duration with the detail, and the root's (x, z) path is
+  // motion_vector's, resampled to their frames; without it, motion_vector's own poses.
+  Motion decode(const Vector& motion_vector, double tempo = 0.0, const Vector* pose_vector = nullptr,
+                const DetailDonor* donor = nullptr) const;
 };
 
 // "per take", "registered" or "registered poses" (travel per take): the keyframes a model learned from.
@@ -162,6 +169,19 @@ struct MotionModelTrainer {
   enum class KeyframeChoice { PerTake, Registered, Chosen, RegisteredPoses };
   KeyframeChoice keyframe_choice = KeyframeChoice::Chosen;
 
+  // The detail layer (MotionModel::detail): `detail_donors_per_class` donors from each
+  // class of the action's takes, evenly spread over the class's strengths (all of them
+  // when it has fewer; 0 = no detail), their residuals on the keyframes the poses were
+  // learned from. Its gain is the one of `detail_gains` with the least held-out DTW error
+  // in a cross-validation on the action's takes (each of `detail_cv_seeds` halves them
+  // with split_half; a model trained on one half, detail at gain 1, synthesizes the other
+  // half's takes at their strengths), kept only where it beats no detail by more than 1 %;
+  // no detail where a half lacks a class (one take per class: bandai1). A single
+  // candidate is used as it is, without the cross-validation.
+  int detail_donors_per_class = 3;
+  std::vector<double> detail_gains = {0.5, 1.0};
+  std::vector<std::uint64_t> detail_cv_seeds = {101, 102};
+
   // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
   // shared by the calls below. Throws std::invalid_argument naming a take with fewer than
   // q frames.
@@ -172,6 +192,9 @@ struct MotionModelTrainer {
   // the keyframes chosen by curve simplification over all of them in the medoid's time.
   // Throws as features().
   std::vector<Matrix> registered_features(const std::vector<Take>& takes, const std::vector<int>& selected) const;
+  // The frame indices of those registered keyframes, one list per selected take.
+  std::vector<std::vector<int>> registered_keyframe_indices(const std::vector<Take>& takes,
+                                                            const std::vector<int>& selected) const;
 
   // PCA on the keyframe features of the selected takes (nothing when pca_components 0).
   emotune::Pca fit_pca(const std::vector<Matrix>& features, const std::vector<int>& selected) const;
@@ -211,7 +234,8 @@ struct MotionModelTrainer {
                     Times* times = nullptr) const;
 };
 
-// Model files (YAML, format "emotune-motion-model", version 5: version 4 lacks the floor,
+// Model files (YAML, format "emotune-motion-model", version 6: version 5 lacks the detail
+// (its residuals in whole millimetres), version 4 the floor too,
 // version 3 registered_poses too, version 2 tempo_held and keyframes_registered too,
 // version 1 the tempo too; all still load) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
