@@ -65,18 +65,12 @@ void restore_bone_lengths(Matrix& positions, const Skeleton& skeleton, const Vec
   const Matrix given = positions;
   for (int j = 0; j < skeleton.joint_count(); ++j) {
     const int p = skeleton.joints[j].parent;
-    if (!rigid[j]) {  // moves with its parent (nothing for the root and the joints above it)
-      if (p >= 0) positions.middleCols<3>(3 * j) += positions.middleCols<3>(3 * p) - given.middleCols<3>(3 * p);
-      continue;
-    }
-    for (Eigen::Index f = 0; f < positions.rows(); ++f) {
-      const Eigen::Vector3d d = (given.block<1, 3>(f, 3 * j) - given.block<1, 3>(f, 3 * p)).transpose();
-      const double n = d.norm();
-      if (n > 1e-12)
-        positions.block<1, 3>(f, 3 * j) = positions.block<1, 3>(f, 3 * p) + lengths[j] / n * d.transpose();
-      else  // no direction: moves with its parent
-        positions.block<1, 3>(f, 3 * j) += positions.block<1, 3>(f, 3 * p) - given.block<1, 3>(f, 3 * p);
-    }
+    if (p < 0) continue;
+    // Where a rigid bone has no direction (or the joint is not rigid) it moves with its parent.
+    const Matrix d = given.middleCols<3>(3 * j) - given.middleCols<3>(3 * p);
+    const Eigen::ArrayXd n = d.rowwise().norm().array();
+    const Eigen::ArrayXd scale = rigid[j] ? Eigen::ArrayXd((n > 1e-12).select(lengths[j] / n, 1.0)) : Eigen::ArrayXd::Ones(n.size());
+    positions.middleCols<3>(3 * j) = positions.middleCols<3>(3 * p) + (d.array().colwise() * scale).matrix();
   }
 }
 

@@ -114,6 +114,9 @@ int main(int argc, char** argv) {
     // The longest shipped motion (8.5 s at strength 1), timed by the mean wrist speed.
     benchmark::RegisterBenchmark("BM_Synthesize/anger_walk-back", BM_SynthesizeShipped, "walk-back", "anger")
         ->Unit(benchmark::kMicrosecond);
+    // With the detail at gain 1 (the energy walk's is 0.5): one more pass over the frames.
+    benchmark::RegisterBenchmark("BM_Synthesize/energy_wave", BM_SynthesizeShipped, "wave-both-hands", "energy")
+        ->Unit(benchmark::kMicrosecond);
   }
   if (!mocap_dir().empty()) {
     benchmark::RegisterBenchmark("BM_TrainAllShipped", BM_TrainAllShipped)->Unit(benchmark::kSecond)->Iterations(1);
