@@ -91,6 +91,7 @@ int run_train(const TrainOptions& o) {
                     {"tempo", tempo_target_name(m.tempo_target)},
                     {"tempo_held", m.tempo_held},
                     {"keyframes", keyframes_name(m)},
+                    {"detail_gain", m.detail.empty() ? 0.0 : m.detail.gain},
                     {"file", path},
                     {"ranker_seconds", result.times[i].ranker},
                     {"regressor_seconds", result.times[i].regressor},
@@ -260,6 +261,7 @@ int run_eval(const EvalOptions& o) {
                                 {"tempo", tempo_target_name(m.tempo_target)},
                                 {"tempo_held", m.tempo_held},
                                 {"keyframes", keyframes_name(m)},
+                                {"detail_gain", m.detail.empty() ? 0.0 : m.detail.gain},
                                 {"ranker_seconds", trained.times[i].ranker},
                                 {"regressor_seconds", trained.times[i].regressor},
                                 {"rho_wrist_speed", finite_or_null(r.rho_wrist_speed)},
@@ -269,12 +271,12 @@ int run_eval(const EvalOptions& o) {
                                 {"speed_limit", r.speed_limit},
                                 {"finite", r.finite}});
     if (!o.json)
-      std::printf("  %-10s %-20s %-10s keyframes %-10s tempo %-16s%s ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
+      std::printf("  %-10s %-20s %-10s keyframes %-10s tempo %-16s%s detail %.1f ranker %.3f s regressor %.3f s  rho(wrist speed) %+.2f rho(duration) %+.2f  "
                   "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
                   "%.2f s%s\n",
                   m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(),
                   keyframes_name(m), tempo_target_name(m.tempo_target),
-                  m.tempo_held ? " (held)" : "", trained.times[i].ranker,
+                  m.tempo_held ? " (held)" : "", m.detail.empty() ? 0.0 : m.detail.gain, trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
                   r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
                   data.neutral_duration, data.strongest_duration, r.finite ? "" : "  NON-FINITE");
@@ -347,12 +349,17 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
                  {"synthesis_seconds", synth_seconds}};
   const std::string beyond = model.beyond_training_note(o.strength);
   if (!beyond.empty()) result["beyond_training"] = beyond;
+  // Which training take's detail plays (it switches where a slider crosses between donors).
+  const DetailDonor* donor = model.detail.nearest(o.strength);
+  result["detail_donor_strength"] = donor ? json(donor->strength) : json(nullptr);
+  char detail[64] = "";
+  if (donor) std::snprintf(detail, sizeof detail, "; detail of the take at strength %.2f", donor->strength);
   if (o.json)
     std::cout << result.dump(2) << "\n";
   else
-    std::printf("%s: %s at %s %.2f, %d frames (%.2f s at %.0f Hz), mean wrist speed %.2f m/s%s%s\n", o.out.c_str(),
+    std::printf("%s: %s at %s %.2f, %d frames (%.2f s at %.0f Hz), mean wrist speed %.2f m/s%s%s%s\n", o.out.c_str(),
                 o.action.c_str(), o.emotion.c_str(), o.strength, motion.frame_count(), motion.duration(),
-                motion.frame_rate, wrist, beyond.empty() ? "" : "; ", beyond.c_str());
+                motion.frame_rate, wrist, detail, beyond.empty() ? "" : "; ", beyond.c_str());
   return kExitOk;
 }
 

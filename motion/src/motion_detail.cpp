@@ -55,7 +55,8 @@ void add_detail(Matrix& positions, const Vector& key_times, double frame_rate, c
     // A donor segment squeezed into a much shorter one would flick the limbs: its amplitude
     // shrinks instead (the residual is about 0 at the keyframes, so this stays continuous).
     const double squeeze = span > 0 ? (donor.key_times[k] - donor.key_times[k - 1]) / span : 1.0;
-    const double amplitude = (squeeze > kMaxSqueeze ? kMaxSqueeze / squeeze : 1.0) * (segment_gain ? (*segment_gain)[k] : 1.0);
+    const double amplitude =
+        (squeeze > kMaxSqueeze ? kMaxSqueeze / squeeze : 1.0) * (segment_gain ? (*segment_gain)[k] : 1.0);
     positions.row(f) += gain * amplitude * ((1 - w) * donor.residual.row(a) + w * donor.residual.row(b));
   }
 }
@@ -69,7 +70,8 @@ void restore_bone_lengths(Matrix& positions, const Skeleton& skeleton, const Vec
     // Where a rigid bone has no direction (or the joint is not rigid) it moves with its parent.
     const Matrix d = given.middleCols<3>(3 * j) - given.middleCols<3>(3 * p);
     const Eigen::ArrayXd n = d.rowwise().norm().array();
-    const Eigen::ArrayXd scale = rigid[j] ? Eigen::ArrayXd((n > 1e-12).select(lengths[j] / n, 1.0)) : Eigen::ArrayXd::Ones(n.size());
+    const Eigen::ArrayXd scale =
+        rigid[j] ? Eigen::ArrayXd((n > 1e-12).select(lengths[j] / n, 1.0)) : Eigen::ArrayXd::Ones(n.size());
     positions.middleCols<3>(3 * j) = positions.middleCols<3>(3 * p) + (d.array().colwise() * scale).matrix();
   }
 }

@@ -65,6 +65,7 @@ TEST(CliMotion, TrainListSynthesizeAndStats) {
   EXPECT_EQ(m.frame_count(), result["frames"].get<int>());
   EXPECT_EQ(m.skeleton.joint_count(), 11);
   EXPECT_FALSE(result.contains("beyond_training")) << synth.output;
+  EXPECT_TRUE(result.contains("detail_donor_strength")) << synth.output;  // a number, or null without detail
   // Beyond the training strengths the output says what is held.
   const std::string far = (root / "walk_far.bvh").string();
   CliRun beyond = run_emotune("synth --action walk --emotion energy --strength 1.5 -o " + far + models);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <stdexcept>
 
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -14,6 +15,22 @@
 
 using namespace emotune::motion;
 namespace fs = std::filesystem;
+
+namespace {
+// A shipped (version-6) model file read as the older `version` says (its newer keys ignored).
+MotionModel load_as_version(const fs::path& file, int version) {
+  std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("version: 6");
+  if (at == std::string::npos) throw std::runtime_error(file.string() + " is not a version-6 file");
+  text.replace(at, 10, "version: " + std::to_string(version));
+  const fs::path old_file =
+      fs::temp_directory_path() / ("emotune_" + file.stem().string() + "_version" + std::to_string(version) + ".yml");
+  std::ofstream(old_file) << text;
+  MotionModel old = load_motion_model(old_file.string());
+  fs::remove(old_file);
+  return old;
+}
+}  // namespace
 
 TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
   const fs::path dir = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion";
@@ -49,13 +66,7 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
   const fs::path file = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_walk.yml";
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
-  std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
-  ASSERT_NE(text.find("version: 6"), std::string::npos);
-  text.replace(text.find("version: 6"), 10, "version: 4");
-  const fs::path old_file = fs::temp_directory_path() / "emotune_energy_walk_version4.yml";
-  std::ofstream(old_file) << text;
-  const MotionModel old = load_motion_model(old_file.string());
-  fs::remove(old_file);
+  const MotionModel old = load_as_version(file, 4);
   EXPECT_FALSE(old.feet_above_floor);
   const Motion sinking = old.synthesize(0.0), standing = model.synthesize(0.0);
   const auto legs = find_legs(model.skeleton);
@@ -71,13 +82,7 @@ TEST(ShippedModels, TheWaveWavesWithItsDetail) {
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
   ASSERT_FALSE(model.detail.empty());
-  std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
-  ASSERT_NE(text.find("version: 6"), std::string::npos);
-  text.replace(text.find("version: 6"), 10, "version: 5");
-  const fs::path old_file = fs::temp_directory_path() / "emotune_energy_wave_version5.yml";
-  std::ofstream(old_file) << text;
-  const MotionModel old = load_motion_model(old_file.string());
-  fs::remove(old_file);
+  const MotionModel old = load_as_version(file, 5);
   EXPECT_TRUE(old.detail.empty());
   Motion waving = model.synthesize(0.0), holding = old.synthesize(0.0);
   waving.positions *= waving.metres_per_unit;
