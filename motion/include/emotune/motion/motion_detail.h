@@ -9,7 +9,8 @@
 // in strength, each donor segment resampled to the synthesized segment's duration (a
 // faster tempo waves faster). Donors are not blended: out-of-phase residuals cancel. So a
 // slider crossing the midpoint between two donors' strengths switches the detail: the
-// cycles jump to another take's.
+// cycles jump to another take's (donors of one class have about the same strength, so in
+// practice that happens midway between two classes' strengths).
 #include <vector>
 
 #include "emotune/motion/motion.h"
