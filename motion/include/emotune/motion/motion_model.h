@@ -115,9 +115,10 @@ struct MotionModel {
   // synthesize without the range check, for takes the ranker scores beyond it.
   Motion synthesize_unchecked(double strength) const;
   // Decoding shared by synthesize and the class-mean baseline: Eq. 2's keyframe timing,
-  // uniformly rescaled to `tempo` (tempo_target's units) when it is positive (measured
-  // without detail), `donor`'s detail added at detail.gain (none when null), bones
-  // restored, then slowed where a joint would outrun max_joint_speed, feet then kept above
+  // uniformly rescaled to `tempo` (tempo_target's units) when it is positive, then
+  // slowed where a joint would outrun max_joint_speed; then `donor`'s detail added at
+  // detail.gain (none when null; add_detail), bones restored, its amplitude cut per
+  // segment where it would outrun max_joint_speed (the timing stays); feet then kept above
   // the floor when feet_above_floor. With `pose_vector` (a registered
   // motion vector, for registered_poses) the root-relative poses are that vector's,
   // decoded to the same duration with the detail, and the root's (x, z) path is
