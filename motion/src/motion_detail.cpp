@@ -63,16 +63,22 @@ void add_detail(Matrix& positions, const Vector& key_times, double frame_rate, c
 
 void restore_bone_lengths(Matrix& positions, const Skeleton& skeleton, const Vector& lengths,
                           const std::vector<bool>& rigid) {
-  const Matrix given = positions;
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
+  // In place, parents first (joints[j].parent < j): every joint first becomes its bone,
+  // children before parents, then a position again below its restored parent.
+  for (int j = skeleton.joint_count() - 1; j >= 0; --j) {
     const int p = skeleton.joints[j].parent;
     if (p < 0) continue;
+    auto bone = positions.middleCols<3>(3 * j);
+    bone -= positions.middleCols<3>(3 * p);
     // Where a rigid bone has no direction (or the joint is not rigid) it moves with its parent.
-    const Matrix d = given.middleCols<3>(3 * j) - given.middleCols<3>(3 * p);
+    if (!rigid[j]) continue;
+    const Matrix d = bone;  // a plain matrix: Eigen rounds a strided block's norms otherwise
     const Eigen::ArrayXd n = d.rowwise().norm().array();
-    const Eigen::ArrayXd scale =
-        rigid[j] ? Eigen::ArrayXd((n > 1e-12).select(lengths[j] / n, 1.0)) : Eigen::ArrayXd::Ones(n.size());
-    positions.middleCols<3>(3 * j) = positions.middleCols<3>(3 * p) + (d.array().colwise() * scale).matrix();
+    bone = (d.array().colwise() * (n > 1e-12).select(lengths[j] / n, 1.0)).matrix();
+  }
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const int p = skeleton.joints[j].parent;
+    if (p >= 0) positions.middleCols<3>(3 * j) += positions.middleCols<3>(3 * p);
   }
 }
 

@@ -55,8 +55,8 @@ Eigen::Vector3d rotated(const Eigen::Vector3d& reference, const Eigen::Vector3d&
   const double angle = rotation.norm();
   if (angle < 1e-12) return reference;
   const Eigen::Vector3d axis = rotation / angle;
-  return reference * std::cos(angle) + axis.cross(reference) * std::sin(angle) +
-         axis * axis.dot(reference) * (1 - std::cos(angle));
+  const double cosine = std::cos(angle), sine = std::sin(angle);
+  return reference * cosine + axis.cross(reference) * sine + axis * axis.dot(reference) * (1 - cosine);
 }
 
 // A motion's mean joint or wrist speed (m/s, positions in metres) or duration (s).
@@ -100,16 +100,18 @@ Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const
     for (Eigen::Index k = 0; k < q; ++k)
       rotations.poses.block<1, 3>(k, 3 * j) = rotation_from(reference[j], directions[k]).transpose();
   }
-  const Matrix splined = frames_from_keyframes(rotations, frame_rate);
+  // In place: a joint's splined rotation is read just before its position replaces it,
+  // and its parent (earlier in the skeleton) is already a position.
+  Matrix positions = frames_from_keyframes(rotations, frame_rate);
   std::vector<bool> above_root(J, false);
   for (int a = skeleton.joints[root].parent; a >= 0; a = skeleton.joints[a].parent) above_root[a] = true;
-  Matrix positions = splined;
-  for (Eigen::Index f = 0; f < positions.rows(); ++f)
-    for (int j = 0; j < J; ++j) {
+  // Joint by joint down its columns (the matrix is column-major).
+  for (int j = 0; j < J; ++j)
+    for (Eigen::Index f = 0; f < positions.rows(); ++f) {
       if (above_root[j]) {
-        positions.block<1, 3>(f, 3 * j) = splined.block<1, 3>(0, 3 * j);
+        positions.block<1, 3>(f, 3 * j) = positions.block<1, 3>(0, 3 * j);
       } else if (rigid[j]) {
-        const Eigen::Vector3d d = rotated(reference[j], splined.block<1, 3>(f, 3 * j).transpose());
+        const Eigen::Vector3d d = rotated(reference[j], positions.block<1, 3>(f, 3 * j).transpose());
         positions.block<1, 3>(f, 3 * j) =
             positions.block<1, 3>(f, 3 * skeleton.joints[j].parent) + lengths[j] * d.transpose();
       }
@@ -269,9 +271,11 @@ Vector segment_speed_excess(const Matrix& positions, const Vector& key_times, do
   return excess;
 }
 
-// MotionModel::decode of one motion vector on `basis`, timed to `target`.
+// MotionModel::decode of one motion vector on `basis`, timed to `target`; `whole_body`
+// false where only the root's path and the timing are used (the feet are not kept above
+// the floor then: that moves no root).
 Motion decode_vector(const MotionModel& model, const Vector& vector, const emotune::Pca* basis, TempoTarget tempo_target,
-                     double tempo_value, const DetailDonor* donor) {
+                     double tempo_value, const DetailDonor* donor, bool whole_body) {
   // The model's settings under the names the member function used before it had two bases.
   const auto& [keyframes, skeleton, frame_rate, metres_per_unit, bone_lengths, rigid, root_joint, max_joint_speed] =
       std::tie(model.keyframes, model.skeleton, model.frame_rate, model.metres_per_unit, model.bone_lengths, model.rigid,
@@ -332,14 +336,15 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
                                 ? segment_speed_excess(detailed, keys.times, frame_rate, max_joint_speed)
                                 : Vector::Ones(keyframes);
       if (excess.maxCoeff() <= 1.0) {
-        positions = detailed;
+        positions.swap(detailed);
         break;
       }
       amplitude = amplitude.cwiseQuotient(excess);
     }
   }
-  if (model.feet_above_floor) keep_feet_above_floor(positions, find_legs(skeleton), model.floor_height);
-  m.positions = positions / metres_per_unit;
+  if (model.feet_above_floor && whole_body) keep_feet_above_floor(positions, find_legs(skeleton), model.floor_height);
+  positions /= metres_per_unit;
+  m.positions = std::move(positions);
   return m;
 }
 }  // namespace
@@ -347,10 +352,11 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
 Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector,
                            const DetailDonor* donor) const {
   Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value,
-                                pose_vector ? nullptr : donor);
+                                pose_vector ? nullptr : donor, !pose_vector);
   if (!pose_vector) return travel;
   Motion posed =
-      decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration(), donor);
+      decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration(), donor,
+                    true);
   // The travel's root path, linearly resampled to the posed frames (the same duration but
   // where the speed limit slowed a posed segment), under the posed root-relative poses.
   const Eigen::Index n = posed.positions.rows(), from = travel.positions.rows();
@@ -363,7 +369,7 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vecto
         (1 - (u - a)) * travel.positions(a, 3 * root_joint + 2) + (u - a) * travel.positions(b, 3 * root_joint + 2);
     for (int j = 0; j < skeleton.joint_count(); ++j) positions(f, 3 * j) += x, positions(f, 3 * j + 2) += z;
   }
-  posed.positions = positions;
+  posed.positions = std::move(positions);
   return posed;
 }
 

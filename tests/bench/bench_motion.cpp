@@ -3,6 +3,7 @@
 // benchmarks run only where ../shared/data/mocap (or $EMOTUNE_DATA/mocap) exists.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <numeric>
@@ -33,10 +34,11 @@ BENCHMARK(BM_ReadBvh)->Unit(benchmark::kMicrosecond);
 void BM_SynthesizeShipped(benchmark::State& state, std::string action, std::string emotion) {
   const MotionLibrary library = MotionLibrary::load(std::string(EMOTUNE_SOURCE_DIR) + "/resources/motion");
   const MotionModel& model = library.model(action, emotion);
-  double s = 0.0;
+  // Every strength a user may ask for, -0.5 .. 1.5 in steps of 0.1.
+  int step = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(model.synthesize(s));
-    s = s > 1.0 ? 0.0 : s + 0.1;
+    benchmark::DoNotOptimize(model.synthesize(std::min(kMinStrength + 0.1 * step, kMaxStrength)));
+    step = (step + 1) % 21;
   }
 }
 
