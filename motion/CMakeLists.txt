@@ -15,6 +15,7 @@ add_library(emotune_motion
   src/keyframes.cpp
   src/keyframe_registration.cpp
   src/floor_contact.cpp
+  src/foot_plants.cpp
   src/motion_detail.cpp
   src/motion_features.cpp
   src/emotion_scale.cpp

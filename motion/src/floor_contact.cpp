@@ -37,34 +37,41 @@ double lowest_foot_height(const Matrix& positions, const std::vector<Leg>& legs)
   return lowest;
 }
 
+Eigen::Vector3d reach_ankle(Matrix& positions, Eigen::Index f, const Leg& leg, const Eigen::Vector3d& ankle_target,
+                            const Eigen::Vector3d& foot) {
+  const Eigen::Vector3d hip = at(positions, f, leg.hip), knee = at(positions, f, leg.knee);
+  const Eigen::Vector3d ankle = at(positions, f, leg.ankle), toe = at(positions, f, leg.toe);
+  const double thigh = (knee - hip).norm(), shin = (ankle - knee).norm();
+  Eigen::Vector3d target = ankle_target;
+  double reach = (target - hip).norm();
+  if (!(reach > 1e-9)) return ankle;
+  const double longest = (thigh + shin) * (1 - 1e-9), shortest = std::abs(thigh - shin) * (1 + 1e-9);
+  if (reach > longest || reach < shortest) {  // keep the part of the move the leg can make
+    target = hip + (target - hip) * (std::clamp(reach, shortest, longest) / reach);
+    reach = (target - hip).norm();
+  }
+  const Eigen::Vector3d axis = (target - hip) / reach;
+  Eigen::Vector3d bend = (knee - hip) - (knee - hip).dot(axis) * axis;
+  if (bend.norm() < 1e-6 * thigh) bend = (toe - ankle) - (toe - ankle).dot(axis) * axis;  // a straight leg bends forward
+  if (bend.norm() < 1e-12) bend = axis.unitOrthogonal();
+  bend.normalize();
+  // The knee on the circle where a thigh from the hip meets a shin from the ankle.
+  const double along = (thigh * thigh - shin * shin + reach * reach) / (2 * reach);
+  const double out = std::sqrt(std::max(thigh * thigh - along * along, 0.0));
+  put(positions, f, leg.knee, hip + along * axis + out * bend);
+  put(positions, f, leg.toe, target + foot);
+  put(positions, f, leg.ankle, target);
+  return target;
+}
+
 void keep_feet_above_floor(Matrix& positions, const std::vector<Leg>& legs, double floor) {
   if (!std::isfinite(floor)) return;
   for (const Leg& leg : legs)
     for (Eigen::Index f = 0; f < positions.rows(); ++f) {
       const double depth = floor - std::min(positions(f, 3 * leg.ankle + 1), positions(f, 3 * leg.toe + 1));
       if (!(depth > 0)) continue;
-      const Eigen::Vector3d hip = at(positions, f, leg.hip), knee = at(positions, f, leg.knee);
-      const Eigen::Vector3d ankle = at(positions, f, leg.ankle), toe = at(positions, f, leg.toe);
-      const double thigh = (knee - hip).norm(), shin = (ankle - knee).norm();
-      Eigen::Vector3d target = ankle + Eigen::Vector3d(0, depth, 0);
-      double reach = (target - hip).norm();
-      if (!(reach > 1e-9)) continue;
-      const double longest = (thigh + shin) * (1 - 1e-9), shortest = std::abs(thigh - shin) * (1 + 1e-9);
-      if (reach > longest || reach < shortest) {  // keep the raise the leg can make
-        target = hip + (target - hip) * (std::clamp(reach, shortest, longest) / reach);
-        reach = (target - hip).norm();
-      }
-      const Eigen::Vector3d axis = (target - hip) / reach;
-      Eigen::Vector3d bend = (knee - hip) - (knee - hip).dot(axis) * axis;
-      if (bend.norm() < 1e-6 * thigh) bend = (toe - ankle) - (toe - ankle).dot(axis) * axis;  // a straight leg bends forward
-      if (bend.norm() < 1e-12) bend = axis.unitOrthogonal();
-      bend.normalize();
-      // The knee on the circle where a thigh from the hip meets a shin from the ankle.
-      const double along = (thigh * thigh - shin * shin + reach * reach) / (2 * reach);
-      const double out = std::sqrt(std::max(thigh * thigh - along * along, 0.0));
-      put(positions, f, leg.knee, hip + along * axis + out * bend);
-      put(positions, f, leg.toe, toe + (target - ankle));
-      put(positions, f, leg.ankle, target);
+      const Eigen::Vector3d ankle = at(positions, f, leg.ankle);
+      reach_ankle(positions, f, leg, ankle + Eigen::Vector3d(0, depth, 0), at(positions, f, leg.toe) - ankle);
     }
 }
 

@@ -17,6 +17,7 @@
 #include "emotune/core/parallel.h"
 #include "emotune/motion/dynamic_time_warping.h"
 #include "emotune/motion/floor_contact.h"
+#include "emotune/motion/foot_plants.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -348,7 +349,10 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vecto
                            const DetailDonor* donor) const {
   Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value,
                                 pose_vector ? nullptr : donor);
-  if (!pose_vector) return travel;
+  if (!pose_vector) {
+    if (feet_above_floor) plant_walking_feet(travel, root_joint, floor_height, max_joint_speed);
+    return travel;
+  }
   Motion posed =
       decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration(), donor);
   // The travel's root path, linearly resampled to the posed frames (the same duration but
@@ -364,6 +368,7 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vecto
     for (int j = 0; j < skeleton.joint_count(); ++j) positions(f, 3 * j) += x, positions(f, 3 * j + 2) += z;
   }
   posed.positions = positions;
+  if (feet_above_floor) plant_walking_feet(posed, root_joint, floor_height, max_joint_speed);
   return posed;
 }
 

@@ -22,11 +22,17 @@ std::vector<Leg> find_legs(const Skeleton& skeleton);
 // (frames x 3J, Y up); +infinity without legs or frames.
 double lowest_foot_height(const Matrix& positions, const std::vector<Leg>& legs);
 
+// Moves frame f's ankle of `leg` to `ankle_target`, or along the way there as far as the
+// leg reaches, and its toe to the moved ankle + `foot`; the knee re-solved by two-bone
+// inverse kinematics: the hip stays, thigh and shin keep their lengths in that frame, the
+// knee bends in the plane it bent in, or towards the toe when the leg was straight.
+// Returns where the ankle went. `foot` should keep the ankle-toe bone's length.
+Eigen::Vector3d reach_ankle(Matrix& positions, Eigen::Index f, const Leg& leg, const Eigen::Vector3d& ankle_target,
+                            const Eigen::Vector3d& foot);
+
 // In every frame where a leg's ankle or toe is below `floor`, the foot (ankle and toe)
-// is raised by that depth and the knee re-solved by two-bone inverse kinematics: the
-// hip stays, thigh and shin keep their lengths in that frame, the knee bends in the
-// plane it bent in, or towards the toe when the leg was straight. An ankle the raised
-// leg cannot reach is raised only as far as it reaches. Nothing changes for a floor of
+// is raised by that depth (reach_ankle: the knee re-solved, an ankle the raised leg
+// cannot reach raised only as far as it reaches). Nothing changes for a floor of
 // -infinity or frames already above it.
 void keep_feet_above_floor(Matrix& positions, const std::vector<Leg>& legs, double floor);
 
