@@ -157,20 +157,21 @@ void plant_walking_feet(Motion& motion, int root_joint, double floor, double max
       fastest = std::max(fastest, (p.block<1, 3>(f + 1, 3 * j) - p.block<1, 3>(f, 3 * j)).norm() * motion.frame_rate);
     return fastest;
   };
+  // A leg's speed limit: the training maximum, or its own unplanted peak where that is higher.
+  std::vector<double> limits(legs.size(), max_joint_speed);
+  for (std::size_t i = 0; i < legs.size() && max_joint_speed > 0; ++i)
+    for (Eigen::Index f = 0; f + 1 < original.rows(); ++f) limits[i] = std::max(limits[i], leg_speed(original, legs[i], f));
   Matrix planted;
   for (int pass = 0;; ++pass) {
     planted = original;
     plant_feet(planted, legs, stances, floor);
-    // Where a planted leg outruns the training speed (or its own unplanted peak, when that
-    // is higher), the stances next to the frame give up two frames each and leave its
-    // swing more time; a stance that gets too short is dropped.
+    // Where a planted leg outruns its limit, the stances next to the frame give up two
+    // frames each and leave its swing more time; a stance that gets too short is dropped.
     bool fast = false;
     for (std::size_t i = 0; i < legs.size(); ++i) {
       std::vector<Stance>& own = stances[i];
-      double limit = max_joint_speed;
-      for (Eigen::Index f = 0; f + 1 < original.rows(); ++f) limit = std::max(limit, leg_speed(original, legs[i], f));
       for (Eigen::Index f = 0; f + 1 < planted.rows() && max_joint_speed > 0; ++f) {
-        if (leg_speed(planted, legs[i], f) <= limit) continue;
+        if (leg_speed(planted, legs[i], f) <= limits[i]) continue;
         fast = true;
         std::size_t k = 0;
         while (k < own.size() && own[k].last < f) ++k;

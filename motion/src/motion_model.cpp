@@ -346,11 +346,11 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
 }  // namespace
 
 Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector,
-                           const DetailDonor* donor) const {
+                           const DetailDonor* donor, bool plant_feet) const {
   Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value,
                                 pose_vector ? nullptr : donor);
   if (!pose_vector) {
-    if (feet_above_floor) plant_walking_feet(travel, root_joint, floor_height, max_joint_speed);
+    if (feet_above_floor && plant_feet) plant_walking_feet(travel, root_joint, floor_height, max_joint_speed);
     return travel;
   }
   Motion posed =
@@ -368,7 +368,7 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vecto
     for (int j = 0; j < skeleton.joint_count(); ++j) positions(f, 3 * j) += x, positions(f, 3 * j + 2) += z;
   }
   posed.positions = positions;
-  if (feet_above_floor) plant_walking_feet(posed, root_joint, floor_height, max_joint_speed);
+  if (feet_above_floor && plant_feet) plant_walking_feet(posed, root_joint, floor_height, max_joint_speed);
   return posed;
 }
 
@@ -594,7 +594,7 @@ int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vec
   Matrix decoded_timing[kTargets];
   for (auto& t : decoded_timing) t.resize(n, 1);
   for (Eigen::Index k = 0; k < n; ++k) {
-    Motion decoded = model.decode(own_vectors.row(k).transpose());
+    Motion decoded = model.decode(own_vectors.row(k).transpose(), 0.0, nullptr, nullptr, /*plant_feet=*/false);
     decoded.positions *= model.metres_per_unit;
     for (TempoTarget target : kTempoTargets) decoded_timing[static_cast<int>(target)](k, 0) = log_timing(decoded, target);
   }

@@ -29,7 +29,8 @@ inline constexpr double kMaxPlantingTravelSpeed = 2.2;
 // the root's heading (its travel over a second). Between an extremum of d where a leg is
 // in front and the next one where it is behind, that leg pushes the body forward: its
 // stance, widened on both sides so that it covers `stance_share` of the stride (the
-// double support). Extrema count when d turns back by a fifth of its range. Empty lists
+// double support). Extrema count when d turns back by a fifth of its range; two closer
+// than a third of the median gap between extrema are a wobble and dropped. Empty lists
 // unless there are exactly two legs and the root's straight-line travel is a walk's
 // (kMinPlantingTravelSpeed .. kMaxPlantingTravelSpeed).
 std::vector<std::vector<Stance>> find_stances(const Matrix& positions, const std::vector<Leg>& legs, int root_joint,

@@ -81,7 +81,8 @@ struct MotionModel {
   double max_joint_speed = 0.0;    // m/s, largest joint speed over the training takes
   // Synthesis keeps every leg's ankle and toe at or above floor_height (metres, the lowest
   // ankle or toe of the training takes; floor_contact.h): blended steps otherwise put the
-  // feet through the takes' floor. False in files before version 5 and without legs.
+  // feet through the takes' floor; a walk's feet are then planted on it (foot_plants.h).
+  // False in files before version 5 and without legs.
   bool feet_above_floor = false;
   double floor_height = 0.0;
   double min_training_strength = 0.0, max_training_strength = 1.0;
@@ -123,8 +124,11 @@ struct MotionModel {
   // motion vector, for registered_poses) the root-relative poses are that vector's,
   // decoded to the same duration with the detail, and the root's (x, z) path is
   // motion_vector's, resampled to their frames; without it, motion_vector's own poses.
+  // Last, with `plant_feet` and feet_above_floor, a walk's feet are planted
+  // (plant_walking_feet); the tempo is fitted on decodes without it (the timing is the
+  // keyframes'; the feet are placed after).
   Motion decode(const Vector& motion_vector, double tempo = 0.0, const Vector* pose_vector = nullptr,
-                const DetailDonor* donor = nullptr) const;
+                const DetailDonor* donor = nullptr, bool plant_feet = true) const;
 };
 
 // "per take", "registered" or "registered poses" (travel per take): the keyframes a model learned from.
