@@ -17,6 +17,7 @@
 #include "emotune/core/parallel.h"
 #include "emotune/motion/dynamic_time_warping.h"
 #include "emotune/motion/floor_contact.h"
+#include "emotune/motion/foot_plants.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_evaluation.h"
@@ -350,10 +351,13 @@ Motion decode_vector(const MotionModel& model, const Vector& vector, const emotu
 }  // namespace
 
 Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vector* pose_vector,
-                           const DetailDonor* donor) const {
+                           const DetailDonor* donor, bool plant_feet) const {
   Motion travel = decode_vector(*this, vector, use_pca ? &pca : nullptr, tempo_target, tempo_value,
                                 pose_vector ? nullptr : donor, !pose_vector);
-  if (!pose_vector) return travel;
+  if (!pose_vector) {
+    if (feet_above_floor && plant_feet) plant_walking_feet(travel, root_joint, floor_height, max_joint_speed);
+    return travel;
+  }
   Motion posed =
       decode_vector(*this, *pose_vector, use_pca ? &pose_pca : nullptr, TempoTarget::Duration, travel.duration(), donor,
                     true);
@@ -370,6 +374,7 @@ Motion MotionModel::decode(const Vector& vector, double tempo_value, const Vecto
     for (int j = 0; j < skeleton.joint_count(); ++j) positions(f, 3 * j) += x, positions(f, 3 * j + 2) += z;
   }
   posed.positions = std::move(positions);
+  if (feet_above_floor && plant_feet) plant_walking_feet(posed, root_joint, floor_height, max_joint_speed);
   return posed;
 }
 
@@ -595,7 +600,7 @@ int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vec
   Matrix decoded_timing[kTargets];
   for (auto& t : decoded_timing) t.resize(n, 1);
   for (Eigen::Index k = 0; k < n; ++k) {
-    Motion decoded = model.decode(own_vectors.row(k).transpose());
+    Motion decoded = model.decode(own_vectors.row(k).transpose(), 0.0, nullptr, nullptr, /*plant_feet=*/false);
     decoded.positions *= model.metres_per_unit;
     for (TempoTarget target : kTempoTargets) decoded_timing[static_cast<int>(target)](k, 0) = log_timing(decoded, target);
   }
