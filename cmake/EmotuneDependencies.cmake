@@ -14,30 +14,26 @@ emotune_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)
 find_package(OpenCV 4 QUIET COMPONENTS core)
 emotune_require(OpenCV_FOUND "OpenCV 4 (core)" libopencv-dev)
 
-if(NOT EMOTUNE_CORE_ONLY)
-  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect optflow ximgproc shape calib3d)
-  emotune_require(OpenCV_FOUND "OpenCV 4 with contrib modules optflow, ximgproc" "libopencv-dev libopencv-contrib-dev")
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect optflow ximgproc shape calib3d)
+emotune_require(OpenCV_FOUND "OpenCV 4 with contrib modules optflow, ximgproc" "libopencv-dev libopencv-contrib-dev")
 
-  find_package(dlib QUIET)
-  emotune_require(dlib_FOUND "dlib 19" libdlib-dev)
+find_package(dlib QUIET)
+emotune_require(dlib_FOUND "dlib 19" libdlib-dev)
 
-  find_package(nlohmann_json 3 QUIET)
-  emotune_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+find_package(nlohmann_json 3 QUIET)
+emotune_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
 
-  find_package(CLI11 QUIET)
-  emotune_require(CLI11_FOUND "CLI11" libcli11-dev)
+find_package(CLI11 QUIET)
+emotune_require(CLI11_FOUND "CLI11" libcli11-dev)
 
-  find_package(PkgConfig QUIET)
-  emotune_require(PkgConfig_FOUND "pkg-config" pkg-config)
-  pkg_check_modules(EXIV2 QUIET IMPORTED_TARGET exiv2)
-  emotune_require(EXIV2_FOUND "exiv2" libexiv2-dev)
+find_package(PkgConfig QUIET)
+emotune_require(PkgConfig_FOUND "pkg-config" pkg-config)
+pkg_check_modules(EXIV2 QUIET IMPORTED_TARGET exiv2)
+emotune_require(EXIV2_FOUND "exiv2" libexiv2-dev)
 
-
-
-  if(EMOTUNE_BUILD_GUI)
-    find_package(Qt6 6.2 QUIET COMPONENTS Widgets OpenGLWidgets Concurrent Test)
-    emotune_require(Qt6_FOUND "Qt 6 Widgets, OpenGLWidgets and Test" "qt6-base-dev libqt6opengl6-dev libgl-dev")
-  endif()
+if(EMOTUNE_BUILD_GUI)
+  find_package(Qt6 6.2 QUIET COMPONENTS Widgets OpenGLWidgets Concurrent Test)
+  emotune_require(Qt6_FOUND "Qt 6 Widgets, OpenGLWidgets and Test" "qt6-base-dev libqt6opengl6-dev libgl-dev")
 endif()
 
 if(EMOTUNE_BUILD_TESTS)

@@ -5,6 +5,7 @@ add_library(emotune_core
   src/strength_regressor.cpp
   src/metrics.cpp
   src/model_io.cpp
+  src/model_text_check.cpp
   src/parallel.cpp
 )
 target_include_directories(emotune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,6 +13,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "model_text_check.h"
+
 namespace emotune {
 namespace {
 
@@ -52,9 +54,27 @@ int storage_format(const std::string& path) {
   return cv::FileStorage::FORMAT_YAML;
 }
 
+void check_model_size(const std::string& file, std::uintmax_t bytes) {
+  if (bytes == 0) throw ModelFormatError(file, "", "empty file");
+  if (bytes > static_cast<std::uintmax_t>(kMaxModelFileBytes))
+    throw ModelFormatError(file, "", std::to_string(bytes) + " bytes, more than a model file may have (" +
+                                         std::to_string(kMaxModelFileBytes) + ")");
+}
+
 std::string temporary_name(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+}
+
+}  // namespace
+
+namespace {
+
+// A sequence's length as an int, checked as 64-bit rather than wrapped.
+int checked_count(const ModelReader& r, std::size_t count) {
+  if (count > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    r.fail("", std::to_string(count) + " elements, more than a model field may have");
+  return static_cast<int>(count);
 }
 
 }  // namespace
@@ -82,7 +102,7 @@ ModelReader ModelReader::child(const std::string& key) const {
 
 int ModelReader::size() const {
   if (!node_.isSeq()) fail("", "expected a sequence");
-  return static_cast<int>(node_.size());
+  return checked_count(*this, node_.size());
 }
 
 ModelReader ModelReader::element(int index) const {
@@ -115,7 +135,7 @@ std::string ModelReader::text(const std::string& key) const {
 Vector ModelReader::vector(const std::string& key, int expected_size) const {
   const ModelReader value = child(key);
   if (!value.node_.isSeq()) value.fail("", "expected a sequence of numbers");
-  const int count = static_cast<int>(value.node_.size());
+  const int count = checked_count(value, value.node_.size());
   if (expected_size >= 0 && count != expected_size)
     value.fail("", "expected " + std::to_string(expected_size) + " values, found " + std::to_string(count));
   Vector out(count);
@@ -292,20 +312,32 @@ int load_model_file(const std::string& path, const std::string& format, int max_
   std::error_code error;
   if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
   if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
-  if (std::filesystem::file_size(path, error) == 0) throw ModelFormatError(path, "", "empty file");
-  if (!std::ifstream(path, std::ios::binary))
-    throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (error) throw ModelFormatError(path, "", "cannot read its size (" + error.message() + ")");
+  check_model_size(path, size);  // before reading it into memory
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(in.gcount()));  // a file shrinking meanwhile reads as cut short
+  if (in.bad()) throw ModelFormatError(path, "", "read error");
+  return parse_model_text(text, path, format, max_version, body);
+}
 
+int parse_model_text(const std::string& text, const std::string& name, const std::string& format, int max_version,
+                     const std::function<void(const ModelReader& root, int version)>& body) {
+  check_model_size(name, text.size());
+  detail::check_model_text(text, name);
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ | storage_format(path));
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | storage_format(name));
   } catch (const cv::Exception& e) {
     // OpenCV's parsers put "<file>(<line>): <problem>" into func and a short tag into err.
     const std::string detail = e.func.find("): ") != std::string::npos ? e.func : e.err;
-    throw ModelFormatError(path, "", "not a readable model file (" + detail + ")");
+    throw ModelFormatError(name, "", "not a readable model file (" + detail + ")");
   }
-  if (!fs.isOpened()) throw ModelFormatError(path, "", "not a readable model file");
-  const ModelReader root(fs.root(), path, "");
+  if (!fs.isOpened()) throw ModelFormatError(name, "", "not a readable model file");
+  const ModelReader root(fs.root(), name, "");
   if (!root.node().isMap()) root.fail("", "not a map of fields");
   const std::string found_format = root.text("format");
   if (found_format != format) root.fail("format", "expected '" + format + "', found '" + found_format + "'");

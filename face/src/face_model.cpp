@@ -92,38 +92,55 @@ void save_face_model(const std::string& path, const FaceModel& model) {
   });
 }
 
+namespace {
+
+FaceModel read_face_model(const ModelReader& root, int version) {
+  FaceModel model;
+  model.attribute = root.text("attribute");
+  model.clusters = read_pose_clusters(root.child("clusters"), kPoseFeatureDimension);
+  const int components = version >= 2 ? root.integer("appearance_components") : 0;
+  if (components < 0) root.fail("appearance_components", "must not be negative");
+  if (components > 0) {
+    if (root.text("appearance_layout") != mouth_appearance_layout())
+      root.fail("appearance_layout", "made for another mouth descriptor; this build uses '" +
+                                         std::string(mouth_appearance_layout()) + "'");
+    model.appearance = read_pca(root.child("appearance"));
+    if (model.appearance.input_dimension() != kMouthDescriptorDimension ||
+        model.appearance.output_dimension() != components)
+      root.fail("appearance", "expected " + std::to_string(kMouthDescriptorDimension) + " inputs and " +
+                                  std::to_string(components) + " components");
+  }
+  const ModelReader models = root.child("models");
+  if (models.size() != model.clusters.size())
+    root.fail("models", "expected " + std::to_string(model.clusters.size()) + " cluster models, found " +
+                            std::to_string(models.size()));
+  for (int k = 0; k < models.size(); ++k) {
+    const ModelReader e = models.element(k);
+    FaceClusterModel m;
+    m.training_faces = e.integer("training_faces");
+    if (m.training_faces < 0) e.fail("training_faces", "must not be negative");
+    m.ranker = read_ranker(e.child("ranker"), kFaceFeatureDimension + components);
+    m.regressor = read_regressor(e.child("regressor"), kFaceFeatureDimension);
+    if (!(m.ranker.score_std > 0)) e.fail("ranker.score_std", "must be positive");
+    model.models.push_back(std::move(m));
+  }
+  if (version >= 3 && root.integer("has_texture")) model.texture = read_mouth_texture(root.child("texture"));
+  return model;
+}
+
+}  // namespace
+
 FaceModel load_face_model(const std::string& path) {
   FaceModel model;
-  load_model_file(path, kFaceModelFormat, kFaceModelVersion, [&](const ModelReader& root, int version) {
-    model.attribute = root.text("attribute");
-    model.clusters = read_pose_clusters(root.child("clusters"), kPoseFeatureDimension);
-    const int components = version >= 2 ? root.integer("appearance_components") : 0;
-    if (components < 0) root.fail("appearance_components", "must not be negative");
-    if (components > 0) {
-      if (root.text("appearance_layout") != mouth_appearance_layout())
-        root.fail("appearance_layout", "made for another mouth descriptor; this build uses '" +
-                                           std::string(mouth_appearance_layout()) + "'");
-      model.appearance = read_pca(root.child("appearance"));
-      if (model.appearance.input_dimension() != kMouthDescriptorDimension ||
-          model.appearance.output_dimension() != components)
-        root.fail("appearance", "expected " + std::to_string(kMouthDescriptorDimension) + " inputs and " +
-                                    std::to_string(components) + " components");
-    }
-    const ModelReader models = root.child("models");
-    if (models.size() != model.clusters.size())
-      root.fail("models", "expected " + std::to_string(model.clusters.size()) + " cluster models, found " +
-                              std::to_string(models.size()));
-    for (int k = 0; k < models.size(); ++k) {
-      const ModelReader e = models.element(k);
-      FaceClusterModel m;
-      m.training_faces = e.integer("training_faces");
-      m.ranker = read_ranker(e.child("ranker"), kFaceFeatureDimension + components);
-      m.regressor = read_regressor(e.child("regressor"), kFaceFeatureDimension);
-      if (!(m.ranker.score_std > 0)) e.fail("ranker.score_std", "must be positive");
-      model.models.push_back(std::move(m));
-    }
-    if (version >= 3 && root.integer("has_texture")) model.texture = read_mouth_texture(root.child("texture"));
-  });
+  load_model_file(path, kFaceModelFormat, kFaceModelVersion,
+                  [&](const ModelReader& root, int version) { model = read_face_model(root, version); });
+  return model;
+}
+
+FaceModel parse_face_model(const std::string& text, const std::string& name) {
+  FaceModel model;
+  parse_model_text(text, name, kFaceModelFormat, kFaceModelVersion,
+                   [&](const ModelReader& root, int version) { model = read_face_model(root, version); });
   return model;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/shape/shape_transformer.hpp>
@@ -255,6 +256,10 @@ void write_mouth_texture(cv::FileStorage& fs, const std::string& key, const Mout
 MouthTexture read_mouth_texture(const ModelReader& r) {
   const Matrix shape = r.matrix("mean_shape", kTexturePointCount, 2);
   const Matrix change = r.matrix("change", kMouthPatchHeight, kMouthPatchWidth);
+  // Kept as floats: a double beyond their range would turn infinite.
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  if ((shape.array().abs() > kFloatMax).any()) r.fail("mean_shape", "values beyond float range");
+  if ((change.array().abs() > kFloatMax).any()) r.fail("change", "values beyond float range");
   MouthTexture t;
   for (int k = 0; k < kTexturePointCount; ++k)
     t.mean_shape.emplace_back(static_cast<float>(shape(k, 0)), static_cast<float>(shape(k, 1)));

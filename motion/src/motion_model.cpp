@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -28,6 +29,7 @@ namespace emotune::motion {
 namespace {
 
 constexpr const char* kModelFormat = "emotune-motion-model";
+constexpr int kModelVersion = 6;
 // Passes of slowing down segments that exceed the training speed (MotionModel::decode);
 // a few suffice, the cap only bounds the time.
 constexpr int kMaxSpeedPasses = 20;
@@ -925,7 +927,7 @@ MotionDetail read_detail(const emotune::ModelReader& r) {
 }  // namespace
 
 void save_motion_model(const std::string& path, const MotionModel& m) {
-  emotune::save_model_file(path, kModelFormat, 6, [&](cv::FileStorage& fs) {
+  emotune::save_model_file(path, kModelFormat, kModelVersion, [&](cv::FileStorage& fs) {
     fs << "action" << m.action << "emotion" << m.emotion << "ranker_scope" << m.ranker_scope
        << "keyframes" << m.keyframes << "root_joint" << m.root_joint << "use_pca" << (m.use_pca ? 1 : 0)
        << "ranker_input" << ranker_input_name(m.ranker_input);
@@ -964,103 +966,123 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
   });
 }
 
+namespace {
+
+MotionModel read_motion_model(const emotune::ModelReader& r, int version) {
+  MotionModel m;
+  m.action = r.text("action");
+  m.emotion = r.text("emotion");
+  if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
+  m.ranker_scope = r.text("ranker_scope");
+  m.keyframes = r.integer("keyframes");
+  if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
+  m.root_joint = r.integer("root_joint");
+  m.use_pca = r.integer("use_pca") != 0;
+  const std::string input = r.text("ranker_input");
+  if (!parse_ranker_input(input, &m.ranker_input)) r.fail("ranker_input", "unknown ranker input '" + input + "'");
+  if (m.use_pca) m.pca = emotune::read_pca(r.child("pca"));
+  m.ranker = emotune::read_ranker(r.child("ranker"));
+  m.neutral_score = r.real("neutral_score");
+  m.strongest_score = r.real("strongest_score");
+  if (!(m.strongest_score > m.neutral_score)) r.fail("strongest_score", "must exceed neutral_score");
+  m.min_training_strength = r.real("min_training_strength");
+  m.max_training_strength = r.real("max_training_strength");
+  if (m.max_training_strength < m.min_training_strength) r.fail("max_training_strength", "below min_training_strength");
+  m.regressor = emotune::read_regressor(r.child("regressor"));
+  if (version >= 2) {  // version 1 had no tempo: its motions keep Eq. 2's timing
+    const std::string target = r.text("tempo_target");
+    if (!parse_tempo_target(target, &m.tempo_target)) r.fail("tempo_target", "unknown tempo target '" + target + "'");
+    m.tempo = emotune::read_regressor(r.child("tempo"));
+    if (m.tempo.output_dimension() != 1) r.fail("tempo", "must map a strength to one value");
+  }
+  if (version >= 3) {  // earlier files: the tempo extrapolates, keyframes per take
+    m.tempo_held = r.integer("tempo_held") != 0;
+    m.keyframes_registered = r.integer("keyframes_registered") != 0;
+  }
+  if (version >= 4) m.registered_poses = r.integer("registered_poses") != 0;
+  if (m.registered_poses) {
+    if (m.use_pca) m.pose_pca = emotune::read_pca(r.child("pose_pca"));
+    m.pose_regressor = emotune::read_regressor(r.child("pose_regressor"));
+  }
+  m.frame_rate = r.real("frame_rate");
+  if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
+  m.metres_per_unit = r.real("metres_per_unit");
+  if (!(m.metres_per_unit > 0)) r.fail("metres_per_unit", "must be positive");
+  m.max_joint_speed = r.real("max_joint_speed");
+  if (version >= 5) {  // earlier files: feet as decoded
+    m.feet_above_floor = r.integer("feet_above_floor") != 0;
+    m.floor_height = r.real("floor_height");
+  }
+  if (version >= 6) m.detail = read_detail(r);  // earlier files: no detail
+  const emotune::ModelReader joints = r.child("joints");
+  for (int j = 0; j < joints.size(); ++j) {
+    const emotune::ModelReader e = joints.element(j);
+    Joint joint;
+    joint.name = e.text("name");
+    joint.parent = e.integer("parent");
+    if (joint.parent >= j || (j > 0 && joint.parent < 0) || (j == 0 && joint.parent != -1))
+      e.fail("parent", "must name an earlier joint (the root: -1)");
+    joint.offset = e.vector("offset", 3);
+    std::istringstream names(e.text("channels"));
+    for (std::string name; names >> name;) {
+      Channel c;
+      if (!parse_channel(name, &c)) e.fail("channels", "unknown channel '" + name + "'");
+      joint.channels.push_back(c);
+    }
+    const Vector ends = e.vector("end_sites");
+    if (ends.size() % 3 != 0) e.fail("end_sites", "needs 3 values per end site");
+    for (Eigen::Index k = 0; k + 2 < ends.size(); k += 3) joint.end_sites.push_back(ends.segment<3>(k));
+    m.skeleton.joints.push_back(std::move(joint));
+  }
+  const int J = m.skeleton.joint_count();
+  if (J == 0) r.fail("joints", "no joints");
+  m.bone_lengths = r.vector("bone_lengths", J);
+  if (m.root_joint < 0 || m.root_joint >= J) r.fail("root_joint", "not a joint index");
+  const Vector rigid = r.vector("rigid", J);
+  for (int j = 0; j < J; ++j) m.rigid.push_back(rigid[j] != 0.0);
+  // Sizes as 64-bit: a keyframe count from the file times a width must not wrap.
+  const std::int64_t width = m.use_pca ? m.pca.output_dimension() : std::int64_t{6} * J;
+  const std::int64_t motion_vector_size = m.keyframes * width;
+  const std::int64_t vector_size = m.ranker_input == RankerInput::Statistics ? 0 : motion_vector_size;
+  const std::int64_t statistics_size = m.ranker_input == RankerInput::MotionVector ? 0 : std::int64_t{7} * J;
+  if (m.ranker.dimension() != vector_size + statistics_size)
+    r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match the " +
+                         ranker_input_name(m.ranker_input) + " of " + std::to_string(J) + " joints (" +
+                         std::to_string(vector_size + statistics_size) + ")");
+  if (m.regressor.output_dimension() != motion_vector_size)
+    r.fail("regressor", "output dimension does not match the motion vector");
+  if (m.use_pca && m.pca.input_dimension() != 6 * J)
+    r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+  if (m.registered_poses && m.use_pca && m.pose_pca.input_dimension() != 6 * J)
+    r.fail("pose_pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
+  for (int d = 0; d < static_cast<int>(m.detail.donors.size()); ++d) {
+    const DetailDonor& donor = m.detail.donors[d];
+    const std::string field = "detail_donors[" + std::to_string(d) + "]";
+    if (donor.key_times.size() != m.keyframes) r.fail(field, "needs one key time per keyframe");
+    if (donor.residual.cols() != 3 * J) r.fail(field, "residual needs 3 x " + std::to_string(J) + " columns");
+    if (donor.key_times[m.keyframes - 1] * m.frame_rate > donor.residual.rows() - 1 + 1e-6)
+      r.fail(field, "key times run past the residual's frames");
+  }
+  if (m.registered_poses &&
+      m.pose_regressor.output_dimension() !=
+          m.keyframes * (m.use_pca ? m.pose_pca.output_dimension() : std::int64_t{6} * J))
+    r.fail("pose_regressor", "output dimension does not match the registered motion vector");
+  return m;
+}
+
+}  // namespace
+
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
-  emotune::load_model_file(path, kModelFormat, 6, [&](const emotune::ModelReader& r, int version) {
-    m.action = r.text("action");
-    m.emotion = r.text("emotion");
-    if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
-    m.ranker_scope = r.text("ranker_scope");
-    m.keyframes = r.integer("keyframes");
-    if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
-    m.root_joint = r.integer("root_joint");
-    m.use_pca = r.integer("use_pca") != 0;
-    const std::string input = r.text("ranker_input");
-    if (!parse_ranker_input(input, &m.ranker_input)) r.fail("ranker_input", "unknown ranker input '" + input + "'");
-    if (m.use_pca) m.pca = emotune::read_pca(r.child("pca"));
-    m.ranker = emotune::read_ranker(r.child("ranker"));
-    m.neutral_score = r.real("neutral_score");
-    m.strongest_score = r.real("strongest_score");
-    if (!(m.strongest_score > m.neutral_score)) r.fail("strongest_score", "must exceed neutral_score");
-    m.min_training_strength = r.real("min_training_strength");
-    m.max_training_strength = r.real("max_training_strength");
-    m.regressor = emotune::read_regressor(r.child("regressor"));
-    if (version >= 2) {  // version 1 had no tempo: its motions keep Eq. 2's timing
-      const std::string target = r.text("tempo_target");
-      if (!parse_tempo_target(target, &m.tempo_target)) r.fail("tempo_target", "unknown tempo target '" + target + "'");
-      m.tempo = emotune::read_regressor(r.child("tempo"));
-      if (m.tempo.output_dimension() != 1) r.fail("tempo", "must map a strength to one value");
-    }
-    if (version >= 3) {  // earlier files: the tempo extrapolates, keyframes per take
-      m.tempo_held = r.integer("tempo_held") != 0;
-      m.keyframes_registered = r.integer("keyframes_registered") != 0;
-    }
-    if (version >= 4) m.registered_poses = r.integer("registered_poses") != 0;
-    if (m.registered_poses) {
-      if (m.use_pca) m.pose_pca = emotune::read_pca(r.child("pose_pca"));
-      m.pose_regressor = emotune::read_regressor(r.child("pose_regressor"));
-    }
-    m.frame_rate = r.real("frame_rate");
-    if (!(m.frame_rate > 0)) r.fail("frame_rate", "must be positive");
-    m.metres_per_unit = r.real("metres_per_unit");
-    if (!(m.metres_per_unit > 0)) r.fail("metres_per_unit", "must be positive");
-    m.max_joint_speed = r.real("max_joint_speed");
-    if (version >= 5) {  // earlier files: feet as decoded
-      m.feet_above_floor = r.integer("feet_above_floor") != 0;
-      m.floor_height = r.real("floor_height");
-    }
-    if (version >= 6) m.detail = read_detail(r);  // earlier files: no detail
-    const emotune::ModelReader joints = r.child("joints");
-    for (int j = 0; j < joints.size(); ++j) {
-      const emotune::ModelReader e = joints.element(j);
-      Joint joint;
-      joint.name = e.text("name");
-      joint.parent = e.integer("parent");
-      if (joint.parent >= j || (j > 0 && joint.parent < 0) || (j == 0 && joint.parent != -1))
-        e.fail("parent", "must name an earlier joint (the root: -1)");
-      joint.offset = e.vector("offset", 3);
-      std::istringstream names(e.text("channels"));
-      for (std::string name; names >> name;) {
-        Channel c;
-        if (!parse_channel(name, &c)) e.fail("channels", "unknown channel '" + name + "'");
-        joint.channels.push_back(c);
-      }
-      const Vector ends = e.vector("end_sites");
-      if (ends.size() % 3 != 0) e.fail("end_sites", "needs 3 values per end site");
-      for (Eigen::Index k = 0; k + 2 < ends.size(); k += 3) joint.end_sites.push_back(ends.segment<3>(k));
-      m.skeleton.joints.push_back(std::move(joint));
-    }
-    const int J = m.skeleton.joint_count();
-    if (J == 0) r.fail("joints", "no joints");
-    m.bone_lengths = r.vector("bone_lengths", J);
-    if (m.root_joint < 0 || m.root_joint >= J) r.fail("root_joint", "not a joint index");
-    const Vector rigid = r.vector("rigid", J);
-    for (int j = 0; j < J; ++j) m.rigid.push_back(rigid[j] != 0.0);
-    const int width = m.use_pca ? m.pca.output_dimension() : 6 * J;
-    const int vector_size = m.ranker_input == RankerInput::Statistics ? 0 : m.keyframes * width;
-    const int statistics_size = m.ranker_input == RankerInput::MotionVector ? 0 : 7 * J;
-    if (m.ranker.dimension() != vector_size + statistics_size)
-      r.fail("ranker", "dimension " + std::to_string(m.ranker.dimension()) + " does not match the " +
-                           ranker_input_name(m.ranker_input) + " of " + std::to_string(J) + " joints (" +
-                           std::to_string(vector_size + statistics_size) + ")");
-    if (m.regressor.output_dimension() != m.keyframes * width)
-      r.fail("regressor", "output dimension does not match the motion vector");
-    if (m.use_pca && m.pca.input_dimension() != 6 * J)
-      r.fail("pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
-    if (m.registered_poses && m.use_pca && m.pose_pca.input_dimension() != 6 * J)
-      r.fail("pose_pca", "input dimension does not match 6 x " + std::to_string(J) + " joints");
-    for (int d = 0; d < static_cast<int>(m.detail.donors.size()); ++d) {
-      const DetailDonor& donor = m.detail.donors[d];
-      const std::string field = "detail_donors[" + std::to_string(d) + "]";
-      if (donor.key_times.size() != m.keyframes) r.fail(field, "needs one key time per keyframe");
-      if (donor.residual.cols() != 3 * J) r.fail(field, "residual needs 3 x " + std::to_string(J) + " columns");
-      if (donor.key_times[m.keyframes - 1] * m.frame_rate > donor.residual.rows() - 1 + 1e-6)
-        r.fail(field, "key times run past the residual's frames");
-    }
-    if (m.registered_poses &&
-        m.pose_regressor.output_dimension() != m.keyframes * (m.use_pca ? m.pose_pca.output_dimension() : 6 * J))
-      r.fail("pose_regressor", "output dimension does not match the registered motion vector");
-  });
+  emotune::load_model_file(path, kModelFormat, kModelVersion,
+                           [&](const emotune::ModelReader& r, int version) { m = read_motion_model(r, version); });
+  return m;
+}
+
+MotionModel parse_motion_model(const std::string& text, const std::string& name) {
+  MotionModel m;
+  emotune::parse_model_text(text, name, kModelFormat, kModelVersion,
+                            [&](const emotune::ModelReader& r, int version) { m = read_motion_model(r, version); });
   return m;
 }
 

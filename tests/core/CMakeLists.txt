@@ -9,9 +9,7 @@ emotune_add_test(emotune_core_tests
     test_parallel.cpp
   LIBS emotune_core)
 
-# Cross-check against dlib (not part of the core-only sanitizer build).
-if(NOT EMOTUNE_CORE_ONLY)
-  emotune_add_test(emotune_core_dlib_tests
-    SOURCES test_rank_svm_dlib.cpp
-    LIBS emotune_core dlib::dlib)
-endif()
+# Cross-check against dlib.
+emotune_add_test(emotune_core_dlib_tests
+  SOURCES test_rank_svm_dlib.cpp
+  LIBS emotune_core dlib::dlib)

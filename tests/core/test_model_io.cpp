@@ -290,6 +290,78 @@ TEST_F(ModelIo, NonFiniteAndMistypedValuesAreRefused) {
                       "ranker.score_std", "positive");
 }
 
+TEST_F(ModelIo, IntegersBeyond32BitsAreRefusedNotWrapped) {
+  // OpenCV reads 4294967333 as 37 and 3000000000 as -1294967296: the count would look valid.
+  for (const char* bad : {"4294967333", "3000000000", "-2147483649", "0x100000025", "99999999999999999999999"}) {
+    for (const char* name : {"r.yml", "r.json"}) {
+      save_ranker(path(name), sample_ranker());
+      const std::string text = read(path(name));
+      std::string broken = text;
+      const auto at = broken.find("37", broken.find("dimension"));
+      ASSERT_NE(at, std::string::npos);
+      broken.replace(at, 2, bad);
+      write(path(name), broken);
+      expect_refused(load_ranker, path(name), "line ", std::string("integer ") + bad + " does not fit in 32 bits");
+      expect_refused(load_ranker, path(name), "line ", "dimension");  // the line shown names the field
+    }
+  }
+  // The largest ints and integers inside strings and comments are fine.
+  save_ranker(path("r.yml"), sample_ranker());
+  edit(path("r.yml"), "score_mean:", "extra: 2147483647\nminimum: -2147483648\nnote: \"3000000000\"  # 4000000000\nscore_mean:");
+  EXPECT_NO_THROW(load_ranker(path("r.yml")));
+}
+
+TEST_F(ModelIo, DeepNestingIsRefusedBeforeOpenCvRecursesIntoIt) {
+  // 100,000 levels overflow the stack of OpenCV's recursive parsers (a crash, not an error).
+  const std::string deep_flow = std::string(100000, '[') + std::string(100000, ']');
+  std::string deep_block;
+  for (int level = 0; level < 600; ++level) deep_block += std::string(static_cast<std::size_t>(level), ' ') + "a:\n";
+  const std::string deep_dashes = "\n  " + [] {
+    std::string dashes;
+    for (int level = 0; level < 100000; ++level) dashes += "- ";
+    return dashes;
+  }() + "1";
+  save_ranker(path("r.yml"), sample_ranker());
+  const std::string text = read(path("r.yml"));
+  for (const std::string& deep : {deep_flow, deep_dashes}) {
+    std::string broken = text;
+    broken.replace(broken.find("score_mean:"), 0, "extra: " + deep + "\n");
+    write(path("r.yml"), broken);
+    expect_refused(load_ranker, path("r.yml"), "line ", "nested deeper than 512 levels");
+  }
+  write(path("r.yml"), text + deep_block);
+  expect_refused(load_ranker, path("r.yml"), "line ", "nested deeper than 512 levels");
+  const std::string deep_xml = "<?xml version=\"1.0\"?>\n<opencv_storage>" + [] {
+    std::string tags;
+    for (int level = 0; level < 100000; ++level) tags += "<a>";
+    return tags;
+  }() + "</opencv_storage>\n";
+  write(path("r.xml"), deep_xml);
+  expect_refused(load_ranker, path("r.xml"), "line ", "nested deeper than 512 levels");
+}
+
+TEST_F(ModelIo, FilesLargerThanAModelMayBeAreRefusedBeforeReading) {
+  save_ranker(path("r.yml"), sample_ranker());
+  fs::resize_file(path("r.yml"), static_cast<std::uintmax_t>(kMaxModelFileBytes) + 1);  // sparse: nothing written
+  expect_refused(load_ranker, path("r.yml"), "", "more than a model file may have");
+}
+
+TEST_F(ModelIo, ParsesTextInMemoryAsFromAFile) {
+  for (const char* name : {"r.yml", "r.json"}) {
+    save_ranker(path(name), sample_ranker());
+    LinearRanker parsed;
+    parse_model_text(read(path(name)), name, "emotune.ranker", 1,
+                     [&](const ModelReader& root, int) { parsed = read_ranker(root.child("ranker")); });
+    EXPECT_EQ(parsed.weights, sample_ranker().weights);
+  }
+  try {
+    parse_model_text("", "memory.yml", "emotune.ranker", 1, [](const ModelReader&, int) {});
+    ADD_FAILURE() << "empty text accepted";
+  } catch (const ModelFormatError& e) {
+    EXPECT_EQ(std::string(e.what()), "memory.yml: empty file");
+  }
+}
+
 TEST_F(ModelIo, SavingIsAtomicAndRefusesNonFiniteModels) {
   const std::string file = path("r.yml");
   save_ranker(file, sample_ranker());

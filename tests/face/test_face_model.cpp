@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -514,6 +515,50 @@ TEST_F(AppearanceModelTest, TheTextureRoundTripsAndVersionTwoFilesLoadWithoutIt)
   EXPECT_TRUE(old.texture.empty());
   EXPECT_TRUE(old.uses_appearance());
   fs::remove_all(dir);
+}
+
+// The text of `model` saved as YAML.
+std::string model_text(const FaceModel& model) {
+  const fs::path file = fs::temp_directory_path() / ("emotune_face_text_" + std::to_string(::getpid()) + ".yml");
+  save_face_model(file.string(), model);
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  fs::remove(file);
+  return text;
+}
+
+// Expects parse_face_model to refuse `text` with an error naming `field` and `problem`.
+void expect_face_model_refused(const std::string& text, const std::string& field, const std::string& problem) {
+  try {
+    parse_face_model(text, "edited.yml");
+    ADD_FAILURE() << "accepted a face model with a bad " << field;
+  } catch (const ModelFormatError& e) {
+    EXPECT_EQ(e.file(), "edited.yml");
+    EXPECT_NE(e.field().find(field), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(AppearanceModelTest, ParsesFromMemoryAndRefusesTextureValuesBeyondFloatAndNegativeCounts) {
+  const std::string text = model_text(*model_);
+  const FaceModel parsed = parse_face_model(text, "memory.yml");
+  EXPECT_EQ(parsed.texture.mean_shape, model_->texture.mean_shape);
+  EXPECT_EQ(parsed.models.size(), model_->models.size());
+
+  // 1e300 is a finite double but an infinite float: the texture would add infinities.
+  for (const char* matrix : {"change:", "mean_shape:"}) {
+    std::string broken = text;
+    const auto data = broken.find('[', broken.find("data:", broken.find(matrix, broken.find("texture:"))));
+    ASSERT_NE(data, std::string::npos);
+    broken.replace(data + 1, broken.find(',', data) - data - 1, " 1e300");
+    expect_face_model_refused(broken, std::string("texture.") + std::string(matrix).substr(0, std::strlen(matrix) - 1),
+                              "beyond float range");
+  }
+  std::string negative = text;
+  const auto faces = negative.find("training_faces: ");
+  ASSERT_NE(faces, std::string::npos);
+  negative.insert(faces + 16, "-");
+  expect_face_model_refused(negative, "models[0].training_faces", "must not be negative");
 }
 
 TEST_F(AppearanceModelTest, SavesLoadsAndReadsVersionOneFilesAsGeometryOnly) {

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -101,6 +102,47 @@ TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
   EXPECT_THROW(MotionLibrary::load(dir.string()), emotune::ModelFormatError);
   EXPECT_THROW(MotionLibrary::load((dir / "none").string()), std::runtime_error);
   std::filesystem::remove_all(dir);
+}
+
+// Expects parse_motion_model to refuse `text` with an error naming `field` and `problem`.
+void expect_motion_model_refused(const std::string& text, const std::string& field, const std::string& problem) {
+  try {
+    parse_motion_model(text, "edited.yml");
+    ADD_FAILURE() << "accepted a motion model with a bad " << field;
+  } catch (const emotune::ModelFormatError& e) {
+    EXPECT_EQ(e.file(), "edited.yml");
+    EXPECT_NE(e.field().find(field), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionModel, ParsesFromMemoryAndRefusesCountsThatOverflowAndReversedRanges) {
+  const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
+  const MotionModel& original = result.models.at(0);
+  const auto file = std::filesystem::temp_directory_path() / ("emotune_motion_text_" + std::to_string(::getpid()) + ".yml");
+  save_motion_model(file.string(), original);
+  const std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
+  std::filesystem::remove(file);
+  const MotionModel parsed = parse_motion_model(text, "memory.yml");
+  const Motion a = original.synthesize(0.7), b = parsed.synthesize(0.7);
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  EXPECT_LT((a.positions - b.positions).cwiseAbs().maxCoeff(), 1e-6);
+
+  auto edited = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  // 10^9 keyframes times the width of a keyframe overflowed an int (undefined behaviour).
+  expect_motion_model_refused(edited("keyframes: " + std::to_string(original.keyframes), "keyframes: 1000000000"),
+                              "regressor", "does not match the motion vector");
+  // A reversed range would reach std::clamp(s, min, max) with min > max (undefined behaviour).
+  expect_motion_model_refused(edited("max_training_strength: ", "max_training_strength: -1.0e+9 #"),
+                              "max_training_strength", "below min_training_strength");
+  expect_motion_model_refused(edited("keyframes: " + std::to_string(original.keyframes), "keyframes: 3000000000"),
+                              "line ", "integer 3000000000 does not fit in 32 bits");
 }
 
 // The tempo: synthesis runs at the mean joint speed (or lasts the duration) the tempo line

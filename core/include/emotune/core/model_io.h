@@ -1,10 +1,11 @@
 #pragma once
 // One readable model format for every emotune model: cv::FileStorage (YAML, or JSON
-// for a .json name). Each file starts with `format: <name>` and `version: <int>` and
+// for a .json name, XML for .xml). Each file starts with `format: <name>` and `version: <int>` and
 // ends with `end_of_model: 1`, so a file cut short anywhere is refused. Doubles are
 // written with 17 significant digits: save/load round trips are exact (except that
 // -0.0 reads back as 0.0). Every reader checks every field and throws ModelFormatError
 // naming the file and the field; writers refuse non-finite values (InvalidArgument).
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -68,12 +69,23 @@ StrengthRegressor read_regressor(const ModelReader& r, int expected_output_dimen
 void save_model_file(const std::string& path, const std::string& format, int version,
                      const std::function<void(cv::FileStorage&)>& body);
 
-// Opens `path`, checks `format`, 1 <= version <= max_version and the end marker, and
-// calls body(root).
-// Returns the file's version. A missing, truncated or unparsable file, a wrong format or
-// version is a ModelFormatError.
+// The largest model file read (bytes), checked before it is read into memory: far above
+// any model Emotune writes (the largest shipped one is 1.5 MB).
+inline constexpr std::int64_t kMaxModelFileBytes = std::int64_t{256} << 20;
+
+// Reads `path` and parses it as parse_model_text does. Also a ModelFormatError: a
+// missing, empty or not regular file, or one larger than kMaxModelFileBytes.
 int load_model_file(const std::string& path, const std::string& format, int max_version,
                     const std::function<void(const ModelReader& root, int version)>& body);
+
+// Parses the text of a model file (YAML; JSON or XML when `name` ends in .json or .xml),
+// checks `format`, 1 <= version <= max_version and the end marker, and calls
+// body(root, version). `name` names the file in errors. Returns the file's version.
+// Throws ModelFormatError for an empty, truncated or unparsable text, a wrong format or
+// version, an integer beyond 32 bits anywhere (OpenCV would wrap it), nesting deeper than
+// 512 levels (OpenCV's parser would overflow the stack), and what body throws.
+int parse_model_text(const std::string& text, const std::string& name, const std::string& format, int max_version,
+                     const std::function<void(const ModelReader& root, int version)>& body);
 
 // Single-model convenience files: formats emotune.ranker, emotune.pca and
 // emotune.strength_regressor, version 1, the model under the key ranker / pca / regressor.

@@ -73,11 +73,15 @@ inline constexpr const char* kFaceModelFormat = "emotune-face-model";
 // version 3 the mouth texture (older files load without it).
 inline constexpr int kFaceModelVersion = 3;
 
-// YAML / JSON by extension (.yml, .yml.gz, .json), written atomically via core model_io.
+// YAML, or JSON for a .json name, written atomically via core model_io.
 void save_face_model(const std::string& path, const FaceModel& model);
 // Throws ModelFormatError naming the file and the bad field (also for an appearance part
-// made with another mouth_appearance_layout()).
+// made with another mouth_appearance_layout()). What loads is usable: every value finite,
+// the mouth texture's within float range.
 FaceModel load_face_model(const std::string& path);
+// The same from the text of a model file; `name` names it in errors, and its extension
+// picks the parser as for a file (core's parse_model_text).
+FaceModel parse_face_model(const std::string& text, const std::string& name);
 
 // The shipped happiness model, looked up beside the running executable:
 // <exe dir>/../../resources/face/happiness.yml (build tree), then

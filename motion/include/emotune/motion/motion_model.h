@@ -245,5 +245,8 @@ struct MotionModelTrainer {
 // version 1 the tempo too; all still load) via core's model_io.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
+// The same from the text of a model file; `name` names it in errors, and its extension
+// picks the parser as for a file (core's parse_model_text).
+MotionModel parse_motion_model(const std::string& text, const std::string& name);
 
 }  // namespace emotune::motion
