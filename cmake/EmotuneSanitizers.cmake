@@ -1,7 +1,7 @@
 # Sanitizer builds (scripts/test.sh) and the libFuzzer targets (tests/fuzz, scripts/fuzz.sh).
 #
 # EMOTUNE_SANITIZE: every target compiled and linked with "address,undefined" (any
-# undefined behaviour aborts) or "thread"; empty for none.
+# undefined behaviour aborts) or "thread"; empty (or OFF) for none.
 # EMOTUNE_FUZZ: also builds tests/fuzz (clang only). It implies address,undefined and adds
 # libFuzzer's coverage instrumentation (fuzzer-no-link) to every target, so one build both
 # fuzzes and runs the test suites under the sanitizers.
@@ -14,7 +14,7 @@ if(EMOTUNE_FUZZ)
     message(FATAL_ERROR "EMOTUNE_FUZZ needs clang (Debian packages clang, libclang-rt-14-dev, libfuzzer-14-dev): "
                         "configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  if(EMOTUNE_SANITIZE STREQUAL "")
+  if(NOT EMOTUNE_SANITIZE)
     set(EMOTUNE_SANITIZE "address,undefined")
   elseif(NOT EMOTUNE_SANITIZE STREQUAL "address,undefined")
     message(FATAL_ERROR "EMOTUNE_FUZZ builds with address,undefined, not '${EMOTUNE_SANITIZE}'")
@@ -28,6 +28,6 @@ if(EMOTUNE_SANITIZE STREQUAL "address,undefined")
 elseif(EMOTUNE_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
-elseif(NOT EMOTUNE_SANITIZE STREQUAL "")
+elseif(EMOTUNE_SANITIZE)  # empty or OFF: none
   message(FATAL_ERROR "EMOTUNE_SANITIZE must be empty, address,undefined or thread, not '${EMOTUNE_SANITIZE}'")
 endif()

@@ -38,11 +38,11 @@ for target in "${TARGETS[@]}"; do
   corpus="$WORK/corpus/$target"
   mkdir -p "$corpus"
   log="$WORK/$target.log"
-  # Seed files go in by a folder of links: libFuzzer reads folders, and only the first is written to.
-  seed_dir="$WORK/seeds/$target-links"
+  # The seeds are copied into one folder: libFuzzer reads folders, and writes to the first only.
+  seed_dir="$WORK/seeds/$target-all"
   rm -rf "$seed_dir" && mkdir -p "$seed_dir"
   while read -r s; do
-    if [[ -d "$s" ]]; then ln -sf "$s"/* "$seed_dir"/ 2>/dev/null || true; else ln -sf "$s" "$seed_dir"/; fi
+    if [[ -d "$s" ]]; then cp -f "$s"/* "$seed_dir"/ 2>/dev/null || true; else cp -f "$s" "$seed_dir"/; fi
   done < <(seeds "$target")
   status=0
   "$DIR/tests/fuzz/$target" -max_total_time="$SECONDS_EACH" -timeout=25 -rss_limit_mb=2560 \

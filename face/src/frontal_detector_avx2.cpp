@@ -69,8 +69,12 @@
 
 #include "frontal_detector_avx2.h"
 
+#if defined(__clang__)  // clang ignores GCC's target pragma; this is its equivalent
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 #define DLIB_HAVE_SSE2
 #define DLIB_HAVE_SSE3
 #define DLIB_HAVE_SSE41
@@ -115,4 +119,8 @@ std::vector<FrontalDetection> nearby(Detector& detector, const cv::Mat& grey, co
 }  // namespace emotune::avx2
 
 #undef dlib
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif

@@ -307,7 +307,8 @@ TEST_F(ModelIo, IntegersBeyond32BitsAreRefusedNotWrapped) {
   }
   // The largest ints and integers inside strings and comments are fine.
   save_ranker(path("r.yml"), sample_ranker());
-  edit(path("r.yml"), "score_mean:", "extra: 2147483647\nminimum: -2147483648\nnote: \"3000000000\"  # 4000000000\nscore_mean:");
+  edit(path("r.yml"), "end_of_model:",
+       "extra: 2147483647\nminimum: -2147483648\nnote: \"3000000000\"  # 4000000000\nend_of_model:");
   EXPECT_NO_THROW(load_ranker(path("r.yml")));
 }
 
@@ -325,7 +326,7 @@ TEST_F(ModelIo, DeepNestingIsRefusedBeforeOpenCvRecursesIntoIt) {
   const std::string text = read(path("r.yml"));
   for (const std::string& deep : {deep_flow, deep_dashes}) {
     std::string broken = text;
-    broken.replace(broken.find("score_mean:"), 0, "extra: " + deep + "\n");
+    broken.replace(broken.find("end_of_model:"), 0, "extra: " + deep + "\n");
     write(path("r.yml"), broken);
     expect_refused(load_ranker, path("r.yml"), "line ", "nested deeper than 512 levels");
   }
