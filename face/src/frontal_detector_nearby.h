@@ -5,7 +5,7 @@
 // own). Hence no #pragma once and no includes.
 //
 // Every step is dlib's own code on a crop, and the crops are chosen so that each scanned
-// score is the full scan's to the bit (checked by FrontalDetector.NearbyScoresAreTheFullScans):
+// score is the full scan's to the bit (checked by FrontalDetector.NearbyFindsTheFullScansFacesToTheBit):
 // - the pyramid levels are dlib's pyramid_down<6> of the whole image (cheap; a crop's
 //   bilinear steps would differ from the whole level's);
 // - fHOG is local (gradients, 8-pixel cells, 2x2-cell block norms), so a pixel crop that

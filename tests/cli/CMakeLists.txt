@@ -1,6 +1,6 @@
 # Tests for cli: see tests/CMakeLists.txt emotune_add_test().
 
-# `emotune edit` / `emotune batch` end to end (helper "face-edit"); runs the built binary.
+# `emotune edit` / `emotune batch` end to end; runs the built binary.
 emotune_add_test(emotune_cli_edit_tests
   SOURCES test_cmd_edit.cpp
   LIBS emotune_face nlohmann_json::nlohmann_json)
@@ -11,7 +11,7 @@ emotune_add_test(emotune_cli_motion_tests
   LIBS emotune_motion nlohmann_json::nlohmann_json)
 add_dependencies(emotune_cli_motion_tests emotune)
 
-# `emotune score` / `train-face` / `eval-face` end to end (helper "face-model"); runs the built binary.
+# `emotune score` / `train-face` / `eval-face` end to end; runs the built binary.
 emotune_add_test(emotune_cli_face_tests
   SOURCES test_cmd_face.cpp
   LIBS emotune_face nlohmann_json::nlohmann_json)

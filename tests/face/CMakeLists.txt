@@ -1,6 +1,6 @@
 # Tests for face: see tests/CMakeLists.txt emotune_add_test().
 
-# Face editing: photo I/O, the warp, FaceEditor, the batch engine (helper "face-edit").
+# Face editing: photo I/O, the warp, FaceEditor, the batch engine.
 emotune_add_test(emotune_face_edit_tests
   SOURCES
     test_photo_io.cpp
@@ -9,7 +9,7 @@ emotune_add_test(emotune_face_edit_tests
     test_batch_editor.cpp
   LIBS emotune_face opencv_shape)  # opencv_shape: the reference spline of test_flow_warp
 
-# Face model: landmarks, features, pose clusters, FaceModel, LFW data and training (helper "face-model").
+# Face model: landmarks, features, pose clusters, FaceModel, LFW data and training.
 emotune_add_test(emotune_face_model_tests
   SOURCES
     test_face_features.cpp

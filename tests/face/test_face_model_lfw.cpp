@@ -128,7 +128,7 @@ TEST_F(LfwSample, AppearanceScoresAreTheSameOnManyThreads) {
   EXPECT_EQ(mismatches, 0);
 }
 
-// Issue 3's goals on all of LFW, identity-disjoint halves: eval-face's first split at 90 %
+// The face model's goals on all of LFW, identity-disjoint halves: eval-face's first split at 90 %
 // of the training pairs (`emotune eval-face --repeats 1 --fractions 0.9`; docs/EVALUATION.md
 // has the 3-split means). Uses the default landmark cache (built on first use, ~2 min).
 TEST(LfwGoals, IdentityDisjointAccuracyReachesTheGoals) {

@@ -119,7 +119,7 @@ TEST(MotionDetail, NearestDonorAndBonesRestored) {
   EXPECT_NEAR((positions.row(0).tail(3) - Eigen::RowVector3d(1, 2, 4)).norm(), 0.0, 1e-12);
 }
 
-// Issue 5's wave in miniature: the shake is too fast for 13 keyframes, a blend of takes
+// A wave in miniature: the shake is too fast for 13 keyframes, a blend of takes
 // averages what is left of it away, and the detail gives it back; the cross-validation
 // keeps it, the bones and the speed limit hold, and the model file keeps it (version 6),
 // where a version-5 file has none.

@@ -66,7 +66,7 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
   }
 }
 
-// Issue 5: held-out synthesis on split 1 (the issue's figure) against the mean motion of
+// Held-out synthesis on split 1 against the mean motion of
 // the take's class (no detail): the model must beat it for every action (docs/EVALUATION.md:
 // 2.12 / 2.13, 22.51 / 22.54, 23.96 / 25.57, 3.78 / 4.03 cm). The wave wins by its detail
 // (the class mean with the same detail: 3.76), so that is checked too.
@@ -90,7 +90,7 @@ TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanForEveryAction) {
   }
 }
 
-// Issue 5: leave one action out on bandai1, the pooled ranker's scaling chosen on the nine
+// Leave one action out on bandai1, the pooled ranker's scaling chosen on the nine
 // training actions only: Happiness >= 95 % of the held-out action's pairs, Anger 100 %.
 TEST(MotionFullData, Bandai1LeaveOneActionOutOrdersHappinessAndAnger) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");

@@ -74,7 +74,7 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
   EXPECT_GE(lowest_foot_height(standing.positions * standing.metres_per_unit, legs), model.floor_height - 1e-9);
 }
 
-// The shipped wave keeps its detail (docs/EVALUATION.md, session 6): its hands move about
+// The shipped wave keeps its detail (docs/EVALUATION.md, Motion): its hands move about
 // twice as fast at strength 0 as without it (0.59 against 0.29 m/s; the normal takes
 // 0.78-0.85), and the same file read as version 5 has no detail.
 TEST(ShippedModels, TheWaveWavesWithItsDetail) {

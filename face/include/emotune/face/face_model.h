@@ -57,7 +57,7 @@ struct FaceModel {
   // and, for an appearance model, mouth_descriptor of the face (ignored otherwise).
   FaceScore score_measured(const Vector& pose, const Vector& geometry, const Vector& mouth) const;
 
-  // The paper's edit (DESIGN.md "Edit"): with s0 = r_k(x) and sigma = std_k (the
+  // The paper's edit (Chan et al. 2019, section 5): with s0 = r_k(x) and sigma = std_k (the
   // ranker's score_std), returns the detected landmarks plus (f(s0 + delta*sigma) - f(s0))
   // mapped back to image coordinates. delta = 0 returns `landmarks` unchanged; only inner
   // points move, the jaw stays. delta is in z-score units (strength changes by delta).

@@ -1,5 +1,5 @@
 #pragma once
-// The photo warp (DESIGN.md "Warp"): free functions on plain matrices.
+// The photo warp: free functions on plain matrices.
 //
 // From sparse matches (points that move, points held fixed) a backward dense flow is
 // interpolated on a coarse grid over a region, upsampled, and applied with cv::remap

@@ -48,7 +48,7 @@ class FrontalDetector {
   // scores (to the bit) and non-max suppression, on crops of the levels. It misses what
   // operator() finds elsewhere (other faces, boxes of levels further off), so a box it
   // returns can differ from operator()'s when a detection outside the scan wins there
-  // (docs/EVALUATION.md, session 5, counts how often). Same types as operator().
+  // (eval-edit counts how often). Same types as operator().
   std::vector<FrontalDetection> nearby(const cv::Mat& grey, const cv::Rect& box, const NearbyScan& scan = {});
   bool uses_avx2() const;
 

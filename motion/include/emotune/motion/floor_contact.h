@@ -2,7 +2,7 @@
 // Feet kept on or above the floor the takes stand on. A blend of takes whose steps are
 // out of phase averages each leg's swing towards a straight leg, which reaches lower
 // than any bent one: the synthesized walks' toes went 3-7 cm through the takes' floor in
-// 40-57 % of their frames (docs/EVALUATION.md, Motion, session 5).
+// 40-57 % of their frames before this pass.
 #include <vector>
 
 #include "emotune/motion/motion.h"

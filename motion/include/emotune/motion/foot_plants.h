@@ -2,7 +2,7 @@
 // Planted feet in synthesized walks: a footskate cleanup after Kovar, Schreiner & Gleicher
 // (2002). Thirteen keyframes hold no 14 steps per foot, and a blend of out-of-phase steps
 // averages the legs' swing away, so the synthesized feet glide with the hips (planted in
-// 2-8 % of the frames against 23-48 % in the takes: docs/EVALUATION.md, Motion, session 6).
+// 2-8 % of the frames without this pass, against 23-48 % in the takes).
 // The stance phases come from the motion itself, so every walking model gets them.
 #include <vector>
 
