@@ -1,5 +1,6 @@
 // edit, batch, eval-edit: changing how happy faces look, on the command line.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <memory>
 #include <random>
 #include <set>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -117,20 +119,20 @@ struct BatchOptions {
   int jobs = 1;
 };
 
+// The whole of `text` as a decimal int, or false.
+bool parse_int(std::string_view text, int& value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return error == std::errc() && end == text.data() + text.size() && !text.empty();
+}
+
 void parse_shard(const std::string& text, BatchSettings& settings) {
   const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    std::size_t used = 0;
-    settings.shard_index = std::stoi(text.substr(0, slash), &used);
-    if (used != slash) throw std::invalid_argument(text);
-    settings.shard_count = std::stoi(text.substr(slash + 1), &used);
-    if (used != text.size() - slash - 1) throw std::invalid_argument(text);
-    if (settings.shard_count < 1 || settings.shard_index < 0 || settings.shard_index >= settings.shard_count)
-      throw std::out_of_range(text);
-  } catch (const std::logic_error&) {
-    throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
-  }
+  const bool ok = slash != std::string::npos &&
+                  parse_int(std::string_view(text).substr(0, slash), settings.shard_index) &&
+                  parse_int(std::string_view(text).substr(slash + 1), settings.shard_count) &&
+                  settings.shard_count >= 1 && settings.shard_index >= 0 &&
+                  settings.shard_index < settings.shard_count;
+  if (!ok) throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
 }
 
 int run_batch_command(const BatchOptions& o) {

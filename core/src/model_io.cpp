@@ -30,10 +30,6 @@ std::string join(const std::string& path, const std::string& field) {
   return path + "." + field;
 }
 
-std::string message(const std::string& file, const std::string& field, const std::string& problem) {
-  return field.empty() ? file + ": " + problem : file + ": " + field + ": " + problem;
-}
-
 void require_finite(const double* data, Eigen::Index count, const std::string& key) {
   for (Eigen::Index i = 0; i < count; ++i)
     if (!std::isfinite(data[i])) throw InvalidArgument("model writer: " + key + " has non-finite values");
@@ -58,9 +54,6 @@ std::string temporary_name(const std::string& path) {
 }
 
 }  // namespace
-
-ModelFormatError::ModelFormatError(const std::string& file, const std::string& field, const std::string& problem)
-    : std::runtime_error(message(file, field, problem)), file_(file), field_(field) {}
 
 // ---- ModelReader --------------------------------------------------------------------
 

@@ -112,19 +112,19 @@ std::vector<fs::path> list_batch_inputs(const fs::path& input_dir, const fs::pat
 void check_batch(const fs::path& input_dir, const fs::path& output_dir, const BatchSettings& settings) {
   std::error_code ec;
   if (!fs::is_directory(input_dir, ec))
-    throw std::invalid_argument("input folder '" + input_dir.string() + "' does not exist or is not a folder");
+    throw InvalidArgument("input folder '" + input_dir.string() + "' does not exist or is not a folder");
   if (canonical_or_absolute(input_dir) == canonical_or_absolute(output_dir))
-    throw std::invalid_argument("output folder '" + output_dir.string() +
+    throw InvalidArgument("output folder '" + output_dir.string() +
                                 "' is the input folder: outputs would replace the inputs");
   // The nearest existing ancestor of the output folder must be a folder.
   fs::path existing = canonical_or_absolute(output_dir);
   while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path())
     existing = existing.parent_path();
   if (!fs::is_directory(existing, ec))
-    throw std::invalid_argument("output folder '" + output_dir.string() + "' cannot be created: '" +
+    throw InvalidArgument("output folder '" + output_dir.string() + "' cannot be created: '" +
                                 existing.string() + "' is not a folder");
   if (settings.shard_count < 1 || settings.shard_index < 0 || settings.shard_index >= settings.shard_count)
-    throw std::invalid_argument("shard " + std::to_string(settings.shard_index) + "/" +
+    throw InvalidArgument("shard " + std::to_string(settings.shard_index) + "/" +
                                 std::to_string(settings.shard_count) + ": need 0 <= I < N");
 }
 
@@ -133,7 +133,7 @@ BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, con
                       const ProgressCallback& progress, const std::atomic<bool>* cancel,
                       const BatchItemCallback& finished) {
   check_batch(input_dir, output_dir, settings);
-  if (!model) throw std::invalid_argument("run_batch: no face model");
+  if (!model) throw InvalidArgument("run_batch: no face model");
   BatchReport report;
   const std::vector<fs::path> inputs = list_batch_inputs(input_dir, output_dir, settings.recursive);
   for (std::size_t i = 0; i < inputs.size(); ++i) {

@@ -477,7 +477,7 @@ cv::Mat FaceEditor::render(double delta) const {
 namespace {
 std::vector<FaceWarp> face_warps(const std::vector<EditorFace>& faces, const std::vector<Landmarks>& moved,
                                  cv::Size image_size) {
-  if (moved.size() != faces.size()) throw std::invalid_argument("FaceEditor: one landmark set per face needed");
+  if (moved.size() != faces.size()) throw InvalidArgument("FaceEditor: one landmark set per face needed");
   std::vector<FaceWarp> warps;
   for (std::size_t i = 0; i < faces.size(); ++i)
     warps.push_back(landmark_warp(faces[i].detected.landmarks, moved[i], image_size));
@@ -487,7 +487,7 @@ std::vector<FaceWarp> face_warps(const std::vector<EditorFace>& faces, const std
 
 std::vector<Landmarks> FaceEditor::all_moved_landmarks(const std::vector<double>& deltas) const {
   if (deltas.size() != faces_.size())
-    throw std::invalid_argument("FaceEditor::render: " + std::to_string(deltas.size()) +
+    throw InvalidArgument("FaceEditor::render: " + std::to_string(deltas.size()) +
                                 " changes for " + std::to_string(faces_.size()) + " faces");
   std::vector<Landmarks> moved(faces_.size());
   for (std::size_t i = 0; i < faces_.size(); ++i)

@@ -231,7 +231,7 @@ cv::Rect face_warp_region(const std::vector<cv::Point2f>& points, cv::Size image
 cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
                              const FlowWarpSettings& settings, const cv::Mat& image) {
   if (warp.source.size() != warp.target.size())
-    throw std::invalid_argument("coarse_backward_flow: source and target differ in size");
+    throw InvalidArgument("coarse_backward_flow: source and target differ in size");
   const cv::Rect region = warp.region & cv::Rect(cv::Point(0, 0), image_size);
   if (region.width < 2 || region.height < 2) return {};
   const CoarseGrid grid = make_grid(region.size(), settings.grid_size);
@@ -242,7 +242,7 @@ cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
 
   cv::Mat flow;
   if (settings.interpolator == FlowInterpolator::kEdgeAware) {
-    if (image.empty()) throw std::invalid_argument("coarse_backward_flow: kEdgeAware needs the image");
+    if (image.empty()) throw InvalidArgument("coarse_backward_flow: kEdgeAware needs the image");
     flow = edge_aware_flow(controls, grid, image(region));
   } else {
     flow = thin_plate_flow(controls, grid, settings.spline_regularization);

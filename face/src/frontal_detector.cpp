@@ -85,7 +85,7 @@ void FrontalDetector::prepare() {
 }
 
 std::vector<FrontalDetection> FrontalDetector::operator()(const cv::Mat& grey) {
-  if (grey.type() != CV_8UC1) throw std::invalid_argument("FrontalDetector: expected an 8-bit grey image");
+  if (grey.type() != CV_8UC1) throw InvalidArgument("FrontalDetector: expected an 8-bit grey image");
   if (impl_->avx2) return avx2::detect(*impl_->avx2, grey);
   std::vector<dlib::rect_detection> found;
   (*impl_->portable)(dlib::cv_image<unsigned char>(grey), found);
@@ -93,8 +93,8 @@ std::vector<FrontalDetection> FrontalDetector::operator()(const cv::Mat& grey) {
 }
 
 std::vector<FrontalDetection> FrontalDetector::nearby(const cv::Mat& grey, const cv::Rect& box, const NearbyScan& scan) {
-  if (grey.type() != CV_8UC1) throw std::invalid_argument("FrontalDetector: expected an 8-bit grey image");
-  if (box.width <= 0 || box.height <= 0) throw std::invalid_argument("FrontalDetector::nearby: empty box");
+  if (grey.type() != CV_8UC1) throw InvalidArgument("FrontalDetector: expected an 8-bit grey image");
+  if (box.width <= 0 || box.height <= 0) throw InvalidArgument("FrontalDetector::nearby: empty box");
   if (impl_->avx2) return avx2::nearby(*impl_->avx2, grey, box, scan);
   return detect_nearby(*impl_->portable, decoded_banks(), grey, box, scan);
 }

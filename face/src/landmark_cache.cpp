@@ -199,7 +199,7 @@ LandmarkCache load_landmark_cache(const std::string& path) {
       LandmarkRecord& r = cache.records[static_cast<std::size_t>(i)];
       try {
         r.mouth_patch = decode_patch(text);
-      } catch (const std::exception&) {
+      } catch (const dlib::base64::decode_error&) {
         r.mouth_patch = cv::Mat();
       }
       if (!text.empty() && r.mouth_patch.empty())
@@ -235,8 +235,10 @@ LandmarkCache cached_landmarks_with(const std::string& root, const std::vector<s
   if (fs::exists(cache_path)) {
     try {
       previous = load_landmark_cache(cache_path);
-    } catch (const std::exception&) {
+    } catch (const FormatError&) {
       previous = {};  // a damaged cache is rebuilt
+    } catch (const cv::Exception&) {
+      previous = {};  // a record block OpenCV cannot parse: rebuilt too
     }
     if (previous.detector == key)
       for (std::size_t i = 0; i < previous.files.size(); ++i) known[previous.files[i]] = &previous.records[i];

@@ -23,14 +23,14 @@ cv::Rect fit_neighbourhood(const cv::Rect& box) {
 
 // dlib works on grey intensities here (the detector and predictor both use them).
 cv::Mat landmark_grey(const cv::Mat& image) {
-  if (image.empty()) throw std::invalid_argument("LandmarkDetector: empty image");
+  if (image.empty()) throw InvalidArgument("LandmarkDetector: empty image");
   cv::Mat grey;
   switch (image.type()) {
     case CV_8UC1: grey = image; break;
     case CV_8UC3: cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY); break;
     case CV_8UC4: cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY); break;
     default:
-      throw std::invalid_argument(
+      throw InvalidArgument(
           "LandmarkDetector: expected an 8-bit grey, BGR or BGRA image (convert 16-bit or float first)");
   }
   return grey.isContinuous() ? grey : grey.clone();

@@ -1,6 +1,7 @@
 #include "emotune/face/lfw_dataset.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +22,14 @@ std::vector<std::string> split(const std::string& line, char sep) {
     out.push_back(field);
   }
   return out;
+}
+
+// The whole of `text` as a number (a trailing CR already removed), or false.
+template <typename T>
+bool parse_whole(const std::string& text, T& value) {
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  return result.ec == std::errc() && result.ptr == end && !text.empty();
 }
 
 std::ifstream open_or_throw(const std::string& path) {
@@ -72,15 +81,11 @@ std::unordered_map<std::string, double> read_kumar_attribute(const std::string& 
     if (line.empty()) continue;
     const std::vector<std::string> f = split(line, '\t');
     if (f.size() <= c) throw std::runtime_error(tsv_path + ": line " + std::to_string(row) + " is too short");
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(f[c], &used);
-      if (used != f[c].size()) throw std::invalid_argument("trailing text");
-      values[lfw_relative_path(f[0], std::stoi(f[1]))] = v;
-    } catch (const std::exception&) {
-      throw std::runtime_error(tsv_path + ": line " + std::to_string(row) + ": bad number in '" + column +
-                               "' or imagenum");
-    }
+    double v = 0.0;
+    int imagenum = 0;
+    if (!parse_whole(f[c], v) || !parse_whole(f[1], imagenum))
+      throw FormatError(tsv_path, "line " + std::to_string(row), "bad number in '" + column + "' or imagenum");
+    values[lfw_relative_path(f[0], imagenum)] = v;
   }
   return values;
 }

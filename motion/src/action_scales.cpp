@@ -26,7 +26,7 @@ Matrix ActionScales::apply(const Matrix& rows, const std::vector<std::string>& a
   Matrix out(rows.rows(), rows.cols());
   for (Eigen::Index i = 0; i < rows.rows(); ++i) {
     const auto m = mean.find(actions.at(i));
-    if (m == mean.end()) throw std::invalid_argument("no ranker input scales for action '" + actions[i] + "'");
+    if (m == mean.end()) throw InvalidArgument("no ranker input scales for action '" + actions[i] + "'");
     out.row(i) = (rows.row(i) - m->second.transpose()).cwiseQuotient(scale.at(actions[i]).transpose());
   }
   return out;

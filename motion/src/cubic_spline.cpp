@@ -6,9 +6,9 @@ namespace emotune::motion {
 
 CubicSpline::CubicSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values) : t_(times), y_(values) {
   const Eigen::Index n = times.size();
-  if (n < 2 || values.rows() != n) throw std::invalid_argument("CubicSpline: needs >= 2 knots, one value row each");
+  if (n < 2 || values.rows() != n) throw InvalidArgument("CubicSpline: needs >= 2 knots, one value row each");
   for (Eigen::Index i = 1; i < n; ++i)
-    if (!(times[i] > times[i - 1])) throw std::invalid_argument("CubicSpline: knot times must increase strictly");
+    if (!(times[i] > times[i - 1])) throw InvalidArgument("CubicSpline: knot times must increase strictly");
   // Natural spline: second derivatives m with m_0 = m_{n-1} = 0, tridiagonal system
   // solved by the Thomas algorithm for all columns at once.
   m_ = Eigen::MatrixXd::Zero(n, values.cols());

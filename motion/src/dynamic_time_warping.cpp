@@ -16,7 +16,7 @@ struct Accumulated {
 
 Accumulated accumulate(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   if (a.rows() == 0 || b.rows() == 0 || a.cols() != b.cols() || a.cols() % 3 != 0)
-    throw std::invalid_argument("dynamic time warping: needs two non-empty frames x 3J motions on the same joints");
+    throw InvalidArgument("dynamic time warping: needs two non-empty frames x 3J motions on the same joints");
   const Eigen::Index n = a.rows(), m = b.rows(), J = a.cols() / 3;
   Eigen::MatrixXd cost(n, m);
   for (Eigen::Index i = 0; i < n; ++i) {

@@ -19,7 +19,7 @@ Matrix root_relative_poses(const Matrix& positions, int root) {
 }
 
 int medoid_by_dtw(const std::vector<Matrix>& poses, int jobs) {
-  if (poses.empty()) throw std::invalid_argument("medoid_by_dtw: no motions");
+  if (poses.empty()) throw InvalidArgument("medoid_by_dtw: no motions");
   const std::size_t n = poses.size();
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   for (std::size_t a = 0; a < n; ++a)
@@ -45,7 +45,7 @@ std::vector<int> registered_keyframes(const std::vector<int>& matched, const std
                                       int frames) {
   const int q = static_cast<int>(reference_keys.size());
   if (q < 2 || frames < q)
-    throw std::invalid_argument("registered_keyframes: " + std::to_string(q) + " keyframes need at least as many frames, not " +
+    throw InvalidArgument("registered_keyframes: " + std::to_string(q) + " keyframes need at least as many frames, not " +
                                 std::to_string(frames));
   std::vector<int> keys(q);
   for (int k = 0; k < q; ++k) keys[k] = matched.at(reference_keys[k]);
@@ -59,7 +59,7 @@ std::vector<int> registered_keyframes(const std::vector<int>& matched, const std
 std::vector<int> select_common_keyframes(const std::vector<const Matrix*>& positions,
                                          const std::vector<std::vector<int>>& matched, int q) {
   if (positions.empty() || positions.size() != matched.size() || q < 2)
-    throw std::invalid_argument("select_common_keyframes: needs takes, their matched frames and q >= 2");
+    throw InvalidArgument("select_common_keyframes: needs takes, their matched frames and q >= 2");
   const int reference_frames = static_cast<int>(matched[0].size());
   int wanted = std::min(q, reference_frames);
   for (const Matrix* p : positions) wanted = std::min(wanted, static_cast<int>(p->rows()));

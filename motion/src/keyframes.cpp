@@ -26,7 +26,7 @@ Eigen::MatrixXd reconstruct_from_keyframes(const Eigen::MatrixXd& positions, con
 
 std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q) {
   const int frames = static_cast<int>(positions.rows());
-  if (q < 2 || frames < 2) throw std::invalid_argument("select_keyframes: needs q >= 2 and at least 2 frames");
+  if (q < 2 || frames < 2) throw InvalidArgument("select_keyframes: needs q >= 2 and at least 2 frames");
   std::vector<int> keys = {0, frames - 1};
   const int wanted = std::min(q, frames);
   while (static_cast<int>(keys.size()) < wanted) {
@@ -41,7 +41,7 @@ std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q) {
 
 double mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   if (a.rows() != b.rows() || a.cols() != b.cols() || a.rows() == 0)
-    throw std::invalid_argument("mean_joint_error: needs two equal, non-empty frames x 3J matrices");
+    throw InvalidArgument("mean_joint_error: needs two equal, non-empty frames x 3J matrices");
   return frame_joint_errors(a, b).mean();
 }
 

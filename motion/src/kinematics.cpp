@@ -72,14 +72,14 @@ Eigen::MatrixXd forward_kinematics(const Skeleton& skeleton, const Eigen::Matrix
 
 Eigen::MatrixXd solve_channels(const Skeleton& skeleton, const Eigen::MatrixXd& positions) {
   const int J = skeleton.joint_count();
-  if (positions.cols() != 3 * J) throw std::invalid_argument("solve_channels: positions need 3 columns per joint");
+  if (positions.cols() != 3 * J) throw InvalidArgument("solve_channels: positions need 3 columns per joint");
   std::vector<std::vector<int>> children(J), axes(J);
   for (int j = 0; j < J; ++j) {
     if (skeleton.joints[j].parent >= 0) children[skeleton.joints[j].parent].push_back(j);
     axes[j] = rotation_axes(skeleton.joints[j]);
     const auto& a = axes[j];
     if (!a.empty() && (a.size() != 3 || a[0] == a[1] || a[1] == a[2] || a[0] == a[2]))
-      throw std::invalid_argument("solve_channels: joint '" + skeleton.joints[j].name +
+      throw InvalidArgument("solve_channels: joint '" + skeleton.joints[j].name +
                                   "' needs three distinct rotation axes (or none) to be written");
   }
   // A child enters its parent's rotation fit only when its observed bone length stays

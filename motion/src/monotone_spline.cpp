@@ -19,9 +19,9 @@ double end_slope(double h0, double h1, double d0, double d1) {
 
 MonotoneSpline::MonotoneSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values) : t_(times), y_(values) {
   const Eigen::Index n = times.size(), D = values.cols();
-  if (n < 2 || values.rows() != n) throw std::invalid_argument("MonotoneSpline: needs >= 2 knots, one value row each");
+  if (n < 2 || values.rows() != n) throw InvalidArgument("MonotoneSpline: needs >= 2 knots, one value row each");
   for (Eigen::Index i = 1; i < n; ++i)
-    if (!(times[i] > times[i - 1])) throw std::invalid_argument("MonotoneSpline: knot times must increase strictly");
+    if (!(times[i] > times[i - 1])) throw InvalidArgument("MonotoneSpline: knot times must increase strictly");
   Eigen::VectorXd h(n - 1);
   Eigen::MatrixXd secant(n - 1, D);
   for (Eigen::Index i = 0; i + 1 < n; ++i) {

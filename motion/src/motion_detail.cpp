@@ -39,7 +39,7 @@ void add_detail(Matrix& positions, const Vector& key_times, double frame_rate, c
                 const Vector* segment_gain) {
   const Eigen::Index q = key_times.size(), last = donor.residual.rows() - 1;
   if (q != donor.key_times.size() || q < 2 || (segment_gain && segment_gain->size() != q))
-    throw std::invalid_argument("add_detail: " + std::to_string(q) + " keyframes against the donor's " +
+    throw InvalidArgument("add_detail: " + std::to_string(q) + " keyframes against the donor's " +
                                 std::to_string(donor.key_times.size()));
   Eigen::Index k = 1;
   for (Eigen::Index f = 0; f < positions.rows(); ++f) {

@@ -9,6 +9,8 @@ std::string describe(const std::string& file, int line, const std::string& probl
 }  // namespace
 
 MotionFormatError::MotionFormatError(const std::string& file, int line, const std::string& problem)
-    : std::runtime_error(describe(file, line, problem)), file_(file), line_(line), problem_(problem) {}
+    : FormatError(file, line > 0 ? "line " + std::to_string(line) : std::string(), problem,
+                  describe(file, line, problem)),
+      line_(line) {}
 
 }  // namespace emotune::motion

@@ -295,7 +295,7 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
     MotionModel model;
     try {
       model = trainer.train(train_takes, train_features, scale, action, all, "per-action");
-    } catch (const std::invalid_argument&) {
+    } catch (const InvalidArgument&) {
       continue;  // the training half lacks a class
     }
     const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;

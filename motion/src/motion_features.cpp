@@ -51,7 +51,7 @@ Vector motion_vector(const Matrix& features, const emotune::Pca* pca) {
 }
 
 Matrix keyframe_features_from_vector(const Vector& vector, int q, const emotune::Pca* pca) {
-  if (q <= 0 || vector.size() % q != 0) throw std::invalid_argument("motion vector length is not a multiple of q");
+  if (q <= 0 || vector.size() % q != 0) throw InvalidArgument("motion vector length is not a multiple of q");
   const Eigen::Index width = vector.size() / q;
   Matrix rows(q, width);
   for (int k = 0; k < q; ++k) rows.row(k) = vector.segment(k * width, width).transpose();

@@ -72,7 +72,7 @@ const MotionModel& MotionLibrary::model(const std::string& action, const std::st
     if (infos_[k].action == action && infos_[k].emotion == emotion) return models_[k];
   std::string choices;
   for (const auto& i : infos_) choices += (choices.empty() ? "" : ", ") + i.action + "/" + i.emotion;
-  throw std::invalid_argument("no motion model for action '" + action + "' and emotion '" + emotion +
+  throw InvalidArgument("no motion model for action '" + action + "' and emotion '" + emotion +
                               "'; available: " + choices);
 }
 

@@ -222,7 +222,7 @@ Vector MotionModel::ranker_features(const Motion& normalized) const {
   if (ranker_input != RankerInput::Statistics) {
     const auto keys = select_keyframes(normalized.positions, keyframes);
     if (static_cast<int>(keys.size()) != keyframes)
-      throw std::invalid_argument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
+      throw InvalidArgument("motion too short: " + std::to_string(normalized.frame_count()) + " frames, needs " +
                                   std::to_string(keyframes));
     vector = motion_vector(keyframe_features(normalized.positions, keys, normalized.frame_rate, root_joint),
                            use_pca ? &pca : nullptr);
@@ -414,7 +414,7 @@ Motion MotionModel::synthesize_unchecked(double s) const {
 namespace {
 void require_keyframes(const Take& t, int keyframes) {
   if (t.motion.frame_count() < keyframes)
-    throw std::invalid_argument(t.path + ": " + std::to_string(t.motion.frame_count()) + " frames, fewer than " +
+    throw InvalidArgument(t.path + ": " + std::to_string(t.motion.frame_count()) + " frames, fewer than " +
                                 std::to_string(keyframes) + " keyframes");
 }
 }  // namespace
@@ -730,7 +730,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   int neutral_count = 0, strongest_count = 0;
   for (int i : own) neutral_count += all_levels[i] == neutral, strongest_count += all_levels[i] == strongest;
   if (neutral_count == 0 || strongest_count == 0)
-    throw std::invalid_argument("action '" + action + "' has no '" + scale.neutral + "' or no '" + scale.strongest() +
+    throw InvalidArgument("action '" + action + "' has no '" + scale.neutral + "' or no '" + scale.strongest() +
                                 "' take: cannot train the " + scale.name + " model");
 
   MotionModel model;
@@ -754,7 +754,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   ActionScales scales;
   model.ranker = train_ranker(resolved.scaled_ranking_vectors(takes, features, ranked, pca, &scales), ranked_levels);
   if (model.ranker.weights.size() == 0)
-    throw std::invalid_argument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
+    throw InvalidArgument("action '" + action + "': no ordered pair to train the " + scale.name + " ranker");
   // Scores on this action's own scale; its mean shift is a constant, which the strength
   // units (neutral and strongest class means) cancel.
   if (resolved.ranker_scaling == RankerScaling::PerActionZScore)
@@ -775,7 +775,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   model.neutral_score = neutral_sum / neutral_count;
   model.strongest_score = strongest_sum / strongest_count;
   if (!(model.strongest_score > model.neutral_score))
-    throw std::invalid_argument("action '" + action + "': the " + scale.name + " ranker scores '" + scale.strongest() +
+    throw InvalidArgument("action '" + action + "': the " + scale.name + " ranker scores '" + scale.strongest() +
                                 "' takes no higher than '" + scale.neutral + "' ones");
   const Vector strengths =
       (own_scores.array() - model.neutral_score) / (model.strongest_score - model.neutral_score);

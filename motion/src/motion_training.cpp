@@ -60,7 +60,7 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
         result.models.push_back(resolved.train(takes, features, scale, action, ranker_takes, choice.scope, &times));
         result.times.push_back(times);
         choice.actions.push_back(action);
-      } catch (const std::invalid_argument& e) {
+      } catch (const InvalidArgument& e) {
         result.skipped.push_back(scale.name + "/" + action + ": " + e.what());
       }
     }

@@ -296,7 +296,7 @@ TEST_F(ModelIo, SavingIsAtomicAndRefusesNonFiniteModels) {
   const std::string before = read(file);
   LinearRanker bad = sample_ranker();
   bad.weights[5] = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(save_ranker(file, bad), InvalidArgument);
+  EXPECT_THROW(save_ranker(file, bad), emotune::InvalidArgument);
   EXPECT_EQ(read(file), before) << "a failed save leaves the old file alone";
   EXPECT_THROW(save_ranker(path("missing_dir/r.yml"), sample_ranker()), std::runtime_error);
   int entries = 0;

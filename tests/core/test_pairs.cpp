@@ -104,9 +104,9 @@ TEST(Pairs, CapLimitsEachKind) {
 TEST(Pairs, BadFractionIsRefused) {
   PairSampling bad;
   bad.fraction = 0.0;
-  EXPECT_THROW(pairs_from_classes({0, 1}, bad), InvalidArgument);
+  EXPECT_THROW(pairs_from_classes({0, 1}, bad), emotune::InvalidArgument);
   bad.fraction = 1.5;
-  EXPECT_THROW(pairs_from_scores({0.0, 1.0}, 0.5, 0.1, bad), InvalidArgument);
+  EXPECT_THROW(pairs_from_scores({0.0, 1.0}, 0.5, 0.1, bad), emotune::InvalidArgument);
 }
 
 TEST(Pairs, FromScoresUsesBothThresholds) {
@@ -116,8 +116,8 @@ TEST(Pairs, FromScoresUsesBothThresholds) {
   // 1-3 0.95 ordered; 2-3 0.5 ordered; anything with the NaN is left out.
   EXPECT_EQ(as_set(pairs.ordered), (std::set<std::pair<int, int>>{{2, 0}, {3, 0}, {3, 1}, {3, 2}}));
   EXPECT_EQ(as_set(pairs.similar), (std::set<std::pair<int, int>>{{0, 1}}));
-  EXPECT_THROW(pairs_from_scores(scores, 0.1, 0.1), InvalidArgument);
-  EXPECT_THROW(pairs_from_scores(scores, 0.0, -1.0), InvalidArgument);
+  EXPECT_THROW(pairs_from_scores(scores, 0.1, 0.1), emotune::InvalidArgument);
+  EXPECT_THROW(pairs_from_scores(scores, 0.0, -1.0), emotune::InvalidArgument);
 }
 
 TEST(Pairs, FromScoresSamplingIsDeterministic) {

@@ -116,18 +116,18 @@ TEST(Pca, VectorOverloadsMatchTheMatrixOnes) {
 }
 
 TEST(Pca, BadInputIsRefused) {
-  EXPECT_THROW(PcaTrainer{2}.train(Matrix::Zero(1, 3)), InvalidArgument);
+  EXPECT_THROW(PcaTrainer{2}.train(Matrix::Zero(1, 3)), emotune::InvalidArgument);
   PcaTrainer both;
   both.components = 2;
   both.kept_variance = 0.5;
-  EXPECT_THROW(both.train(Matrix::Random(5, 3)), InvalidArgument);
-  EXPECT_THROW(PcaTrainer{}.train(Matrix::Random(5, 3)), InvalidArgument);
+  EXPECT_THROW(both.train(Matrix::Random(5, 3)), emotune::InvalidArgument);
+  EXPECT_THROW(PcaTrainer{}.train(Matrix::Random(5, 3)), emotune::InvalidArgument);
   PcaTrainer too_much;
   too_much.kept_variance = 1.5;
-  EXPECT_THROW(too_much.train(Matrix::Random(5, 3)), InvalidArgument);
+  EXPECT_THROW(too_much.train(Matrix::Random(5, 3)), emotune::InvalidArgument);
   const Pca pca = PcaTrainer{2}.train(Matrix::Random(5, 3));
-  EXPECT_THROW(pca.project(Matrix(Matrix::Zero(2, 4))), InvalidArgument);
-  EXPECT_THROW(pca.reconstruct(Vector(Vector::Zero(3))), InvalidArgument);
+  EXPECT_THROW(pca.project(Matrix(Matrix::Zero(2, 4))), emotune::InvalidArgument);
+  EXPECT_THROW(pca.reconstruct(Vector(Vector::Zero(3))), emotune::InvalidArgument);
 }
 
 }  // namespace

@@ -225,19 +225,19 @@ TEST(RankSvm, IterationCapIsHonoured) {
 TEST(RankSvm, BadInputIsRefused) {
   const Matrix X = Matrix::Random(4, 3);
   PairSet pairs;
-  EXPECT_THROW(RankSvmTrainer{}.train(X, pairs), InvalidArgument);
+  EXPECT_THROW(RankSvmTrainer{}.train(X, pairs), emotune::InvalidArgument);
   pairs.ordered.push_back({0, 4});
-  EXPECT_THROW(RankSvmTrainer{}.train(X, pairs), InvalidArgument);
+  EXPECT_THROW(RankSvmTrainer{}.train(X, pairs), emotune::InvalidArgument);
   pairs.ordered[0] = {0, 1};
   RankSvmTrainer bad_c;
   bad_c.C = 0.0;
-  EXPECT_THROW(bad_c.train(X, pairs), InvalidArgument);
+  EXPECT_THROW(bad_c.train(X, pairs), emotune::InvalidArgument);
   Matrix with_nan = X;
   with_nan(1, 1) = std::nan("");
-  EXPECT_THROW(RankSvmTrainer{}.train(with_nan, pairs), InvalidArgument);
+  EXPECT_THROW(RankSvmTrainer{}.train(with_nan, pairs), emotune::InvalidArgument);
   const LinearRanker ranker = RankSvmTrainer{}.train(X, pairs);
-  EXPECT_THROW(ranker.score(Vector(Vector::Zero(2))), InvalidArgument);
-  EXPECT_THROW(ranker.score(Matrix(Matrix::Zero(2, 2))), InvalidArgument);
+  EXPECT_THROW(ranker.score(Vector(Vector::Zero(2))), emotune::InvalidArgument);
+  EXPECT_THROW(ranker.score(Matrix(Matrix::Zero(2, 2))), emotune::InvalidArgument);
 }
 
 }  // namespace

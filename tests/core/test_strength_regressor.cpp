@@ -161,14 +161,14 @@ TEST(StrengthRegressor, TinyDataFallsBackToTheLinearFit) {
 
 TEST(StrengthRegressor, BadInputIsRefused) {
   const Vector s = uniform_strengths(10, 0.0, 1.0, 10);
-  EXPECT_THROW(MlpRegressorTrainer{}.train(s, Matrix::Zero(9, 2)), InvalidArgument);
-  EXPECT_THROW(MlpRegressorTrainer{}.train(s.head(1), Matrix::Zero(1, 2)), InvalidArgument);
+  EXPECT_THROW(MlpRegressorTrainer{}.train(s, Matrix::Zero(9, 2)), emotune::InvalidArgument);
+  EXPECT_THROW(MlpRegressorTrainer{}.train(s.head(1), Matrix::Zero(1, 2)), emotune::InvalidArgument);
   Matrix Y = Matrix::Zero(10, 2);
   Y(3, 1) = std::nan("");
-  EXPECT_THROW(MlpRegressorTrainer{}.train(s, Y), InvalidArgument);
-  EXPECT_THROW(LinearRegressorTrainer{}.train(Vector(), Matrix()), InvalidArgument);
+  EXPECT_THROW(MlpRegressorTrainer{}.train(s, Y), emotune::InvalidArgument);
+  EXPECT_THROW(LinearRegressorTrainer{}.train(Vector(), Matrix()), emotune::InvalidArgument);
   const StrengthRegressor g = LinearRegressorTrainer{}.train(s, Matrix::Ones(10, 2));
-  EXPECT_THROW(g.predict(std::nan("")), InvalidArgument);
+  EXPECT_THROW(g.predict(std::nan("")), emotune::InvalidArgument);
 }
 
 }  // namespace

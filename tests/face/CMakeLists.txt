@@ -26,3 +26,4 @@ emotune_add_test(emotune_face_model_tests
 # The AVX2 build of dlib's frontal detector keeps its AVX2 code to itself (see the script).
 add_test(NAME frontal_detector_avx2_isolation
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/frontal_detector_avx2_isolation.sh "$<TARGET_OBJECTS:emotune_face>")
+set_tests_properties(frontal_detector_avx2_isolation PROPERTIES LABELS unit)

@@ -158,16 +158,16 @@ TEST_F(BatchEditor, OutputsInsideTheInputFolderAreNeverRead) {
 TEST_F(BatchEditor, RefusesBadFoldersAndShards) {
   const fs::path root = make_input_folder("refuse");
   BatchSettings settings;
-  EXPECT_THROW(check_batch(root / "in", root / "in", settings), std::invalid_argument);
-  EXPECT_THROW(check_batch(root / "in", root / "in" / "." , settings), std::invalid_argument);
-  EXPECT_THROW(check_batch(root / "missing", root / "out", settings), std::invalid_argument);
+  EXPECT_THROW(check_batch(root / "in", root / "in", settings), emotune::InvalidArgument);
+  EXPECT_THROW(check_batch(root / "in", root / "in" / "." , settings), emotune::InvalidArgument);
+  EXPECT_THROW(check_batch(root / "missing", root / "out", settings), emotune::InvalidArgument);
   // An output folder below a regular file cannot be created (root ignores permission bits).
-  EXPECT_THROW(check_batch(root / "in", root / "in" / "notes.txt" / "out", settings), std::invalid_argument);
+  EXPECT_THROW(check_batch(root / "in", root / "in" / "notes.txt" / "out", settings), emotune::InvalidArgument);
   // Relative folders that do not exist yet are fine.
   EXPECT_NO_THROW(check_batch(fs::relative(root / "in"), fs::relative(root / "new" / "out"), settings));
   settings.shard_index = 2;
   settings.shard_count = 2;
-  EXPECT_THROW(check_batch(root / "in", root / "out", settings), std::invalid_argument);
+  EXPECT_THROW(check_batch(root / "in", root / "out", settings), emotune::InvalidArgument);
   fs::remove_all(root);
 }
 

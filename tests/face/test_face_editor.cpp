@@ -97,7 +97,7 @@ TEST(FaceEditor, EachFaceCanHaveItsOwnChange) {
   const cv::Mat both = editor.render(1.0);
   EXPECT_LE(cv::norm(both(left), both(right), cv::NORM_INF), 4);
   EXPECT_LT(cv::norm(both(left), both(right), cv::NORM_L1) / (512.0 * 512 * 3), 0.01);
-  EXPECT_THROW(editor.render(std::vector<double>{1.0}), std::invalid_argument);
+  EXPECT_THROW(editor.render(std::vector<double>{1.0}), emotune::InvalidArgument);
 }
 
 TEST(FaceEditor, ConcurrentRendersAgree) {

@@ -88,11 +88,11 @@ TEST(FaceFeatures, FeatureChangeMapsBackToTheImage) {
 
 TEST(FaceFeatures, DegenerateLandmarksAreRefused) {
   Landmarks lm{};
-  EXPECT_THROW(face_features(lm), InvalidArgument);
+  EXPECT_THROW(face_features(lm), emotune::InvalidArgument);
   lm = test::mean_shape();
   lm[3].x = std::nanf("");
-  EXPECT_THROW(pose_features(lm), InvalidArgument);
-  EXPECT_THROW(apply_feature_change(test::mean_shape(), Vector::Zero(5)), InvalidArgument);
+  EXPECT_THROW(pose_features(lm), emotune::InvalidArgument);
+  EXPECT_THROW(apply_feature_change(test::mean_shape(), Vector::Zero(5)), emotune::InvalidArgument);
 }
 
 }  // namespace

@@ -183,7 +183,7 @@ TEST(FaceModelTraining, NoPairsIsAnError) {
   EXPECT_EQ(unlabelled.size(), 0);
   std::unordered_map<std::string, double> same;
   for (const auto& f : cache.files) same[f] = 1.0;
-  EXPECT_THROW(small_trainer().train(make_face_dataset(cache, same, {})), InvalidArgument);
+  EXPECT_THROW(small_trainer().train(make_face_dataset(cache, same, {})), emotune::InvalidArgument);
 }
 
 TEST(FaceModelTraining, RidgeBaselineRecoversALinearTarget) {
@@ -294,11 +294,11 @@ TEST_F(AppearanceModelTest, HugeOrNonFiniteChangesAreErrorsNotNaNLandmarks) {
   std::mt19937_64 rng(2);
   const Landmarks face = test::synthetic_face(0.0, 0.0, rng);
   const FaceScore s = model_->score(test::synthetic_face_image(face, 0.5), face);
-  EXPECT_THROW(model_->moved_landmarks(face, s, std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
-  EXPECT_THROW(model_->moved_landmarks(face, s, 1e300), InvalidArgument);
+  EXPECT_THROW(model_->moved_landmarks(face, s, std::numeric_limits<double>::quiet_NaN()), emotune::InvalidArgument);
+  EXPECT_THROW(model_->moved_landmarks(face, s, 1e300), emotune::InvalidArgument);
   FaceScore bad = s;
   bad.score = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(model_->moved_landmarks(face, bad, 1.0), InvalidArgument);
+  EXPECT_THROW(model_->moved_landmarks(face, bad, 1.0), emotune::InvalidArgument);
   // a black picture still scores (a flat mouth crop describes as zeros)
   EXPECT_TRUE(std::isfinite(model_->score(cv::Mat(250, 250, CV_8UC1, cv::Scalar(0)), face).strength));
 }
@@ -568,7 +568,7 @@ TEST(FaceModelTraining, AppearanceWithoutMouthCropsIsAnError) {
   EXPECT_EQ(data.data.mouths.rows(), 0);
   FaceModelTrainer t = small_trainer();
   t.appearance_components = 4;
-  EXPECT_THROW(t.train(data.data), InvalidArgument);
+  EXPECT_THROW(t.train(data.data), emotune::InvalidArgument);
 }
 
 }  // namespace

@@ -113,8 +113,8 @@ TEST(FrontalDetector, NearbyFindsTheFullScansFacesToTheBit) {
 TEST(FrontalDetector, NearbyOfWrongInputThrows) {
   FrontalDetector detector;
   cv::Mat colour(100, 100, CV_8UC3, cv::Scalar::all(0));
-  EXPECT_THROW(detector.nearby(colour, cv::Rect(10, 10, 50, 50)), std::invalid_argument);
-  EXPECT_THROW(detector.nearby(cv::Mat(100, 100, CV_8UC1), cv::Rect(10, 10, 0, 50)), std::invalid_argument);
+  EXPECT_THROW(detector.nearby(colour, cv::Rect(10, 10, 50, 50)), emotune::InvalidArgument);
+  EXPECT_THROW(detector.nearby(cv::Mat(100, 100, CV_8UC1), cv::Rect(10, 10, 0, 50)), emotune::InvalidArgument);
   // Boxes and images too small for a level, or far outside the image: nothing found, no crash.
   EXPECT_TRUE(detector.nearby(cv::Mat(40, 40, CV_8UC1, cv::Scalar(128)), cv::Rect(0, 0, 30, 30)).empty());
   EXPECT_TRUE(detector.nearby(cv::Mat(300, 300, CV_8UC1, cv::Scalar(128)), cv::Rect(5000, -900, 80, 80)).empty());
@@ -143,7 +143,7 @@ TEST(FrontalDetector, CopiesDetectAloneAndWrongTypesThrow) {
   EXPECT_EQ(b.uses_avx2(), a.uses_avx2());
   cv::Mat colour;
   cv::cvtColor(photo, colour, cv::COLOR_GRAY2BGR);
-  EXPECT_THROW(a(colour), std::invalid_argument);
+  EXPECT_THROW(a(colour), emotune::InvalidArgument);
 }
 
 }  // namespace

@@ -186,8 +186,8 @@ TEST_F(Detector, SubPixelLandmarksRoundToDlibsOwn) {
 
 TEST_F(Detector, NoFaceAndWrongTypes) {
   EXPECT_TRUE(detector_->detect(cv::imread(test::fixture("face/no_face.png").string())).empty());
-  EXPECT_THROW(detector_->detect(cv::Mat()), std::invalid_argument);
-  EXPECT_THROW(detector_->detect(cv::Mat(50, 50, CV_16UC3, cv::Scalar::all(0))), std::invalid_argument);
+  EXPECT_THROW(detector_->detect(cv::Mat()), emotune::InvalidArgument);
+  EXPECT_THROW(detector_->detect(cv::Mat(50, 50, CV_16UC3, cv::Scalar::all(0))), emotune::InvalidArgument);
 }
 
 TEST_F(Detector, ClonesDetectTheSameAndRunInParallel) {

@@ -82,18 +82,18 @@ TEST(MouthPatch, FacesAtTheBorderAndFlatImagesGiveFiniteDescriptors) {
 
 TEST(MouthPatch, BadInputIsAnError) {
   const Landmarks face = face_at(4);
-  EXPECT_THROW(mouth_patch(cv::Mat(), face), InvalidArgument);
-  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_16UC1, cv::Scalar(0)), face), InvalidArgument);
+  EXPECT_THROW(mouth_patch(cv::Mat(), face), emotune::InvalidArgument);
+  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_16UC1, cv::Scalar(0)), face), emotune::InvalidArgument);
   Landmarks nan = face;
   nan[50].x = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), nan), InvalidArgument);
+  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), nan), emotune::InvalidArgument);
   Landmarks flat = face;
   for (int i = 48; i <= 59; ++i) flat[i].y = (face[36].y + face[45].y) / 2;  // mouth on the eye line
-  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), flat), InvalidArgument);
+  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), flat), emotune::InvalidArgument);
   Landmarks far = face;
   for (auto& p : far) p += cv::Point2f(5000.0f, 0.0f);
-  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), far), InvalidArgument);
-  EXPECT_THROW(mouth_descriptor(cv::Mat(10, 10, CV_8UC1)), InvalidArgument);
+  EXPECT_THROW(mouth_patch(cv::Mat(250, 250, CV_8UC1), far), emotune::InvalidArgument);
+  EXPECT_THROW(mouth_descriptor(cv::Mat(10, 10, CV_8UC1)), emotune::InvalidArgument);
 }
 
 }  // namespace

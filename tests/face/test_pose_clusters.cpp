@@ -38,11 +38,11 @@ TEST(PoseClusters, SameSeedSameClusters) {
 
 TEST(PoseClusters, RefusesTooFewFacesAndBadInput) {
   PoseClusterTrainer trainer;
-  EXPECT_THROW(trainer.train(Matrix::Zero(5, 34)), InvalidArgument);
+  EXPECT_THROW(trainer.train(Matrix::Zero(5, 34)), emotune::InvalidArgument);
   Matrix X = blobs(1);
   X(3, 3) = std::nan("");
-  EXPECT_THROW(trainer.train(X), InvalidArgument);
-  EXPECT_THROW(PoseClusters{}.nearest(Vector::Zero(34)), InvalidArgument);
+  EXPECT_THROW(trainer.train(X), emotune::InvalidArgument);
+  EXPECT_THROW(PoseClusters{}.nearest(Vector::Zero(34)), emotune::InvalidArgument);
 }
 
 }  // namespace

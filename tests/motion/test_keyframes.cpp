@@ -26,7 +26,7 @@ TEST(CubicSpline, InterpolatesKnotsAndLines) {
   q << 0.5, 2.0, 3.7;
   const Eigen::MatrixXd v = spline.evaluate(q);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(v(i, 0), 2 * q[i], 1e-12);
-  EXPECT_THROW(CubicSpline(Eigen::VectorXd::Zero(2), Eigen::MatrixXd::Zero(2, 1)), std::invalid_argument);
+  EXPECT_THROW(CubicSpline(Eigen::VectorXd::Zero(2), Eigen::MatrixXd::Zero(2, 1)), emotune::InvalidArgument);
 }
 
 TEST(Keyframes, KeepEndsCountAndErrorFallsWithMoreKeys) {
@@ -41,7 +41,7 @@ TEST(Keyframes, KeepEndsCountAndErrorFallsWithMoreKeys) {
   EXPECT_LT(e13, e5);
   EXPECT_LT(e13, 0.03);  // a few cm: 13 keys for five arm swings
   EXPECT_EQ(select_keyframes(m.positions.topRows(4), 13).size(), 4u);
-  EXPECT_THROW(select_keyframes(m.positions.topRows(1), 13), std::invalid_argument);
+  EXPECT_THROW(select_keyframes(m.positions.topRows(1), 13), emotune::InvalidArgument);
 }
 
 TEST(Features, DecodeRecoversKeyframeTimesAndPoses) {
@@ -70,7 +70,7 @@ TEST(Features, MotionVectorRoundTripWithoutPca) {
   const Vector v = motion_vector(f, nullptr);
   EXPECT_EQ(v.size(), 13 * 12);
   EXPECT_LT((keyframe_features_from_vector(v, 13, nullptr) - f).cwiseAbs().maxCoeff(), 1e-15);
-  EXPECT_THROW(keyframe_features_from_vector(v.head(100), 13, nullptr), std::invalid_argument);
+  EXPECT_THROW(keyframe_features_from_vector(v.head(100), 13, nullptr), emotune::InvalidArgument);
 }
 
 TEST(DynamicTimeWarping, IgnoresTimingButNotShape) {
@@ -83,7 +83,7 @@ TEST(DynamicTimeWarping, IgnoresTimingButNotShape) {
   Matrix moved = m.positions;
   moved.array() += 0.1;
   EXPECT_GT(dtw_mean_joint_error(m.positions, moved), 0.1);
-  EXPECT_THROW(dtw_mean_joint_error(m.positions, Matrix(0, m.positions.cols())), std::invalid_argument);
+  EXPECT_THROW(dtw_mean_joint_error(m.positions, Matrix(0, m.positions.cols())), emotune::InvalidArgument);
 }
 
 TEST(DynamicTimeWarping, PathMatchesEachFrameToItsRepeats) {
@@ -99,7 +99,7 @@ TEST(DynamicTimeWarping, PathMatchesEachFrameToItsRepeats) {
     EXPECT_LE(path[k].first + path[k].second - path[k - 1].first - path[k - 1].second, 2);  // one step
   }
   for (const auto& [a, b] : path) EXPECT_EQ(a, b / 2);  // zero cost only on a frame's own repeats
-  EXPECT_THROW(dtw_path(m.positions, Matrix(0, m.positions.cols())), std::invalid_argument);
+  EXPECT_THROW(dtw_path(m.positions, Matrix(0, m.positions.cols())), emotune::InvalidArgument);
 }
 
 // A take played with a non-uniform time warp: its registered keyframes are the frames
@@ -133,12 +133,12 @@ TEST(KeyframeRegistration, FindsTheSamePhaseInATimeWarpedTake) {
     }
     EXPECT_NEAR(source[keys[k]], reference_keys[k], 3) << k;  // the same phase, up to the warp's rounding
   }
-  EXPECT_THROW(registered_keyframes(matched, reference_keys, 12), std::invalid_argument);
+  EXPECT_THROW(registered_keyframes(matched, reference_keys, 12), emotune::InvalidArgument);
 
   // The medoid of three copies shifted by 0, 5 and 10 cm is the middle one.
   Matrix up = reference_poses, further = reference_poses;
   up.array() += 0.05;
   further.array() += 0.1;
   EXPECT_EQ(medoid_by_dtw({further, up, reference_poses}), 1);
-  EXPECT_THROW(medoid_by_dtw({}), std::invalid_argument);
+  EXPECT_THROW(medoid_by_dtw({}), emotune::InvalidArgument);
 }

@@ -100,7 +100,7 @@ TEST(MotionDetail, AddsEachDonorSegmentOverTheSynthesizedSegment) {
   Matrix shorter = Matrix::Zero(5, 6);
   add_detail(shorter, key_times, 10.0, donor, 1.0);
   EXPECT_NEAR(shorter(1, 3), 0.5, 1e-12);  // the donor's peak, at half its amplitude
-  EXPECT_THROW(add_detail(shorter, Vector::Zero(4), 10.0, donor, 1.0), std::invalid_argument);
+  EXPECT_THROW(add_detail(shorter, Vector::Zero(4), 10.0, donor, 1.0), emotune::InvalidArgument);
 }
 
 TEST(MotionDetail, NearestDonorAndBonesRestored) {

@@ -80,7 +80,7 @@ TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
   ASSERT_EQ(library.models().size(), 2u);
   EXPECT_EQ(library.actions(), (std::vector<std::string>{"stroll", "walk"}));
   EXPECT_TRUE(library.has("walk", "energy"));
-  EXPECT_THROW(library.model("walk", "anger"), std::invalid_argument);
+  EXPECT_THROW(library.model("walk", "anger"), emotune::InvalidArgument);
   const MotionModel& original = result.models[0];
   const Motion a = original.synthesize(0.7);
   const Motion b = library.synthesize(original.action, "energy", 0.7);
@@ -323,7 +323,7 @@ TEST(MotionModel, PerActionZScoreScalesEachActionByItsOwnTakes) {
   EXPECT_NEAR(z(1, 1), 0.0, 1e-12);  // a constant column stays 0 (scale 1)
   Matrix other(1, 2);
   other << 1, 1;
-  EXPECT_THROW(scales.apply(other, {"c"}), std::invalid_argument);
+  EXPECT_THROW(scales.apply(other, {"c"}), emotune::InvalidArgument);
   scales.fit(rows.topRows(2), {"b", "b"});  // an action learnt once keeps its scales
   EXPECT_NEAR(scales.apply(rows.bottomRows(1), {"b"})(0, 0), 1.0, 1e-12);
 

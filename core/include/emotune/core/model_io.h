@@ -17,15 +17,12 @@
 
 namespace emotune {
 
-// what() is "<file>: <field>: <problem>" (or "<file>: <problem>" for the whole file).
-class ModelFormatError : public std::runtime_error {
+// A model file's FormatError: place() is the dotted field path; what() is
+// "<file>: <field>: <problem>" (or "<file>: <problem>" for the whole file).
+class ModelFormatError : public FormatError {
  public:
-  ModelFormatError(const std::string& file, const std::string& field, const std::string& problem);
-  const std::string& file() const { return file_; }
-  const std::string& field() const { return field_; }
-
- private:
-  std::string file_, field_;
+  using FormatError::FormatError;
+  const std::string& field() const { return place(); }
 };
 
 // Reading context: the file name and the dotted path of the node being read, so every

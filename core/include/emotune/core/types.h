@@ -3,18 +3,13 @@
 // with d features is an n x d Matrix.
 #include <Eigen/Dense>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
+
+#include "emotune/core/errors.h"
 
 namespace emotune {
 
 using Matrix = Eigen::MatrixXd;
 using Vector = Eigen::VectorXd;
-
-// Thrown for invalid arguments to a trainer or model (wrong shapes, empty data, ...).
-class InvalidArgument : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 }  // namespace emotune

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/core/parallel.h"
 #include "emotune/face/face_model.h"
 #include "emotune/face/landmark_detector.h"
@@ -62,7 +63,7 @@ std::vector<std::filesystem::path> list_batch_inputs(const std::filesystem::path
 
 // Checks the folders and settings before any work: input_dir must be a folder, output_dir
 // must differ from it (outputs would replace inputs) and must be creatable (a path through
-// a regular file is not), shard_index in [0, shard_count). Throws std::invalid_argument
+// a regular file is not), shard_index in [0, shard_count). Throws InvalidArgument
 // with a message that names the folder or setting.
 void check_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
                  const BatchSettings& settings);

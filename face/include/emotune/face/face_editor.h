@@ -20,6 +20,7 @@
 #include <optional>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/face/face_model.h"
 #include "emotune/face/flow_warp.h"
 #include "emotune/face/landmark_detector.h"
@@ -168,7 +169,7 @@ class FaceEditor {
   // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
   // delta = 0 returns the pixels exactly.
   cv::Mat render(double delta) const;
-  // One change per face (deltas.size() == face_count(), else std::invalid_argument).
+  // One change per face (deltas.size() == face_count(), else InvalidArgument).
   cv::Mat render(const std::vector<double>& deltas) const;
   // Each face warped from its detected landmarks to `moved` (one set per face), geometry
   // only: for displacements that do not come from the model (tests, manual tools).

@@ -14,6 +14,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/errors.h"
+
 namespace emotune {
 
 // One face to warp, in image pixel coordinates.

@@ -10,6 +10,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/errors.h"
+
 namespace emotune {
 
 struct FrontalDetection {
@@ -41,7 +43,7 @@ class FrontalDetector {
   ~FrontalDetector();
 
   // The faces dlib's frontal_face_detector finds in `grey` (CV_8UC1; other types throw
-  // std::invalid_argument), in dlib's order.
+  // InvalidArgument), in dlib's order.
   std::vector<FrontalDetection> operator()(const cv::Mat& grey);
   // The faces operator()(grey) finds near `box` (in grey's pixels, say a face it found
   // before an edit), from the window positions of `scan` only: the same pyramid, features,

@@ -9,6 +9,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/errors.h"
+
 namespace emotune {
 
 constexpr int kLandmarkCount = 68;
@@ -44,7 +46,7 @@ inline constexpr const char* kDefaultLandmarkModel =
 cv::Rect fit_neighbourhood(const cv::Rect& box);
 
 // The grey image LandmarkDetector reads from `image` (CV_8UC1 as it is, CV_8UC3 BGR or
-// CV_8UC4 BGRA converted; continuous). Other types throw std::invalid_argument.
+// CV_8UC4 BGRA converted; continuous). Other types throw InvalidArgument.
 cv::Mat landmark_grey(const cv::Mat& image);
 
 // The face of `faces` whose box overlaps `box` most, by intersection over union, if that
@@ -74,7 +76,7 @@ class LandmarkDetector {
   ~LandmarkDetector();
 
   // All faces in `image` (CV_8UC1 grey, CV_8UC3 BGR or CV_8UC4 BGRA; other types throw
-  // std::invalid_argument: convert 16-bit or float images first), largest box first.
+  // InvalidArgument: convert 16-bit or float images first), largest box first.
   // With whole_image_face: exactly one face whose box is the whole image.
   // An empty result means no face was found.
   std::vector<DetectedFace> detect(const cv::Mat& image);

@@ -5,6 +5,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "emotune/core/errors.h"
+
 namespace emotune {
 
 // Image paths relative to <lfw_dir>/images ("Name/Name_0001.jpg"), sorted. Throws

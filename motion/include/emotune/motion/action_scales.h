@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {
@@ -21,7 +22,7 @@ struct ActionScales {
   std::map<std::string, Vector> mean, scale;  // column_mean_and_scale of each action's rows
   // Learns every action of `rows` (actions[i] is the action of row i) not learnt yet.
   void fit(const Matrix& rows, const std::vector<std::string>& actions);
-  // Rows z-scored by their action's mean and scale; throws std::invalid_argument for an
+  // Rows z-scored by their action's mean and scale; throws InvalidArgument for an
   // action not learnt.
   Matrix apply(const Matrix& rows, const std::vector<std::string>& actions) const;
 };

@@ -4,12 +4,14 @@
 // dimension, while keyframe reconstruction needs arbitrary knot times and 3J columns.
 #include <Eigen/Dense>
 
+#include "emotune/core/errors.h"
+
 namespace emotune::motion {
 
 class CubicSpline {
  public:
   // times: n strictly increasing knots (n >= 2; two knots give a straight line);
-  // values: n x D. Throws std::invalid_argument otherwise.
+  // values: n x D. Throws InvalidArgument otherwise.
   CubicSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values);
   // One row per query time; times outside the knots continue the end segments.
   Eigen::MatrixXd evaluate(const Eigen::VectorXd& query_times) const;

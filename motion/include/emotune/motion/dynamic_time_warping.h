@@ -7,10 +7,12 @@
 
 #include <Eigen/Dense>
 
+#include "emotune/core/errors.h"
+
 namespace emotune::motion {
 
 // Mean local cost along the optimal warping path (same units as the positions).
-// Throws std::invalid_argument for empty inputs or different column counts.
+// Throws InvalidArgument for empty inputs or different column counts.
 double dtw_mean_joint_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 // The optimal warping path itself: (frame of a, frame of b) pairs, both non-decreasing,

@@ -8,6 +8,7 @@
 // averages their swings away.
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {
@@ -18,7 +19,7 @@ Matrix root_relative_poses(const Matrix& positions, int root);
 
 // Index of the medoid of `poses` (each frames x 3J, same joints): the one with the least
 // summed DTW mean joint error to the others, every pair on `jobs` threads (0 = all
-// cores). Ties go to the lower index. Throws std::invalid_argument when empty.
+// cores). Ties go to the lower index. Throws InvalidArgument when empty.
 int medoid_by_dtw(const std::vector<Matrix>& poses, int jobs = 0);
 
 // For every frame of the reference, the middle of the take's frames that the DTW path of
@@ -28,7 +29,7 @@ std::vector<int> matched_frames(const Matrix& reference_poses, const Matrix& pos
 // A take's keyframes at the reference keyframes `reference_keys` (increasing reference
 // frames, the first 0 and the last the reference's last) through its `matched` frames:
 // the first 0, the last frames - 1, nudged apart where several keyframes match one frame.
-// Throws std::invalid_argument when the take has fewer frames than keyframes.
+// Throws InvalidArgument when the take has fewer frames than keyframes.
 std::vector<int> registered_keyframes(const std::vector<int>& matched, const std::vector<int>& reference_keys,
                                       int frames);
 

@@ -6,13 +6,15 @@
 
 #include <Eigen/Dense>
 
+#include "emotune/core/errors.h"
+
 namespace emotune::motion {
 
 inline constexpr int kDefaultKeyframes = 13;
 
 // positions: frames x 3J. Returns min(q, frames) increasing frame indices, first and last
 // included. The error of a frame is its mean joint distance to the reconstruction.
-// Requires q >= 2 and at least 2 frames (throws std::invalid_argument).
+// Requires q >= 2 and at least 2 frames (throws InvalidArgument).
 std::vector<int> select_keyframes(const Eigen::MatrixXd& positions, int q = kDefaultKeyframes);
 
 // The spline through the keyframe rows of `positions`, sampled at every frame.

@@ -9,6 +9,7 @@
 // world(j) = world(parent) * [R_j | t_j].
 #include <Eigen/Dense>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/skeleton.h"
 
 namespace emotune::motion {
@@ -24,7 +25,7 @@ Eigen::MatrixXd forward_kinematics(const Skeleton& skeleton, const Eigen::Matrix
 // - position channels get the observed local translation, so joints with them land
 //   exactly; joints without them land at parent + R * offset.
 // Rotation channels must name three distinct axes per joint (as all common BVH files do);
-// throws std::invalid_argument otherwise. Angles are unwrapped to stay continuous.
+// throws InvalidArgument otherwise. Angles are unwrapped to stay continuous.
 Eigen::MatrixXd solve_channels(const Skeleton& skeleton, const Eigen::MatrixXd& positions);
 
 // Euler angles (radians) of rotation R for the axis order (a0, a1, a2) with

@@ -6,12 +6,14 @@
 // Hand-written: neither Eigen nor OpenCV has one, and Boost's is per scalar column.
 #include <Eigen/Dense>
 
+#include "emotune/core/errors.h"
+
 namespace emotune::motion {
 
 class MonotoneSpline {
  public:
   // times: n strictly increasing knots (n >= 2); values: n x D. Throws
-  // std::invalid_argument otherwise. Each column is monotone between knots where its
+  // InvalidArgument otherwise. Each column is monotone between knots where its
   // values are, and extremes stay at the knots.
   MonotoneSpline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values);
   // One row per query time; times outside the knots are clamped to the end knots.

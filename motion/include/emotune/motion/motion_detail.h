@@ -13,6 +13,7 @@
 // practice that happens midway between two classes' strengths).
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {
@@ -47,7 +48,7 @@ DetailDonor detail_donor(const Matrix& positions, const Matrix& reconstruction, 
 // segment k gets the donor's residual at fraction u of its own segment k (linear between
 // its frames), times segment_gain[k] when given (q values). Where the synthesized segment
 // is more than twice shorter than the donor's, the residual's amplitude shrinks by as
-// much (it would flick the limbs). Throws std::invalid_argument when the keyframe counts differ.
+// much (it would flick the limbs). Throws InvalidArgument when the keyframe counts differ.
 void add_detail(Matrix& positions, const Vector& key_times, double frame_rate, const DetailDonor& donor, double gain,
                 const Vector* segment_gain = nullptr);
 

@@ -1,22 +1,20 @@
 #pragma once
-// The error every motion reader throws: which file, which line (0 when the problem is not
-// tied to one line) and what is wrong. what() reads "file:line: problem".
-#include <stdexcept>
+// The FormatError every motion reader throws: which file, which line (0 when the problem
+// is not tied to one line; place() is then empty, else "line N") and what is wrong.
+// what() reads "file:line: problem", as compilers and editors expect.
 #include <string>
+
+#include "emotune/core/errors.h"
 
 namespace emotune::motion {
 
-class MotionFormatError : public std::runtime_error {
+class MotionFormatError : public FormatError {
  public:
   MotionFormatError(const std::string& file, int line, const std::string& problem);
-  const std::string& file() const { return file_; }
   int line() const { return line_; }
-  const std::string& problem() const { return problem_; }
 
  private:
-  std::string file_;
   int line_;
-  std::string problem_;
 };
 
 }  // namespace emotune::motion

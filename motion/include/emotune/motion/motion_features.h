@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/core/pca.h"
 #include "emotune/motion/motion.h"
 

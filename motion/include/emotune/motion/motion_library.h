@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_model.h"
 
@@ -37,7 +38,7 @@ class MotionLibrary {
   std::vector<std::string> actions() const;                 // sorted, unique
   std::vector<std::string> emotions(const std::string& action) const;
   bool has(const std::string& action, const std::string& emotion) const;
-  // Throws std::invalid_argument naming the available choices when absent.
+  // Throws InvalidArgument naming the available choices when absent.
   const MotionModel& model(const std::string& action, const std::string& emotion) const;
 
   // model(action, emotion).synthesize(strength); throws std::out_of_range outside

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/core/pca.h"
 #include "emotune/core/rank_svm.h"
 #include "emotune/core/strength_regressor.h"
@@ -188,7 +189,7 @@ struct MotionModelTrainer {
   std::vector<std::uint64_t> detail_cv_seeds = {101, 102};
 
   // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
-  // shared by the calls below. Throws std::invalid_argument naming a take with fewer than
+  // shared by the calls below. Throws InvalidArgument naming a take with fewer than
   // q frames.
   std::vector<Matrix> features(const std::vector<Take>& takes) const;
 
@@ -227,7 +228,7 @@ struct MotionModelTrainer {
   // the regressor on the action's takes. A per-action z-scored pooled ranker keeps its
   // weights divided by the action's scales (the mean shift cancels in the strength
   // units). Chosen is resolved on `ranker_takes` (choose_ranker_scaling); a per-action
-  // ranker is always Global. Throws std::invalid_argument when the action lacks the
+  // ranker is always Global. Throws InvalidArgument when the action lacks the
   // neutral or the strongest class of `scale`.
   // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor.
   struct Times {
