@@ -1,8 +1,27 @@
 include(GoogleTest)
 
+# ctest labels (README "Tests"): every test has exactly one of
+#   unit  needs nothing beyond the checkout and the Debian packages; the whole set runs
+#         in well under a minute (ctest -L unit)
+#   data  needs the full data sets (../shared/data or $EMOTUNE_DATA); says SKIPPED without
+#   slow  needs no data but takes more than a few seconds (training, whole-model sweeps)
+#   gui   Studio's QTest programs (tests/gui), run under xvfb-run
+# A GoogleTest test is `data` when its name matches EMOTUNE_DATA_TESTS and `slow` when it
+# matches EMOTUNE_SLOW_TESTS (gtest filter patterns, ':'-separated). New tests that need
+# ../shared go in a suite named *FullData.
+set(EMOTUNE_DATA_TESTS "*FullData*:LfwSample.*:LfwGoals.*:EvalEditCommand.EditsMove*")
+string(JOIN ":" EMOTUNE_SLOW_TESTS
+  "MotionModel.SynthesisFollowsTheTempo*" "MotionModel.SavesLoadsAndRefusesBrokenFiles"
+  "MotionModel.TrainsOrderedStrengthsAndSynthesizes" "MotionModel.RegisteredKeyframesTrainSaveAndLoad"
+  "MotionModel.PerActionZScore*" "MotionEvaluation.ProtocolsRunOnSyntheticTakes"
+  "CliMotion.EvalMotionReportsEveryFigure" "CliMotion.TrainListSynthesizeAndStats"
+  "EditCommand.RefusesBadInputsAndOutputsNamingTheFile" "EditCommand.BatchReportsEveryFileAndRerunsSkip"
+  "FlowWarp.VeryLargePhotosChangeOnlyTheFace")
+
 # emotune_add_test(NAME SOURCES... LIBS... [LOCK resource]): one GoogleTest program, each
-# TEST a ctest test. LOCK: tests of programs naming the same resource never run at once
-# (ctest -j), e.g. the default LFW landmark cache, which the first of them builds (~2 min).
+# TEST a ctest test labelled as above. LOCK: tests of programs naming the same resource
+# never run at once (ctest -j), e.g. the default LFW landmark cache, which the first of
+# them builds (~2 min).
 function(emotune_add_test name)
   cmake_parse_arguments(ARG "" "LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -17,7 +36,18 @@ function(emotune_add_test name)
   if(ARG_LOCK)
     set(lock RESOURCE_LOCK ${ARG_LOCK})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${lock})
+  set(not_unit "${EMOTUNE_DATA_TESTS}")
+  if(EMOTUNE_SLOW_TESTS)
+    string(APPEND not_unit ":${EMOTUNE_SLOW_TESTS}")
+  endif()
+  gtest_discover_tests(${name} TEST_FILTER "*-${not_unit}" DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 LABELS unit ${lock})
+  gtest_discover_tests(${name} TEST_FILTER "${EMOTUNE_DATA_TESTS}" DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 LABELS data ${lock})
+  if(EMOTUNE_SLOW_TESTS)
+    gtest_discover_tests(${name} TEST_FILTER "${EMOTUNE_SLOW_TESTS}-${EMOTUNE_DATA_TESTS}" DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 900 LABELS slow ${lock})
+  endif()
 endfunction()
 
 add_subdirectory(core)

@@ -12,7 +12,8 @@ function(emotune_add_gui_test name)
   emotune_target_warnings(${name})
   add_test(NAME gui.${name} COMMAND ${name})
   add_test(NAME gui.offscreen.${name} COMMAND ${name})
-  set_tests_properties(gui.${name} gui.offscreen.${name} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED")
+  set_tests_properties(gui.${name} gui.offscreen.${name} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED"
+    LABELS gui)
   set_tests_properties(gui.offscreen.${name} PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 endfunction()
 
