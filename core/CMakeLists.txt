@@ -7,6 +7,7 @@ add_library(emotune_core
   src/model_io.cpp
   src/model_text_check.cpp
   src/parallel.cpp
+  src/errors.cpp
 )
 target_include_directories(emotune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)

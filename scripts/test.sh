@@ -2,7 +2,9 @@
 # Sets up (if needed), builds and runs every test, in four stages, each timed:
 #   1. the Release build (-Wall -Wextra) and all its suites (GUI tests under xvfb-run);
 #   2. the core, face and motion suites under AddressSanitizer + UndefinedBehaviorSanitizer
-#      (clang, build-asan/), without the full-data tests (see SANITIZER_SKIP);
+#      (clang, build-asan/): the unit and slow tests, not the data ones (they retrain on all
+#      of LFW and the Bandai-Namco takes, minutes in Release and many times that under the
+#      sanitizers, and run code the fixture tests run);
 #   3. the threaded tests (parallel_for, the batch editor, concurrent first renders) under
 #      ThreadSanitizer (clang, build-tsan/);
 #   4. every libFuzzer target for $EMOTUNE_FUZZ_SECONDS (default 60) seconds each
@@ -13,10 +15,6 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${EMOTUNE_BUILD_DIR:-$ROOT/build}"
 JOBS="$(nproc)"
 "$ROOT/scripts/setup-debian.sh"
-
-# The full-data tests retrain on all of LFW and the Bandai-Namco takes (minutes in Release,
-# many times that under the sanitizers); the fixtures' tests run the same code.
-SANITIZER_SKIP='^(LfwSample|LfwGoals|MotionFullData)\.'
 
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 TSAN_OPTIONS=halt_on_error=1
 stage_start=0
@@ -62,7 +60,7 @@ stage_done "Tests"
 stage "core, face and motion suites under AddressSanitizer + UndefinedBehaviorSanitizer"
 ASAN_DIR="$("$ROOT/scripts/sanitizer-build.sh" asan emotune_core_tests emotune_core_dlib_tests \
   emotune_face_edit_tests emotune_face_model_tests emotune_motion_tests fuzzers)"
-run_ctest "$ASAN_DIR" -L '^(core|face|motion)$' -E "$SANITIZER_SKIP"
+run_ctest "$ASAN_DIR" -L '^(unit|slow)$'
 stage_done "ASan + UBSan"
 
 stage "threaded tests under ThreadSanitizer"
