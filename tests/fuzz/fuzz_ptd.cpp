@@ -3,7 +3,6 @@
 // refusal; anything else fails the run.
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,18 +13,19 @@
 
 namespace {
 
+// The temporary file, removed when the process exits.
+struct InputFile {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("emotune_fuzz_ptd_" + std::to_string(::getpid()) + ".ptd")).string();
+  ~InputFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+};
+
 const std::string& input_path() {
-  static const std::string path = [] {
-    const std::string p = (std::filesystem::temp_directory_path() /
-                           ("emotune_fuzz_ptd_" + std::to_string(::getpid()) + ".ptd"))
-                              .string();
-    std::atexit([] {
-      std::error_code ignored;
-      std::filesystem::remove(input_path(), ignored);
-    });
-    return p;
-  }();
-  return path;
+  static const InputFile file;
+  return file.path;
 }
 
 }  // namespace
