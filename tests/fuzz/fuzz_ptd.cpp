@@ -3,13 +3,14 @@
 // refusal; anything else fails the run.
 #include <unistd.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "emotune/motion/motion_error.h"
 #include "emotune/motion/ptd.h"
-#include "fuzz_input.h"
 
 namespace {
 
