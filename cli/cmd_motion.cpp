@@ -18,6 +18,7 @@
 #include "emotune/motion/motion_library.h"
 #include "emotune/motion/motion_training.h"
 #include "emotune/motion/normalization.h"
+#include "emotune/motion/take_labels.h"
 #include "progress_bar.h"
 
 namespace emotune::cli {
@@ -33,11 +34,99 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// How motion files are read: --units, --up, --keep-first-frame, and for training data
+// --labels.
+struct ReadingOptions {
+  std::string units, up, labels;
+  bool keep_first_frame = false;
+
+  MotionReadOptions read() const {
+    MotionReadOptions o;
+    o.keep_first_frame = keep_first_frame;
+    LengthUnit unit;
+    UpAxis axis;
+    if (!units.empty() && parse_length_unit(units, &unit)) o.unit = unit;
+    if (!up.empty() && parse_up_axis(up, &axis)) o.up = axis;
+    return o;
+  }
+};
+
+void add_reading_options(CLI::App* command, ReadingOptions& o, bool with_labels) {
+  command
+      ->add_option("--units", o.units,
+                   "Length unit of the files: m, dm, cm, mm, in, asf (CMU, 1/0.45 inch) or metres per unit "
+                   "(default: decided from the skeleton's leg length)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            LengthUnit unit;
+            return parse_length_unit(text, &unit) ? "" : "'" + text + "' is not m, dm, cm, mm, in, asf or a positive number";
+          },
+          "UNIT"));
+  command
+      ->add_option("--up", o.up, "Up axis of the files: x, y, z, -x, -y or -z (default: decided from the rest pose)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            UpAxis up;
+            return parse_up_axis(text, &up) ? "" : "'" + text + "' is not x, y, z, -x, -y or -z";
+          },
+          "AXIS"));
+  command->add_flag("--keep-first-frame", o.keep_first_frame,
+                    "Keep a leading reference pose (a T-pose in frame 1, left out by default)");
+  if (with_labels)
+    command
+        ->add_option("--labels", o.labels,
+                     "CSV of labels (columns file, action, class or emotion + strength); files it does not "
+                     "name are labelled by their names")
+        ->check(CLI::ExistingFile);
+}
+
+// One line per thing reading decided that a user should know: the unit and axis of the
+// first take, files whose unit or axis differs from it, reference poses left out, and
+// each file's warnings.
+json reading_summary(const std::vector<Take>& takes, bool quiet) {
+  json summary = {{"reference_poses_left_out", 0}, {"warnings", json::array()}};
+  if (takes.empty()) return summary;
+  const MotionReadReport& first = takes.front().reading;
+  summary["unit"] = first.units.unit.name;
+  summary["metres_per_unit"] = first.units.unit.metres;
+  summary["unit_reason"] = first.units.unit_reason;
+  summary["up_axis"] = up_axis_name(first.units.up);
+  summary["up_reason"] = first.units.up_reason;
+  int left_out = 0;
+  for (const auto& t : takes) {
+    left_out += t.reading.reference_pose_left_out;
+    for (const auto& w : t.reading.warnings) summary["warnings"].push_back(t.path + ": " + w);
+    if (t.reading.units.unit.metres != first.units.unit.metres || !(t.reading.units.up == first.units.up))
+      summary["warnings"].push_back(t.path + ": read in " + t.reading.units.unit.long_name + ", " +
+                                    up_axis_name(t.reading.units.up) + " up, unlike " + takes.front().path +
+                                    " (--units and --up set one for all)");
+  }
+  summary["reference_poses_left_out"] = left_out;
+  if (!quiet) {
+    std::printf("Units: %s (%s); up axis %s (%s)\n", first.units.unit.long_name.c_str(), first.units.unit_reason.c_str(),
+                up_axis_name(first.units.up).c_str(), first.units.up_reason.c_str());
+    if (left_out)
+      std::printf("Left out the reference pose (frame 1) of %d of %zu takes (--keep-first-frame keeps it)\n", left_out,
+                  takes.size());
+  }
+  for (const auto& w : summary["warnings"]) std::cerr << "emotune: warning: " << w.get<std::string>() << "\n";
+  return summary;
+}
+
 // Loads the takes of `dirs`, reporting failures on stderr; returns false if any failed.
-bool load(const std::vector<std::string>& dirs, int jobs, bool quiet, std::vector<Take>* takes,
-          std::vector<LoadFailure>* failures) {
+// Throws std::runtime_error for a labels file that cannot be read.
+bool load(const std::vector<std::string>& dirs, int jobs, bool quiet, const ReadingOptions& reading,
+          std::vector<Take>* takes, std::vector<LoadFailure>* failures) {
+  std::map<std::string, TakeName> labels;
+  TakeLoadOptions options;
+  options.read = reading.read();
+  if (!reading.labels.empty()) {
+    labels = read_take_labels(reading.labels);
+    options.labels = &labels;
+  }
   ProgressBar bar("reading motions", !quiet);
-  *takes = load_takes(dirs, jobs, failures, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+  *takes = load_takes(
+      dirs, jobs, failures, [&](std::size_t done, std::size_t total) { bar.update(done, total); }, options);
   bar.finish();
   for (const auto& f : *failures) std::cerr << "emotune: " << f.path << ": " << f.message << "\n";
   return failures->empty();
@@ -51,6 +140,7 @@ struct TrainOptions {
   int jobs = 0, pca = 40;
   bool json = false, overwrite = false;
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
+  ReadingOptions reading;
 };
 
 int run_train(const TrainOptions& o) {
@@ -60,7 +150,7 @@ int run_train(const TrainOptions& o) {
   trainer.keyframe_choice = o.keyframes;
   fs::create_directories(o.out);
   json report = {{"models", json::array()}, {"scopes", json::array()}, {"skipped", json::array()},
-                 {"failures", json::array()}};
+                 {"failures", json::array()}, {"reading", json::array()}};
   bool ok = true;
   std::set<std::string> written;
   std::size_t trained = 0;  // models trained, written or not (a file in the way is its own error)
@@ -68,13 +158,18 @@ int run_train(const TrainOptions& o) {
   for (const auto& dir : o.data) {
     std::vector<Take> takes;
     std::vector<LoadFailure> failures;
-    ok = load({dir}, o.jobs, o.json, &takes, &failures) && ok;
+    ok = load({dir}, o.jobs, o.json, o.reading, &takes, &failures) && ok;
     for (const auto& f : failures) report["failures"].push_back({{"file", f.path}, {"error", f.message}});
+    json reading = reading_summary(takes, o.json);
+    reading["data"] = dir;
+    report["reading"].push_back(reading);
     if (takes.empty()) {
       std::cerr << "emotune train-motion: " << dir << ": no usable motion file\n";
       ok = false;
       continue;
     }
+    if (const std::string why = why_no_model_can_train(takes); !why.empty())
+      std::cerr << "emotune train-motion: " << dir << ": " << why << "\n";
     const TrainingResult result = train_motion_models(takes, trainer);
     trained += result.models.size();
     for (const auto& s : result.skipped) {
@@ -116,6 +211,7 @@ int run_train(const TrainOptions& o) {
            {"emotion", c.emotion},
            {"scope", c.scope},
            {"actions", c.actions},
+           {"candidate_actions", c.candidates},
            {"measured_actions", c.measured_actions},
            {"ranker_scaling", c.scaling},
            {"loao_accuracy_global", c.global_loao_accuracy < 0 ? json(nullptr) : json(c.global_loao_accuracy)},
@@ -126,7 +222,7 @@ int run_train(const TrainOptions& o) {
       std::printf("%s: %-10s ranker %-10s", dir.c_str(), c.emotion.c_str(), c.scope.c_str());
       if (c.per_action_accuracy >= 0)
         std::printf(" (held-out pairs on %d of %zu actions: per-action %.1f %%, pooled %.1f %%)",
-                    c.measured_actions, c.actions.size(), 100 * c.per_action_accuracy, 100 * c.pooled_accuracy);
+                    c.measured_actions, c.candidates.size(), 100 * c.per_action_accuracy, 100 * c.pooled_accuracy);
       else
         std::printf(" (per-action not measurable: no action has 2 takes in every class)");
       if (c.scope == "pooled") {
@@ -135,13 +231,13 @@ int run_train(const TrainOptions& o) {
           std::printf(" (leave one action out: global %.1f %%, per-action z-score %.1f %%)", 100 * c.global_loao_accuracy,
                       100 * c.zscore_loao_accuracy);
       }
-      std::printf(", %zu models\n", c.actions.size());
+      std::printf(", %zu of %zu models trained\n", c.actions.size(), c.candidates.size());
     }
   }
   report["seconds"] = seconds_since(start);
   if (trained == 0) {
     std::cerr << "emotune train-motion: no model trained: an action needs takes of its neutral style (normal) "
-                 "and of the strongest style of a scale (happy, angry or active)\n";
+                 "and of the strongest style of a scale (happy, angry or active), and the ranker must order them\n";
     ok = false;
   }
   if (o.json)
@@ -158,6 +254,7 @@ struct EvalOptions {
   int jobs = 0, repeats = 3;
   bool json = false;
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
+  ReadingOptions reading;
 };
 
 json ranking_json(const RankingResult& r) {
@@ -170,12 +267,15 @@ int run_eval(const EvalOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<Take> takes;
   std::vector<LoadFailure> failures;
-  const bool ok = load({o.data}, o.jobs, o.json, &takes, &failures);
+  const bool ok = load({o.data}, o.jobs, o.json, o.reading, &takes, &failures);
   if (takes.empty()) throw std::runtime_error(o.data + ": no usable motion file");
+  const std::string unevaluable = why_no_model_can_train(takes);
+  if (!unevaluable.empty()) throw std::runtime_error(o.data + ": nothing to evaluate: " + unevaluable);
   MotionModelTrainer trainer;
   trainer.keyframe_choice = o.keyframes;
   const std::vector<Matrix> features = trainer.features(takes);
   json report = {{"data", o.data}, {"takes", takes.size()}, {"failures", failures.size()}};
+  report["reading"] = reading_summary(takes, o.json);
   report["keyframe_error_cm"] = 100 * keyframe_reconstruction_error(takes, trainer.keyframes);
   if (!o.json) std::printf("Keyframe reconstruction (q = %d): mean joint error %.2f cm over %zu takes\n",
                            trainer.keyframes, report["keyframe_error_cm"].get<double>(), takes.size());
@@ -368,31 +468,43 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
 struct StatsOptions {
   std::vector<std::string> files;
   bool json = false;
+  ReadingOptions reading;
 };
 
-json motion_stats_json(const std::string& file) {
-  const Motion raw = load_motion(file);
+json motion_stats_json(const std::string& file, const MotionReadOptions& options) {
+  MotionReadReport reading;
+  const Motion raw = load_motion(file, options, &reading);
   const Motion m = rescaled(raw, 1.0);
   const Matrix speeds = joint_speeds(m);
   const Matrix lengths = bone_lengths(m);
   json joints = json::array();
   for (int j = 0; j < m.joint_count(); ++j) {
     json entry = {{"name", m.skeleton.joints[j].name}, {"parent", m.skeleton.joints[j].parent}};
-    entry["mean_speed"] = speeds.rows() ? speeds.col(j).mean() : 0.0;
-    entry["peak_speed"] = speeds.rows() ? speeds.col(j).maxCoeff() : 0.0;
+    entry["mean_speed"] = finite_or_null(speeds.rows() ? speeds.col(j).mean() : 0.0);
+    entry["peak_speed"] = finite_or_null(speeds.rows() ? speeds.col(j).maxCoeff() : 0.0);
     if (m.skeleton.joints[j].parent >= 0) {
-      entry["bone_length"] = lengths.col(j).mean();
-      entry["bone_length_min"] = lengths.col(j).minCoeff();
-      entry["bone_length_max"] = lengths.col(j).maxCoeff();
+      entry["bone_length"] = finite_or_null(lengths.col(j).mean());
+      entry["bone_length_min"] = finite_or_null(lengths.col(j).minCoeff());
+      entry["bone_length_max"] = finite_or_null(lengths.col(j).maxCoeff());
     }
     joints.push_back(entry);
   }
+  // Values near the largest double read fine but overflow in differences and lengths.
+  const bool finite = m.positions.allFinite() && speeds.allFinite() && lengths.allFinite();
   return {{"file", file},
           {"frames", m.frame_count()},
           {"frame_rate", m.frame_rate},
           {"duration", m.duration()},
           {"metres_per_unit", raw.metres_per_unit},
-          {"finite", m.positions.allFinite()},
+          {"unit", reading.units.unit.name},
+          {"unit_reason", reading.units.unit_reason},
+          {"unit_unsure", reading.units.unit_unsure},
+          {"up_axis", up_axis_name(reading.units.up)},
+          {"up_reason", reading.units.up_reason},
+          {"up_unsure", reading.units.up_unsure},
+          {"reference_pose_left_out", reading.reference_pose_left_out},
+          {"warnings", reading.warnings},
+          {"finite", finite},
           {"units", "metres, metres per second"},
           {"joints", joints}};
 }
@@ -402,7 +514,7 @@ int run_stats(const StatsOptions& o) {
   for (const auto& file : o.files) {
     json s;
     try {
-      s = motion_stats_json(file);
+      s = motion_stats_json(file, o.reading.read());
     } catch (const std::exception& e) {
       ++failures;
       if (o.json)
@@ -417,13 +529,20 @@ int run_stats(const StatsOptions& o) {
     }
     std::printf("%s: %d frames at %.1f Hz, %.2f s\n", file.c_str(), s["frames"].get<int>(),
                 s["frame_rate"].get<double>(), s["duration"].get<double>());
+    std::printf("  unit: %s\n  up axis: %s\n", s["unit_reason"].get<std::string>().c_str(),
+                s["up_reason"].get<std::string>().c_str());
+    if (s["reference_pose_left_out"].get<bool>())
+      std::printf("  frame 1 is a reference pose (the rest pose, then a jump): left out (--keep-first-frame keeps it)\n");
+    for (const auto& w : s["warnings"]) std::cerr << "emotune motion-stats: warning: " << file << ": " << w.get<std::string>() << "\n";
+    if (!s["finite"].get<bool>()) std::printf("  NOT FINITE: positions, speeds or bone lengths overflow\n");
     std::printf("  %-16s %14s %14s %12s %20s\n", "joint", "mean speed m/s", "peak speed m/s", "bone m", "bone min..max m");
     for (const auto& j : s["joints"]) {
-      std::printf("  %-16s %14.3f %14.3f", j["name"].get<std::string>().c_str(), j["mean_speed"].get<double>(),
-                  j["peak_speed"].get<double>());
+      auto value = [](const json& v) { return v.is_null() ? INFINITY : v.get<double>(); };
+      std::printf("  %-16s %14.3f %14.3f", j["name"].get<std::string>().c_str(), value(j["mean_speed"]),
+                  value(j["peak_speed"]));
       if (j.contains("bone_length"))
-        std::printf(" %12.4f %9.4f..%.4f", j["bone_length"].get<double>(), j["bone_length_min"].get<double>(),
-                    j["bone_length_max"].get<double>());
+        std::printf(" %12.4f %9.4f..%.4f", value(j["bone_length"]), value(j["bone_length_min"]),
+                    value(j["bone_length_max"]));
       std::printf("\n");
     }
   }
@@ -457,6 +576,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   t->add_flag("--json", train->json, "Machine-readable report on stdout");
   t->add_flag("--overwrite", train->overwrite, "Replace existing model files");
   add_keyframes_option(t, train->keyframes);
+  add_reading_options(t, train->reading, true);
   t->callback([train, &exit_code] { exit_code = run_train(*train); });
 
   auto eval = std::make_shared<EvalOptions>();
@@ -466,6 +586,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)");
   e->add_flag("--json", eval->json, "Machine-readable report on stdout");
   add_keyframes_option(e, eval->keyframes);
+  add_reading_options(e, eval->reading, true);
   e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
 
   auto synth = std::make_shared<SynthOptions>();
@@ -497,6 +618,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   CLI::App* m = app.add_subcommand("motion-stats", "Per joint mean and peak speed, duration and bone lengths of motions");
   m->add_option("files", stats->files, "BVH or PTD files")->required();
   m->add_flag("--json", stats->json, "One JSON object per file on stdout");
+  add_reading_options(m, stats->reading, false);
   m->callback([stats, &exit_code] { exit_code = run_stats(*stats); });
 }
 

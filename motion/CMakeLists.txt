@@ -4,6 +4,9 @@ add_library(emotune_motion
   src/motion_error.cpp
   src/text_numbers.cpp
   src/skeleton.cpp
+  src/skeleton_units.cpp
+  src/reference_pose.cpp
+  src/take_labels.cpp
   src/bvh.cpp
   src/kinematics.cpp
   src/motion.cpp

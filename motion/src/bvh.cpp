@@ -1,7 +1,9 @@
 #include "emotune/motion/bvh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -22,7 +24,7 @@ class HierarchyParser {
   std::size_t parse(Skeleton* skeleton) {
     expect("HIERARCHY");
     expect("ROOT");
-    parse_joint(skeleton, -1);
+    parse_joints(skeleton);
     const std::string_view next = token("MOTION");
     if (next == "ROOT") fail("a second ROOT: files with several skeletons are not supported");
     if (next != "MOTION") fail("expected MOTION after the hierarchy, found '" + std::string(next) + "'");
@@ -65,7 +67,8 @@ class HierarchyParser {
     return o;
   }
 
-  void parse_joint(Skeleton* skeleton, int parent) {
+  // A joint's header after its keyword: name, "{", OFFSET, CHANNELS. Appends the joint.
+  void parse_joint_header(Skeleton* skeleton, int parent) {
     const std::string name(token("joint name"));
     if (name == "{") fail("joint without a name");
     if (!names_.insert(name).second) fail("duplicate joint name '" + name + "'");
@@ -89,13 +92,23 @@ class HierarchyParser {
       if (!seen.insert(c).second) fail("joint '" + name + "': channel " + std::string(t) + " repeated");
       joint.channels.push_back(c);
     }
-    const int index = skeleton->joint_count();
-    skeleton->joints.push_back(joint);
-    for (;;) {
+    skeleton->joints.push_back(std::move(joint));
+  }
+
+  // The ROOT joint and everything nested in it. Iterative (a stack of open joints), so a
+  // hierarchy of any depth costs heap, not call stack.
+  void parse_joints(Skeleton* skeleton) {
+    std::vector<int> open;  // joints whose "}" is still to come, innermost last
+    parse_joint_header(skeleton, -1);
+    open.push_back(0);
+    while (!open.empty()) {
+      const int index = open.back();
       const std::string_view t = token("JOINT, End Site or }");
-      if (t == "}") return;
-      if (t == "JOINT") {
-        parse_joint(skeleton, index);
+      if (t == "}") {
+        open.pop_back();
+      } else if (t == "JOINT") {
+        parse_joint_header(skeleton, index);
+        open.push_back(skeleton->joint_count() - 1);
       } else if (t == "End") {
         expect("Site");
         expect("{");
@@ -103,9 +116,9 @@ class HierarchyParser {
         expect("}");
         skeleton->joints[index].end_sites.push_back(o);
       } else if (t == "OFFSET" || t == "CHANNELS") {
-        fail("joint '" + name + "': " + std::string(t) + " given twice (wrong channel count?)");
+        fail("joint '" + skeleton->joints[index].name + "': " + std::string(t) + " given twice (wrong channel count?)");
       } else {
-        fail("joint '" + name + "': expected JOINT, End Site or }, found '" + std::string(t) + "'");
+        fail("joint '" + skeleton->joints[index].name + "': expected JOINT, End Site or }, found '" + std::string(t) + "'");
       }
     }
   }
@@ -117,15 +130,21 @@ class HierarchyParser {
   std::set<std::string> names_;
 };
 
-// "Frames: N" / "Frame Time: t" header line `index` (0-based); returns the value tokens.
-std::vector<std::string_view> header_line(const std::vector<std::string_view>& lines, std::size_t index,
-                                          const std::string& label, const std::string& name) {
-  const int line_number = static_cast<int>(index) + 1;
-  if (index >= lines.size()) throw MotionFormatError(name, line_number, "file ends early (truncated?): expected '" + label + "'");
-  std::string_view line = lines[index];
+// The "Frames: N" / "Frame Time: t" header line at or after `*index` (0-based), blank
+// lines before it skipped with a warning (real files have them); returns the value tokens
+// and leaves `*index` on the header line.
+std::vector<std::string_view> header_line(const std::vector<std::string_view>& lines, std::size_t* index,
+                                          const std::string& label, const std::string& after, const std::string& name,
+                                          std::vector<std::string>* warnings) {
+  const std::size_t first = *index;
+  while (*index < lines.size() && detail::split_tokens(lines[*index]).empty()) ++*index;
+  const int line_number = static_cast<int>(*index) + 1;
+  if (*index >= lines.size()) throw MotionFormatError(name, line_number, "file ends early (truncated?): expected '" + label + "'");
+  if (*index > first)
+    warnings->push_back("line " + std::to_string(first + 1) + ": blank line after " + after + " (accepted)");
+  std::string_view line = lines[*index];
   const std::size_t start = line.find_first_not_of(" \t");
-  if (start == std::string_view::npos || line.substr(start).rfind(label, 0) != 0)
-    throw MotionFormatError(name, line_number, "expected '" + label + "'");
+  if (line.substr(start).rfind(label, 0) != 0) throw MotionFormatError(name, line_number, "expected '" + label + "'");
   return detail::split_tokens(line.substr(start + label.size()));
 }
 
@@ -137,26 +156,38 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
   HierarchyParser parser(lines, name);
   std::size_t index = parser.parse(&bvh.skeleton);
 
-  const auto frames_tokens = header_line(lines, index, "Frames:", name);
+  const auto frames_tokens = header_line(lines, &index, "Frames:", "MOTION", name, &bvh.warnings);
+  const int frames_line = static_cast<int>(index) + 1;
   double frames = 0;
   if (frames_tokens.size() != 1 || !detail::parse_finite(frames_tokens[0], &frames) || frames < 0 ||
       frames != std::floor(frames))
-    throw MotionFormatError(name, static_cast<int>(index) + 1, "Frames: needs one whole number");
-  if (frames == 0) throw MotionFormatError(name, static_cast<int>(index) + 1, "zero frames");
+    throw MotionFormatError(name, frames_line, "Frames: needs one whole number");
+  if (frames == 0) throw MotionFormatError(name, frames_line, "zero frames");
   ++index;
-  const auto time_tokens = header_line(lines, index, "Frame Time:", name);
+  const auto time_tokens = header_line(lines, &index, "Frame Time:", "Frames:", name, &bvh.warnings);
   if (time_tokens.size() != 1 || !detail::parse_finite(time_tokens[0], &bvh.frame_time) || bvh.frame_time <= 0)
     throw MotionFormatError(name, static_cast<int>(index) + 1, "Frame Time: needs one positive number");
   ++index;
 
   const int channel_count = bvh.skeleton.channel_count();
+  if (channel_count == 0) throw MotionFormatError(name, frames_line, "the hierarchy declares no channels");
+  // Every value takes at least one character and one separator: a count the rest of the
+  // file cannot hold is refused before anything is allocated (a wrong or hostile header).
+  const std::size_t rest = index < lines.size() ? static_cast<std::size_t>(text.data() + text.size() - lines[index].data()) : 0;
+  const double needed = frames * 2.0 * channel_count - 1.0;
+  if (needed > static_cast<double>(rest) || frames > std::numeric_limits<int>::max())
+    throw MotionFormatError(name, frames_line,
+                            "Frames: " + std::string(frames_tokens[0]) + " frames of " + std::to_string(channel_count) +
+                                " values cannot fit in the " + std::to_string(rest) +
+                                " bytes after the header (truncated file or wrong frame count)");
   const int frame_count = static_cast<int>(frames);
   bvh.channels.resize(frame_count, channel_count);
   int frame = 0;
-  for (; index < lines.size() && frame < frame_count; ++index) {
-    const auto tokens = detail::split_tokens(lines[index]);
-    const int line_number = static_cast<int>(index) + 1;
-    if (tokens.empty()) continue;
+  // A frame line's values, checked; false for a line without values.
+  auto read_frame = [&](std::size_t at, Eigen::MatrixXd& into, Eigen::Index row) {
+    const auto tokens = detail::split_tokens(lines[at]);
+    const int line_number = static_cast<int>(at) + 1;
+    if (tokens.empty()) return false;
     if (static_cast<int>(tokens.size()) != channel_count)
       throw MotionFormatError(name, line_number,
                               "frame " + std::to_string(frame + 1) + " has " + std::to_string(tokens.size()) +
@@ -167,18 +198,28 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
         throw MotionFormatError(name, line_number,
                                 "frame " + std::to_string(frame + 1) + ", value " + std::to_string(c + 1) + ": '" +
                                     std::string(tokens[c]) + "' is not a finite number");
-      bvh.channels(frame, c) = v;
+      into(row, c) = v;
     }
-    ++frame;
-  }
+    return true;
+  };
+  for (; index < lines.size() && frame < frame_count; ++index)
+    if (read_frame(index, bvh.channels, frame)) ++frame;
   if (frame < frame_count)
     throw MotionFormatError(name, static_cast<int>(lines.size()),
                             "file ends early (truncated?): " + std::to_string(frame) + " of " +
                                 std::to_string(frame_count) + " frames");
-  for (; index < lines.size(); ++index)
-    if (!detail::split_tokens(lines[index]).empty())
+  // One frame line more than Frames: says is common (other readers load it); it is checked
+  // like any frame and left out. More is refused: the header is then not to be trusted.
+  Eigen::MatrixXd extra(1, channel_count);
+  int extra_lines = 0;
+  for (; index < lines.size(); ++index) {
+    if (detail::split_tokens(lines[index]).empty()) continue;
+    if (++extra_lines > 1 || !read_frame(index, extra, 0))
       throw MotionFormatError(name, static_cast<int>(index) + 1,
                               "more frame lines than Frames: " + std::to_string(frame_count));
+    bvh.warnings.push_back("line " + std::to_string(index + 1) + ": one frame line more than Frames: " +
+                           std::to_string(frame_count) + " (left out)");
+  }
   return bvh;
 }
 
@@ -200,32 +241,61 @@ void append_number(std::string* out, double v) {
   out->append(buffer);
 }
 
-void append_joint(std::string* out, const Skeleton& s, int index, int depth) {
-  const Joint& j = s.joints[index];
-  const std::string indent(depth, '\t');
-  out->append(indent).append(j.parent < 0 ? "ROOT " : "JOINT ").append(j.name).append("\n");
-  out->append(indent).append("{\n");
-  out->append(indent).append("\tOFFSET");
-  for (int i = 0; i < 3; ++i) out->append(" "), append_number(out, j.offset[i]);
-  out->append("\n").append(indent).append("\tCHANNELS ").append(std::to_string(j.channels.size()));
-  for (Channel c : j.channels) out->append(" ").append(channel_name(c));
+constexpr std::size_t kMaxIndent = 32;
+
+void append_offset(std::string* out, const std::string& indent, const Eigen::Vector3d& offset) {
+  out->append(indent).append("OFFSET");
+  for (int i = 0; i < 3; ++i) out->append(" "), append_number(out, offset[i]);
   out->append("\n");
-  for (int child = index + 1; child < s.joint_count(); ++child)
-    if (s.joints[child].parent == index) append_joint(out, s, child, depth + 1);
-  for (const auto& e : j.end_sites) {
-    out->append(indent).append("\tEnd Site\n").append(indent).append("\t{\n");
-    out->append(indent).append("\t\tOFFSET");
-    for (int i = 0; i < 3; ++i) out->append(" "), append_number(out, e[i]);
-    out->append("\n").append(indent).append("\t}\n");
+}
+
+// The hierarchy, depth first with an explicit stack (any depth): a joint's header, its
+// children, then its End Sites and its closing brace.
+void append_hierarchy(std::string* out, const Skeleton& s) {
+  std::vector<std::vector<int>> children(s.joint_count());
+  for (int j = 1; j < s.joint_count(); ++j) children[s.joints[j].parent].push_back(j);
+  struct Open {
+    int joint;
+    std::size_t next_child;
+  };
+  std::vector<Open> stack = {{0, 0}};
+  // One tab per level up to a cap: deeper hierarchies would grow as depth squared.
+  auto indent = [&] { return std::string(std::min<std::size_t>(stack.size() - 1, kMaxIndent), '\t'); };
+  auto open_joint = [&](int index) {
+    const Joint& j = s.joints[index];
+    const std::string in = indent();
+    out->append(in).append(j.parent < 0 ? "ROOT " : "JOINT ").append(j.name).append("\n");
+    out->append(in).append("{\n");
+    append_offset(out, in + "\t", j.offset);
+    out->append(in).append("\tCHANNELS ").append(std::to_string(j.channels.size()));
+    for (Channel c : j.channels) out->append(" ").append(channel_name(c));
+    out->append("\n");
+  };
+  open_joint(0);
+  while (!stack.empty()) {
+    Open& top = stack.back();
+    if (top.next_child < children[top.joint].size()) {
+      const int child = children[top.joint][top.next_child++];
+      stack.push_back({child, 0});
+      open_joint(child);
+      continue;
+    }
+    const std::string in = indent();
+    for (const auto& e : s.joints[top.joint].end_sites) {
+      out->append(in).append("\tEnd Site\n").append(in).append("\t{\n");
+      append_offset(out, in + "\t\t", e);
+      out->append(in).append("\t}\n");
+    }
+    out->append(in).append("}\n");
+    stack.pop_back();
   }
-  out->append(indent).append("}\n");
 }
 
 }  // namespace
 
 std::string format_bvh(const BvhFile& bvh) {
   std::string out = "HIERARCHY\n";
-  append_joint(&out, bvh.skeleton, 0, 0);
+  append_hierarchy(&out, bvh.skeleton);
   out.append("MOTION\nFrames: ").append(std::to_string(bvh.channels.rows())).append("\nFrame Time: ");
   append_number(&out, bvh.frame_time);
   out.append("\n");

@@ -9,10 +9,13 @@
 #include "emotune/motion/kinematics.h"
 #include "emotune/motion/motion_csv.h"
 #include "emotune/motion/ptd.h"
+#include "emotune/motion/reference_pose.h"
 
 namespace emotune::motion {
 
 namespace {
+constexpr double kZeroBoneMetres = 1e-6;
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -24,14 +27,32 @@ double Motion::duration() const {
   return frame_count() > 1 ? (frame_count() - 1) / frame_rate : 0.0;
 }
 
-Motion load_motion(const std::string& path) {
+Motion load_motion(const std::string& path, const MotionReadOptions& options, MotionReadReport* report) {
   const std::string ext = lower_extension(path);
-  if (ext == ".ptd") return read_ptd(path);
+  if (ext == ".ptd") {
+    // The format fixes the axes (Z up, turned to Y up by the reader) and the unit (inches).
+    Motion m = read_ptd(path);
+    MotionReadReport r;
+    r.units.unit = {"in", "inches", m.metres_per_unit};
+    r.units.unit_reason = "inches: the PTD format's unit";
+    r.units.up = {2, 1};
+    r.units.up_reason = "+Z: the PTD format's up axis";
+    if (options.unit) {
+      m.metres_per_unit = options.unit->metres;
+      r.units.unit = *options.unit, r.unit_given = true, r.units.unit_reason = options.unit->long_name + " (given)";
+    }
+    if (report) *report = r;
+    return m;
+  }
   if (ext != ".bvh") throw std::runtime_error(path + ": unknown motion format '" + ext + "' (expected .bvh or .ptd)");
-  return motion_from_bvh(read_bvh(path));
+  return motion_from_bvh(read_bvh(path), options, report);
 }
 
-Motion motion_from_bvh(const BvhFile& bvh) {
+Motion motion_from_bvh(const BvhFile& bvh, const MotionReadOptions& options, MotionReadReport* report, int* first_frame) {
+  MotionReadReport local;
+  MotionReadReport& r = report ? *report : local;
+  r = {};
+  r.warnings = bvh.warnings;
   Motion m;
   m.positions = forward_kinematics(bvh.skeleton, bvh.channels);
   m.skeleton = bvh.skeleton;
@@ -39,12 +60,35 @@ Motion motion_from_bvh(const BvhFile& bvh) {
   // number is that number.
   m.frame_rate = 1.0 / bvh.frame_time;
   if (std::abs(m.frame_rate - std::round(m.frame_rate)) < 1e-4 * m.frame_rate) m.frame_rate = std::round(m.frame_rate);
-  // BVH carries no unit: a body under 5 units tall in the first frame is in metres,
-  // anything taller in centimetres (Bandai-Namco, CMU-style files).
-  const Eigen::VectorXd first = m.positions.row(0).transpose();
-  double low = first[1], high = first[1];
-  for (int j = 0; j < m.joint_count(); ++j) low = std::min(low, first[3 * j + 1]), high = std::max(high, first[3 * j + 1]);
-  m.metres_per_unit = high - low < 5.0 ? 1.0 : 0.01;
+
+  r.units = detect_units(bvh.skeleton, m.positions.row(0).transpose());
+  if (options.unit) {
+    r.units.unit = *options.unit, r.unit_given = true, r.units.unit_unsure = false;
+    r.units.unit_reason = r.units.unit.long_name + " (given)";
+  }
+  if (options.up) {
+    r.units.up = *options.up, r.up_given = true, r.units.up_unsure = false;
+    r.units.up_reason = up_axis_name(*options.up) + " (given)";
+  }
+  if (r.units.unit_unsure) r.warnings.push_back("unit unsure: " + r.units.unit_reason + " (--units sets it)");
+  if (r.units.up_unsure) r.warnings.push_back("up axis unsure: " + r.units.up_reason + " (--up sets it)");
+  m.metres_per_unit = r.units.unit.metres;
+
+  if (!options.keep_first_frame && starts_with_reference_pose(bvh, m.positions, m.metres_per_unit)) {
+    r.reference_pose_left_out = true;
+    m.positions = Matrix(m.positions.bottomRows(m.positions.rows() - 1));
+  }
+  if (first_frame) *first_frame = r.reference_pose_left_out ? 1 : 0;
+
+  if (!(r.units.up == UpAxis{1, 1})) {
+    const Eigen::Matrix3d R = rotation_to_y_up(r.units.up);
+    for (int j = 0; j < m.joint_count(); ++j) {
+      m.positions.middleCols<3>(3 * j) = m.positions.middleCols<3>(3 * j) * R.transpose();
+      Joint& joint = m.skeleton.joints[j];
+      joint.offset = R * joint.offset;
+      for (auto& e : joint.end_sites) e = R * e;
+    }
+  }
   return m;
 }
 
@@ -106,14 +150,15 @@ std::vector<bool> rigid_bones(const Motion& motion, double tolerance) {
   const Matrix lengths = bone_lengths(motion);
   const int root = moving_root(motion);
   std::vector<bool> rigid(motion.joint_count(), false);
+  std::vector<bool> below_root(motion.joint_count(), false);  // strict descendants (parents come first)
   for (int j = 0; j < motion.joint_count(); ++j) {
-    bool below_root = false;  // a strict descendant of the moving root?
-    for (int a = motion.skeleton.joints[j].parent; a >= 0 && !below_root; a = motion.skeleton.joints[a].parent)
-      below_root = a == root;
-    if (!below_root) continue;
+    const int parent = motion.skeleton.joints[j].parent;
+    below_root[j] = parent >= 0 && (parent == root || below_root[parent]);
+    if (!below_root[j]) continue;
     const double mean = lengths.col(j).mean();
     const double spread = lengths.col(j).maxCoeff() - lengths.col(j).minCoeff();
-    rigid[j] = spread <= tolerance * std::max(mean, 1e-12);
+    // A bone of no length (a helper joint at its parent, CMU's LHipJoint) has no direction.
+    rigid[j] = mean > kZeroBoneMetres / motion.metres_per_unit && spread <= tolerance * mean;
   }
   return rigid;
 }

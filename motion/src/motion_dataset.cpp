@@ -60,6 +60,8 @@ Vector rotation_channel_statistics(const Skeleton& skeleton, const Matrix& chann
 
 Take make_take(const std::string& path, const TakeName& name, const Motion& raw, const Vector& rotation_statistics) {
   if (raw.frame_count() < 2) throw std::runtime_error(path + ": needs at least 2 frames to train on");
+  if (!raw.positions.allFinite() || !joint_speeds(raw).allFinite())
+    throw std::runtime_error(path + ": joint positions or speeds are not finite (values too large)");
   Take take;
   take.path = path;
   take.action = name.action;
@@ -71,7 +73,8 @@ Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
 }
 
 std::vector<Take> load_takes(const std::vector<std::string>& directories, int jobs,
-                             std::vector<LoadFailure>* failures, const emotune::ProgressCallback& progress) {
+                             std::vector<LoadFailure>* failures, const emotune::ProgressCallback& progress,
+                             const TakeLoadOptions& options) {
   std::vector<std::string> paths;
   for (const auto& dir : directories) {
     std::error_code ec;
@@ -93,20 +96,30 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
   emotune::parallel_for(
       paths.size(), jobs,
       [&](std::size_t i) {
-        const auto name = parse_take_name(paths[i]);
+        std::optional<TakeName> name;
+        if (options.labels) {
+          const auto it = options.labels->find(fs::path(paths[i]).filename().string());
+          if (it != options.labels->end()) name = it->second;
+        }
+        if (!name) name = parse_take_name(paths[i]);
         if (!name) {
-          errors[i] = "file name follows neither dataset-N_<action>_<style>_NNN.bvh nor "
+          errors[i] = std::string(options.labels ? "not in the labels file, and the " : "") +
+                      "file name follows neither dataset-N_<action>_<style>_NNN.bvh nor "
                       "<actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd";
           return;
         }
         try {
+          MotionReadReport reading;
           if (fs::path(paths[i]).extension() == ".ptd") {
-            loaded[i] = make_take(paths[i], *name, read_ptd(paths[i]), Vector());
+            loaded[i] = make_take(paths[i], *name, load_motion(paths[i], options.read, &reading), Vector());
           } else {
             const BvhFile bvh = read_bvh(paths[i]);
-            loaded[i] = make_take(paths[i], *name, motion_from_bvh(bvh),
-                                  rotation_channel_statistics(bvh.skeleton, bvh.channels));
+            int first = 0;
+            const Motion raw = motion_from_bvh(bvh, options.read, &reading, &first);
+            loaded[i] = make_take(paths[i], *name, raw,
+                                  rotation_channel_statistics(bvh.skeleton, bvh.channels.bottomRows(bvh.channels.rows() - first)));
           }
+          loaded[i]->reading = std::move(reading);
         } catch (const std::exception& e) {
           errors[i] = e.what();
         }

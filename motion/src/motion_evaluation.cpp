@@ -348,10 +348,18 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
 
 std::vector<int> wrist_joints(const Skeleton& skeleton) {
   std::vector<int> out;
+  std::vector<bool> wrist(skeleton.joint_count(), false), below(skeleton.joint_count(), false);
   for (int j = 0; j < skeleton.joint_count(); ++j) {
     std::string n = skeleton.joints[j].name;
     std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (n.find("hand") != std::string::npos || n.find("wrist") != std::string::npos) out.push_back(j);
+    // The wrist itself, not its fingers (Mixamo's LeftHandIndex1 .. 4, below LeftHand).
+    const int p = skeleton.joints[j].parent;
+    const bool below_wrist = p >= 0 && (wrist[p] || below[p]);
+    below[j] = below_wrist;
+    if (!below_wrist && (n.find("hand") != std::string::npos || n.find("wrist") != std::string::npos)) {
+      wrist[j] = true;
+      out.push_back(j);
+    }
   }
   return out;
 }

@@ -42,6 +42,8 @@ constexpr double kMinTravelSpeedForRegisteredPoses = 0.3;
 // The detail is kept only where its cross-validated DTW error is below (1 - this) x the
 // error without it: smaller gains are noise between the two halvings.
 constexpr double kDetailGainFloor = 0.01;
+// Metres: a bone shorter than this has no length (a helper joint at its parent).
+constexpr double kZeroBoneLength = 1e-6;
 
 // A unit direction as the rotation vector (axis x angle) that turns `reference` onto it the
 // shortest way, and back (Rodrigues' formula).
@@ -80,7 +82,8 @@ constexpr TempoTarget kTempoTargets[] = {TempoTarget::MeanJointSpeed, TempoTarge
 // Each bone's direction is the rotation vector from its mean direction over the keyframes,
 // so the spline turns it about an axis at a steady rate. Other joints are splined as
 // positions; joints above the moving root (a BVH reference root) stay at their
-// first-frame position.
+// first-frame position; a joint on a bone of no length (a helper joint at its parent,
+// CMU's LHipJoint) stays on its parent.
 Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const std::vector<bool>& rigid, int root,
                           const DecodedKeyframes& keys, double frame_rate) {
   const int J = skeleton.joint_count();
@@ -115,6 +118,8 @@ Matrix frames_on_skeleton(const Skeleton& skeleton, const Vector& lengths, const
         const Eigen::Vector3d d = rotated(reference[j], positions.block<1, 3>(f, 3 * j).transpose());
         positions.block<1, 3>(f, 3 * j) =
             positions.block<1, 3>(f, 3 * skeleton.joints[j].parent) + lengths[j] * d.transpose();
+      } else if (skeleton.joints[j].parent >= 0 && lengths[j] <= kZeroBoneLength) {
+        positions.block<1, 3>(f, 3 * j) = positions.block<1, 3>(f, 3 * skeleton.joints[j].parent);
       }
     }
   return positions;

@@ -1,6 +1,7 @@
 #include "emotune/motion/motion_training.h"
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "emotune/motion/motion_evaluation.h"
@@ -23,6 +24,7 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
     if (actions.empty()) continue;
     ScopeChoice choice;
     choice.emotion = scale.name;
+    choice.candidates.assign(actions.begin(), actions.end());
     MotionModelTrainer resolved = trainer;
     if (trainer.ranker_scaling == RankerScaling::Chosen) {
       std::pair<double, double> loao;
@@ -67,6 +69,21 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
     result.choices.push_back(choice);
   }
   return result;
+}
+
+std::string why_no_model_can_train(const std::vector<Take>& takes) {
+  std::map<std::string, std::map<std::string, int>> styles;  // action -> style -> takes
+  for (const auto& t : takes) ++styles[t.action][t.style];
+  for (const auto& scale : emotion_scales())
+    for (const auto& [action, counts] : styles)
+      if (counts.count(scale.neutral) && counts.count(scale.strongest())) return {};
+  std::string found;
+  for (const auto& [action, counts] : styles) {
+    found += (found.empty() ? "" : "; ") + action + ":";
+    for (const auto& [style, n] : counts) found += " " + style + " " + std::to_string(n);
+  }
+  return "no action has takes of a neutral style (normal) and of the strongest style of a scale (happy, angry or "
+         "active); found " + (found.empty() ? std::string("no takes") : found);
 }
 
 }  // namespace emotune::motion

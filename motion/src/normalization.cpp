@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 
 namespace emotune::motion {
 
@@ -24,27 +26,26 @@ std::pair<std::string, int> side_of(const std::string& name) {
   return {name, 0};
 }
 
-int depth(const Skeleton& s, int j) {
-  int d = 0;
-  for (; s.joints[j].parent >= 0; j = s.joints[j].parent) ++d;
-  return d;
-}
-
 }  // namespace
 
 std::vector<std::pair<int, int>> left_right_pairs(const Skeleton& skeleton) {
+  // Right-side joints by their side-free name: one pass each way, not every pair of joints
+  // (skeletons of thousands of joints).
+  std::multimap<std::string, int> rights;
+  for (int b = 0; b < skeleton.joint_count(); ++b) {
+    auto [key, side] = side_of(skeleton.joints[b].name);
+    if (side < 0) rights.emplace(std::move(key), b);
+  }
   std::vector<std::pair<int, int>> pairs;
   for (int a = 0; a < skeleton.joint_count(); ++a) {
-    const auto [key_a, side_a] = side_of(skeleton.joints[a].name);
-    if (side_a <= 0) continue;
-    for (int b = 0; b < skeleton.joint_count(); ++b) {
-      const auto [key_b, side_b] = side_of(skeleton.joints[b].name);
-      if (side_b < 0 && key_a == key_b) pairs.emplace_back(a, b);
-    }
+    const auto [key, side] = side_of(skeleton.joints[a].name);
+    if (side <= 0) continue;
+    for (auto [it, end] = rights.equal_range(key); it != end; ++it) pairs.emplace_back(a, it->second);
   }
-  std::stable_sort(pairs.begin(), pairs.end(), [&](const auto& x, const auto& y) {
-    return depth(skeleton, x.first) < depth(skeleton, y.first);
-  });
+  std::vector<int> depth(skeleton.joint_count(), 0);  // parents come first
+  for (int j = 0; j < skeleton.joint_count(); ++j)
+    if (skeleton.joints[j].parent >= 0) depth[j] = depth[skeleton.joints[j].parent] + 1;
+  std::stable_sort(pairs.begin(), pairs.end(), [&](const auto& x, const auto& y) { return depth[x.first] < depth[y.first]; });
   return pairs;
 }
 
@@ -66,12 +67,16 @@ Motion normalized(const Motion& motion) {
   const Eigen::Vector3d root = out.position(0, moving_root(out));
   double yaw = 0.0;  // rotation about +Y that turns the right->left vector onto +X
   const auto pairs = left_right_pairs(out.skeleton);
-  if (!pairs.empty()) {
+  // The first pair that is apart (CMU's LHipJoint and RHipJoint sit on the root).
+  for (const auto& [left, right] : pairs) {
     // Averaged over the first second: the hips sway by several degrees within a gait cycle.
     Eigen::Vector3d lateral = Eigen::Vector3d::Zero();
     const int frames = std::max(1, std::min(out.frame_count(), static_cast<int>(std::lround(out.frame_rate))));
-    for (int f = 0; f < frames; ++f) lateral += out.position(f, pairs[0].first) - out.position(f, pairs[0].second);
-    if (std::hypot(lateral.x(), lateral.z()) > 1e-9) yaw = std::atan2(lateral.z(), lateral.x());
+    for (int f = 0; f < frames; ++f) lateral += out.position(f, left) - out.position(f, right);
+    if (std::hypot(lateral.x(), lateral.z()) > 1e-9) {
+      yaw = std::atan2(lateral.z(), lateral.x());
+      break;
+    }
   }
   // Rotating by +yaw about Y maps (cos yaw, -, sin yaw) onto +X: x' = c x + s z, z' = -s x + c z.
   const double c = std::cos(yaw), s = std::sin(yaw);

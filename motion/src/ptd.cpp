@@ -1,6 +1,7 @@
 #include "emotune/motion/ptd.h"
 
 #include <cmath>
+#include <limits>
 
 #include "emotune/motion/motion_error.h"
 #include "text_numbers.h"
@@ -31,6 +32,12 @@ Motion read_ptd(const std::string& path) {
       count != std::floor(count))
     throw MotionFormatError(path, 1, "first line must be the frame count");
   if (count == 0) throw MotionFormatError(path, 1, "zero frames");
+  // 45 values of at least one character and a separator each: a count the file cannot
+  // hold is refused before the frames are allocated.
+  const std::size_t bytes_left = lines.size() > 1 ? static_cast<std::size_t>(text.data() + text.size() - lines[1].data()) : 0;
+  if (count * 2.0 * 3 * kPtdPoints - 1.0 > static_cast<double>(bytes_left) || count > std::numeric_limits<int>::max())
+    throw MotionFormatError(path, 1, "frame count " + std::string(count_tokens[0]) + " cannot fit in the " +
+                                         std::to_string(bytes_left) + " bytes after it (truncated file or wrong count)");
   const int frames = static_cast<int>(count);
 
   // File order -> a parents-first order (the pelvis first) for the skeleton.

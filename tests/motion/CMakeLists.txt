@@ -2,6 +2,7 @@
 emotune_add_test(emotune_motion_tests
   SOURCES
     test_bvh.cpp
+    test_real_format_bvh.cpp
     test_kinematics.cpp
     test_motion_io.cpp
     test_keyframes.cpp

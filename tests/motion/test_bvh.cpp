@@ -80,7 +80,7 @@ TEST(Bvh, RefusesUnbalancedAndEmptyText) {
   EXPECT_THROW(parse_bvh("", "empty.bvh"), MotionFormatError);
   EXPECT_THROW(parse_bvh("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n", "open.bvh"), MotionFormatError);
   EXPECT_THROW(parse_bvh("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\n"
-                         "Frame Time: 0.1\n1\n2\n3\n",
+                         "Frame Time: 0.1\n1\n2\n3\n4\n",
                          "extra.bvh"),
                MotionFormatError);
   EXPECT_NO_THROW(parse_bvh("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\n"

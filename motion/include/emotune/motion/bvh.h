@@ -3,9 +3,16 @@
 // Reading accepts any channel order and count per joint, per-joint rotation orders,
 // End Site blocks, tabs or spaces, CRLF. Every problem (truncated file, wrong number of
 // values on a frame line, non-numeric or NaN values, zero frames, unknown channel names,
-// repeated channels, duplicate joint names, unbalanced braces) is a MotionFormatError
-// with the file, the line and the problem.
+// repeated channels, duplicate joint names, unbalanced braces, a hierarchy without
+// channels, a Frames: count the rest of the file cannot hold) is a MotionFormatError
+// with the file, the line and the problem. The hierarchy is parsed without recursion, so
+// any nesting depth works (memory grows with the joint count only), and no frame storage
+// is allocated before the count is checked against the file's size.
+// Accepted with a warning (BvhFile::warnings), as real files and other readers do: blank
+// lines after MOTION or Frames:, and one frame line more than Frames: says (checked like
+// a frame, then left out).
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -17,6 +24,7 @@ struct BvhFile {
   Skeleton skeleton;
   Eigen::MatrixXd channels;   // frames x skeleton.channel_count(), angles in degrees
   double frame_time = 1.0 / 30.0;  // seconds
+  std::vector<std::string> warnings;  // "line N: what was accepted"
 };
 
 // `name` is used in error messages only.

@@ -2,6 +2,7 @@
 // A motion as the rest of the library sees it: world joint positions per frame on a
 // skeleton, plus the frame rate and the length unit. load_motion / save_motion pick the
 // format (BVH, PTD, CSV) by file extension.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 
 #include "emotune/motion/bvh.h"
 #include "emotune/motion/skeleton.h"
+#include "emotune/motion/skeleton_units.h"
 
 namespace emotune::motion {
 
@@ -29,13 +31,36 @@ struct Motion {
   }
 };
 
-// Reads a .bvh (forward kinematics to world positions) or .ptd file. Throws
-// MotionFormatError naming the file, the line and the problem. BVH has no unit:
-// centimetres are assumed unless the first frame's body is under 5 units tall (metres).
-Motion load_motion(const std::string& path);
+// How a file is read: the unit and the up axis are detected from the skeleton
+// (skeleton_units.h) unless given; a leading reference pose (reference_pose.h) is left
+// out unless keep_first_frame.
+struct MotionReadOptions {
+  std::optional<LengthUnit> unit;  // --units
+  std::optional<UpAxis> up;        // --up
+  bool keep_first_frame = false;
+};
 
-// A BVH file's motion: forward kinematics, frame rate, and the unit guess above.
-Motion motion_from_bvh(const BvhFile& bvh);
+// What reading decided, for the user: the unit and up axis (given or detected, with the
+// reasons), whether frame 1 was left out, and the reader's warnings (accepted format
+// variations, an unsure unit or axis).
+struct MotionReadReport {
+  SkeletonUnits units;
+  bool unit_given = false, up_given = false;
+  bool reference_pose_left_out = false;
+  std::vector<std::string> warnings;
+};
+
+// Reads a .bvh (forward kinematics to world positions, turned to Y up) or .ptd file.
+// Throws MotionFormatError naming the file, the line and the problem.
+Motion load_motion(const std::string& path, const MotionReadOptions& options = {},
+                   MotionReadReport* report = nullptr);
+
+// A BVH file's motion: forward kinematics, frame rate, the unit and up axis as above; the
+// positions, offsets and end sites are turned to Y up (the BVH written from the motion is
+// then Y up). `*first_frame` (when given) is set to the index of the file's frame that
+// became frame 0 (1 when a reference pose was left out).
+Motion motion_from_bvh(const BvhFile& bvh, const MotionReadOptions& options = {},
+                       MotionReadReport* report = nullptr, int* first_frame = nullptr);
 
 // Writes .bvh (rotations solved from the positions on motion.skeleton) or .csv
 // (positions), atomically: a temporary file renamed into place. Throws

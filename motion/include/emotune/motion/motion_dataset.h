@@ -3,6 +3,7 @@
 //   Bandai-Namco:  dataset-<n>_<action>_<style>_<NNN>.bvh   (style normal, happy, ...)
 //   BML:           <actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd (mapped to angry, happy,
 //                  normal, sad)
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,22 +25,32 @@ struct Take {
   Motion motion;                  // normalized: metres, Y up, first frame at the origin
   double source_metres_per_unit = 0.01;  // the file's length unit
   Vector rotation_statistics;     // mean and std of every BVH rotation channel (empty for PTD)
+  MotionReadReport reading;       // unit, up axis, reference pose, reader warnings
 };
 
 struct LoadFailure {
   std::string path, message;
 };
 
+struct TakeLoadOptions {
+  MotionReadOptions read;                       // units, up axis, reference pose
+  const std::map<std::string, TakeName>* labels = nullptr;  // file name -> label (take_labels.h)
+};
+
 // Every .bvh / .ptd file directly in each directory, sorted by name, read on `jobs`
-// threads. Unreadable files and names that follow no pattern go to `failures` (the rest
-// still load). Takes whose skeleton differs from the first take's (names, parents,
-// channel layout) are failures too: one training set has one skeleton.
+// threads. Labels come from options.labels when it names the file, else from the file
+// name. Unreadable files and files without a label go to `failures` (the rest still
+// load). Takes whose skeleton differs from the first take's (names, parents, channel
+// layout) are failures too: one training set has one skeleton. Takes whose positions or
+// speeds are not finite numbers (values such as 1e300 overflow) are failures.
 std::vector<Take> load_takes(const std::vector<std::string>& directories, int jobs,
                              std::vector<LoadFailure>* failures,
-                             const emotune::ProgressCallback& progress = {});
+                             const emotune::ProgressCallback& progress = {},
+                             const TakeLoadOptions& options = {});
 
 // One take from a motion already read (normalizes it); used by load_takes and tests.
-// Throws std::runtime_error for fewer than 2 frames.
+// Throws std::runtime_error for fewer than 2 frames or positions or speeds that are not
+// finite.
 Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
                const Vector& rotation_statistics);
 

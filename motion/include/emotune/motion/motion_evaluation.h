@@ -102,7 +102,8 @@ struct StrengthResponse {
   bool finite = true;                // no NaN or infinity anywhere
 };
 
-// Joints named like a wrist or hand ("Hand", "Wrist", case-insensitive).
+// Joints named like a wrist or hand ("Hand", "Wrist", case-insensitive), not those below
+// one (finger joints such as LeftHandIndex1 under LeftHand).
 std::vector<int> wrist_joints(const Skeleton& skeleton);
 
 StrengthResponse strength_response(const MotionModel& model);

@@ -24,6 +24,7 @@ struct ScopeChoice {
   std::string scaling;              // pooled: the RankerScaling used ("global", "per-action z-score")
   double global_loao_accuracy = -1, zscore_loao_accuracy = -1;  // -1 when not measured
   std::vector<std::string> actions;  // the models trained
+  std::vector<std::string> candidates;  // the actions a model was tried for
 };
 
 struct TrainingResult {
@@ -34,5 +35,9 @@ struct TrainingResult {
 };
 
 TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionModelTrainer& trainer);
+
+// Empty when some action has takes of a scale's neutral and strongest classes (a model can
+// be tried); else why not, with the classes found per action ("walk: happy 3, sad 2").
+std::string why_no_model_can_train(const std::vector<Take>& takes);
 
 }  // namespace emotune::motion

@@ -9,7 +9,8 @@ namespace emotune::motion {
 // Scales positions and skeleton offsets to `metres_per_unit` (1 = metres).
 Motion rescaled(const Motion& motion, double metres_per_unit);
 
-// The facing direction is taken from the left-right joint pair nearest the root whose
+// The facing direction is taken from the left-right joint pair nearest the root (and
+// apart: not both on one point) whose
 // names differ only in a left/right marker (UpperLeg_L/UpperLeg_R, LHip/RHip, ...):
 // the vector from right to left, averaged over the first second, is turned onto +X, so
 // the body faces +Z. Without such
