@@ -109,7 +109,8 @@ json reading_summary(const std::vector<Take>& takes, bool quiet) {
       std::printf("Left out the reference pose (frame 1) of %d of %zu takes (--keep-first-frame keeps it)\n", left_out,
                   takes.size());
   }
-  for (const auto& w : summary["warnings"]) std::cerr << "emotune: warning: " << w.get<std::string>() << "\n";
+  if (!quiet)  // with --json they are in the report
+    for (const auto& w : summary["warnings"]) std::cerr << "emotune: warning: " << w.get<std::string>() << "\n";
   return summary;
 }
 

@@ -10,6 +10,9 @@ namespace {
 // Eigenvalues below this share of the largest one are numerically zero: their
 // directions are not determined by the data and are never kept.
 constexpr double kRankTolerance = 1e-12;
+// Components whose Gram matrix is further than this from the identity are orthonormalized
+// (a model file refuses them beyond 1e-6; closer ones are left bit for bit as they are).
+constexpr double kOrthonormalTolerance = 1e-7;  // below model_io's 1e-6 check
 
 // Makes each component's largest-magnitude entry positive, so a fit is reproducible
 // regardless of the eigensolver's sign choice.
@@ -110,6 +113,14 @@ Pca PcaTrainer::train(const Matrix& X) const {
   if (gram) {
     pca.components = Xc.transpose() * vectors;
     for (Eigen::Index c = 0; c < k; ++c) pca.components.col(c).normalize();
+    // Directions of variance near the rank tolerance come out of the Gram trick far from
+    // orthogonal (their error grows as largest / own eigenvalue: low-rank data such as
+    // takes of one repeated cycle): orthonormalized again, each column keeping its sign.
+    if (!(pca.components.transpose() * pca.components).isIdentity(kOrthonormalTolerance)) {
+      const Matrix q = pca.components.householderQr().householderQ() * Matrix::Identity(d, k);
+      for (Eigen::Index c = 0; c < k; ++c)
+        pca.components.col(c) = q.col(c).dot(pca.components.col(c)) < 0 ? Vector(-q.col(c)) : Vector(q.col(c));
+    }
   } else {
     pca.components = vectors;
   }

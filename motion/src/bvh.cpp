@@ -171,17 +171,17 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
 
   const int channel_count = bvh.skeleton.channel_count();
   if (channel_count == 0) throw MotionFormatError(name, frames_line, "the hierarchy declares no channels");
-  // Every value takes at least one character and one separator: a count the rest of the
-  // file cannot hold is refused before anything is allocated (a wrong or hostile header).
+  // Every value takes at least one character and one separator: storage for more frames
+  // than the rest of the file can hold is never allocated (a wrong or hostile count ends
+  // as a truncated file below).
   const std::size_t rest = index < lines.size() ? static_cast<std::size_t>(text.data() + text.size() - lines[index].data()) : 0;
-  const double needed = frames * 2.0 * channel_count - 1.0;
-  if (needed > static_cast<double>(rest) || frames > std::numeric_limits<int>::max())
-    throw MotionFormatError(name, frames_line,
-                            "Frames: " + std::string(frames_tokens[0]) + " frames of " + std::to_string(channel_count) +
-                                " values cannot fit in the " + std::to_string(rest) +
-                                " bytes after the header (truncated file or wrong frame count)");
+  const double fit = std::floor((static_cast<double>(rest) + 1.0) / (2.0 * channel_count));
+  if (frames > std::numeric_limits<int>::max())
+    throw MotionFormatError(name, frames_line, "Frames: " + std::string(frames_tokens[0]) + " is more than " +
+                                                   std::to_string(std::numeric_limits<int>::max()) + " frames");
   const int frame_count = static_cast<int>(frames);
-  bvh.channels.resize(frame_count, channel_count);
+  // One row more than fits, so the first bad line is reported as such.
+  bvh.channels.resize(static_cast<Eigen::Index>(std::min(frames, fit + 1)), channel_count);
   int frame = 0;
   // A frame line's values, checked; false for a line without values.
   auto read_frame = [&](std::size_t at, Eigen::MatrixXd& into, Eigen::Index row) {
@@ -202,7 +202,7 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
     }
     return true;
   };
-  for (; index < lines.size() && frame < frame_count; ++index)
+  for (; index < lines.size() && frame < bvh.channels.rows(); ++index)
     if (read_frame(index, bvh.channels, frame)) ++frame;
   if (frame < frame_count)
     throw MotionFormatError(name, static_cast<int>(lines.size()),

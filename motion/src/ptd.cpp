@@ -1,5 +1,6 @@
 #include "emotune/motion/ptd.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -32,12 +33,14 @@ Motion read_ptd(const std::string& path) {
       count != std::floor(count))
     throw MotionFormatError(path, 1, "first line must be the frame count");
   if (count == 0) throw MotionFormatError(path, 1, "zero frames");
-  // 45 values of at least one character and a separator each: a count the file cannot
-  // hold is refused before the frames are allocated.
+  // 45 values of at least one character and a separator each: storage for more frames
+  // than the rest of the file holds is never allocated (such a count ends as a truncated
+  // file below).
   const std::size_t bytes_left = lines.size() > 1 ? static_cast<std::size_t>(text.data() + text.size() - lines[1].data()) : 0;
-  if (count * 2.0 * 3 * kPtdPoints - 1.0 > static_cast<double>(bytes_left) || count > std::numeric_limits<int>::max())
-    throw MotionFormatError(path, 1, "frame count " + std::string(count_tokens[0]) + " cannot fit in the " +
-                                         std::to_string(bytes_left) + " bytes after it (truncated file or wrong count)");
+  const double fit = std::floor((static_cast<double>(bytes_left) + 1.0) / (2.0 * 3 * kPtdPoints));
+  if (count > std::numeric_limits<int>::max())
+    throw MotionFormatError(path, 1, "frame count " + std::string(count_tokens[0]) + " is more than " +
+                                         std::to_string(std::numeric_limits<int>::max()));
   const int frames = static_cast<int>(count);
 
   // File order -> a parents-first order (the pelvis first) for the skeleton.
@@ -45,9 +48,10 @@ Motion read_ptd(const std::string& path) {
   std::vector<int> position_in_order(kPtdPoints);
   for (int i = 0; i < kPtdPoints; ++i) position_in_order[order[i]] = i;
 
-  Matrix positions(frames, 3 * kPtdPoints);
+  // One row more than fits, so the first bad line is reported as such.
+  Matrix positions(static_cast<Eigen::Index>(std::min(count, fit + 1)), 3 * kPtdPoints);
   int frame = 0;
-  for (std::size_t index = 1; index < lines.size() && frame < frames; ++index) {
+  for (std::size_t index = 1; index < lines.size() && frame < positions.rows(); ++index) {
     const auto tokens = detail::split_tokens(lines[index]);
     const int line_number = static_cast<int>(index) + 1;
     if (tokens.empty()) continue;

@@ -4,12 +4,14 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "../motion/real_format_bvh.h"
 #include "../motion/synthetic_motion.h"
 #include "../test_support.h"
 #include "cli_runner.h"
@@ -123,4 +125,133 @@ TEST(CliMotion, EvalMotionReportsEveryFigure) {
   EXPECT_FALSE(r["emotions"]["energy"]["synthesis_error_cm"].empty());
   ASSERT_EQ(r["models"].size(), 1u);
   EXPECT_TRUE(r["models"][0]["finite"].get<bool>());
+}
+
+namespace {
+
+// A folder for one test, emptied first.
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("emotune_cli_real_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write_text(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+}  // namespace
+
+TEST(CliMotion, StatsSaysWhichUnitAndUpAxisAndLeavesTheReferencePoseOut) {
+  const fs::path dir = scratch_dir("stats");
+  emotune::test::BvhStyle style;
+  style.metres_per_unit = 0.0254 / 0.45;
+  style.t_pose_first = true;
+  const std::string file = (dir / "01_01.bvh").string();
+  emotune::motion::write_bvh(file, emotune::test::real_format_walk(emotune::test::cmu_like_joints(), 61, style));
+  CliRun text = run_emotune("motion-stats " + file);
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("unit: leg (thigh + shin of 'LeftFoot') is 14.89 units: 0.84 m in ASF units"),
+            std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("up axis: +Y"), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("frame 1 is a reference pose"), std::string::npos) << text.output;
+  const auto s = nlohmann::json::parse(run_emotune("motion-stats --json " + file).output);
+  EXPECT_EQ(s["unit"], "asf");
+  EXPECT_EQ(s["frames"], 60);
+  EXPECT_TRUE(s["reference_pose_left_out"].get<bool>());
+  // The wrist at a walker's speed in metres per second.
+  EXPECT_GT(s["joints"][20]["mean_speed"].get<double>(), 0.8) << s["joints"][20]["name"];
+  const auto kept = nlohmann::json::parse(run_emotune("motion-stats --json --keep-first-frame --units cm --up z " + file).output);
+  EXPECT_EQ(kept["frames"], 61);
+  EXPECT_EQ(kept["metres_per_unit"], 0.01);
+  EXPECT_EQ(kept["up_axis"], "+Z");
+  EXPECT_EQ(run_emotune("motion-stats --units furlong " + file).exit_code, 2);
+  EXPECT_EQ(run_emotune("motion-stats --up w " + file).exit_code, 2);
+  fs::remove_all(dir);
+}
+
+TEST(CliMotion, HostileFilesAreAnsweredNotCrashedOn) {
+  const fs::path dir = scratch_dir("hostile");
+  write_text(dir / "deep.bvh", emotune::test::deep_chain_bvh(20000));
+  CliRun deep = run_emotune("motion-stats --json " + (dir / "deep.bvh").string());
+  EXPECT_EQ(deep.exit_code, 0) << deep.output.substr(0, 400);
+  const std::string header = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\n";
+  write_text(dir / "huge.bvh", header + "Frames: 1000000000\nFrame Time: 0.1\n1 2 3\n");
+  write_text(dir / "wrap.bvh", header + "Frames: 3000000000\nFrame Time: 0.1\n1 2 3\n");
+  for (const auto& [name, message] : {std::pair<std::string, std::string>{"huge.bvh", "1 of 1000000000 frames"},
+                                      {"wrap.bvh", "Frames: 3000000000 is more than"}}) {
+    CliRun r = run_emotune("motion-stats " + (dir / name).string());
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("bad_alloc"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("-2147483648"), std::string::npos) << r.output;
+  }
+  write_text(dir / "big.bvh", header + "Frames: 2\nFrame Time: 0.1\n1e300 0 0\n-1e300 0 0\n");
+  const auto big = nlohmann::json::parse(run_emotune("motion-stats --json " + (dir / "big.bvh").string()).output);
+  EXPECT_FALSE(big["finite"].get<bool>());
+  EXPECT_TRUE(big["joints"][0]["mean_speed"].is_null());
+  // Training on the deep hierarchy: no model (no labels to learn from), no crash.
+  fs::create_directories(dir / "data");
+  fs::copy_file(dir / "deep.bvh", dir / "data" / "dataset-1_walk_normal_001.bvh");
+  CliRun train = run_emotune("train-motion --data " + (dir / "data").string() + " -o " + (dir / "models").string());
+  EXPECT_EQ(train.exit_code, 1) << train.output.substr(0, 400);
+  EXPECT_NE(train.output.find("no action has takes of a neutral style"), std::string::npos) << train.output.substr(0, 400);
+  fs::remove_all(dir);
+}
+
+TEST(CliMotion, TrainsOnCmuLikeTakesLabelledByACsvAndSynthesizesOnTheirSkeleton) {
+  const fs::path dir = scratch_dir("cmu");
+  fs::create_directories(dir / "takes");
+  std::string csv = "file,action,emotion,strength\n";
+  for (int level = 0; level < 3; ++level)
+    for (int i = 0; i < 4; ++i) {
+      emotune::test::BvhStyle style;
+      style.metres_per_unit = 0.0254 / 0.45;
+      style.t_pose_first = true;
+      style.speed = 0.7 + 0.35 * level + 0.03 * i;
+      style.amplitude = 0.6 + 0.4 * level;
+      style.phase = 0.7 * i;
+      const std::string name = "subject" + std::to_string(level) + "_" + std::to_string(i) + ".bvh";
+      emotune::motion::write_bvh((dir / "takes" / name).string(),
+                                 emotune::test::real_format_walk(emotune::test::cmu_like_joints(), 61 + 5 * i, style));
+      csv += name + ",stroll,energy," + std::to_string(level - 1) + "\n";
+    }
+  write_text(dir / "takes.csv", csv);
+  const std::string models = (dir / "models").string();
+  CliRun unlabelled = run_emotune("train-motion --data " + (dir / "takes").string() + " -o " + models);
+  EXPECT_EQ(unlabelled.exit_code, 1);
+  EXPECT_NE(unlabelled.output.find("file name follows neither"), std::string::npos) << unlabelled.output;
+  CliRun train = run_emotune("train-motion --data " + (dir / "takes").string() + " --labels " + (dir / "takes.csv").string() +
+                             " -o " + models);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("Units: ASF units"), std::string::npos) << train.output;
+  EXPECT_NE(train.output.find("reference pose (frame 1) of 12 of 12 takes"), std::string::npos) << train.output;
+  EXPECT_NE(train.output.find("1 of 1 models trained"), std::string::npos) << train.output;
+  EXPECT_EQ(train.output.find("of 0 actions"), std::string::npos) << train.output;
+  const std::string out = (dir / "stroll.bvh").string();
+  CliRun synth = run_emotune("synth --models " + models + " --action stroll --emotion energy --strength 1 -o " + out + " --json");
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  const auto result = nlohmann::json::parse(synth.output);
+  EXPECT_GT(result["mean_wrist_speed"].get<double>(), 0.5) << synth.output;  // metres per second
+  const emotune::motion::Motion m = emotune::motion::load_motion(out);
+  EXPECT_EQ(m.skeleton.joint_count(), 31);
+  EXPECT_EQ(m.skeleton.joints[1].name, "LHipJoint");
+  EXPECT_TRUE(m.positions.allFinite());
+
+  CliRun eval = run_emotune("eval-motion --repeats 1 --data " + (dir / "takes").string() + " --labels " +
+                            (dir / "takes.csv").string() + " --json");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output.substr(0, 400);
+  fs::remove_all(dir);
+}
+
+TEST(CliMotion, EvalMotionOnAFolderItCannotEvaluateSaysWhy) {
+  const fs::path dir = scratch_dir("neutral_only");
+  for (int i = 0; i < 3; ++i)
+    emotune::motion::write_bvh((dir / ("dataset-9_walk_normal_00" + std::to_string(i) + ".bvh")).string(),
+                               emotune::test::synthetic_walk(1, i, 40));
+  CliRun eval = run_emotune("eval-motion --data " + dir.string());
+  EXPECT_EQ(eval.exit_code, 1) << eval.output;
+  EXPECT_NE(eval.output.find("nothing to evaluate: no action has takes of a neutral style"), std::string::npos)
+      << eval.output;
+  EXPECT_NE(eval.output.find("walk: normal 3"), std::string::npos) << eval.output;
+  fs::remove_all(dir);
 }

@@ -87,6 +87,18 @@ TEST(Pca, GramAndCovariancePathsAgree) {
   EXPECT_LT((gram.components - covariance.components).norm(), 1e-8);
 }
 
+TEST(Pca, GramComponentsOfNearlyRankDeficientDataAreOrthonormal) {
+  // Three strong directions and faint noise (takes of one repeated cycle): the Gram
+  // trick's weakest components lose orthogonality unless orthonormalized again.
+  for (double noise : {1e-3, 1e-4, 1e-5, 1e-6}) {
+    const Pca pca = PcaTrainer{40}.train(low_rank_data(60, 186, 3, noise, 11));
+    const Matrix gram = pca.components.transpose() * pca.components;
+    EXPECT_TRUE(gram.isIdentity(1e-6)) << "noise " << noise << ": "
+                                       << (gram - Matrix::Identity(gram.rows(), gram.cols())).cwiseAbs().maxCoeff()
+                                       << " off, " << gram.rows() << " components";
+  }
+}
+
 TEST(Pca, ProjectionIsDeterministicInSign) {
   const Matrix X = low_rank_data(40, 6, 3, 0.3, 5);
   const Pca pca = PcaTrainer{3}.train(X);

@@ -194,18 +194,20 @@ TEST(RealFormatBvh, AHierarchy20000DeepIsReadWrittenAndMeasured) {
   EXPECT_EQ(take.motion.joint_count(), 20000);
 }
 
-TEST(RealFormatBvh, HugeFrameCountsAreRefusedBeforeAllocating) {
+TEST(RealFormatBvh, HugeFrameCountsAreRefusedWithoutAllocatingThem) {
   const std::string hierarchy = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n}\n";
-  for (const std::string count : {"1000000000", "3000000000", "100000000000000000000"}) {
+  auto refused = [&](const std::string& count, const std::string& message) {
     try {
       parse_bvh(hierarchy + "MOTION\nFrames: " + count + "\nFrame Time: 0.1\n1 2 3\n", "huge.bvh");
-      FAIL() << count << " accepted";
+      ADD_FAILURE() << count << " accepted";
     } catch (const MotionFormatError& e) {
-      EXPECT_EQ(e.line(), 8) << e.what();
-      EXPECT_NE(std::string(e.what()).find("Frames: " + count + " frames of 3 values cannot fit"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
-  }
+  };
+  // Storage for one frame (what the file holds), then the truncated-file message.
+  refused("1000000000", "file ends early (truncated?): 1 of 1000000000 frames");
+  refused("3000000000", "Frames: 3000000000 is more than 2147483647 frames");
+  refused("100000000000000000000", "Frames: 100000000000000000000 is more than 2147483647 frames");
   // A count the file holds, with lines missing, is still the truncated-file message.
   try {
     parse_bvh(hierarchy + "MOTION\nFrames: 3\nFrame Time: 0.1\n1 2 3\n4 5 6 7 8 9 10 11 12\n", "short.bvh");
@@ -217,14 +219,15 @@ TEST(RealFormatBvh, HugeFrameCountsAreRefusedBeforeAllocating) {
                MotionFormatError);
 
   const auto dir = scratch("ptd");
-  for (const std::string count : {"1000000000", "3000000000"}) {
-    const auto path = (dir / "huge.ptd").string();
+  const auto path = (dir / "huge.ptd").string();
+  for (const auto& [count, message] : {std::pair<std::string, std::string>{"1000000000", "0 of 1000000000 frames"},
+                                       {"3000000000", "frame count 3000000000 is more than 2147483647"}}) {
     std::ofstream(path) << count << "\n" << std::string(45 * 2, ' ') << "\n";
     try {
       read_ptd(path);
-      FAIL() << count << " accepted";
+      ADD_FAILURE() << count << " accepted";
     } catch (const MotionFormatError& e) {
-      EXPECT_NE(std::string(e.what()).find("frame count " + count + " cannot fit"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
   }
   std::filesystem::remove_all(dir);

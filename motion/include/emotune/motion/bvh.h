@@ -4,10 +4,10 @@
 // End Site blocks, tabs or spaces, CRLF. Every problem (truncated file, wrong number of
 // values on a frame line, non-numeric or NaN values, zero frames, unknown channel names,
 // repeated channels, duplicate joint names, unbalanced braces, a hierarchy without
-// channels, a Frames: count the rest of the file cannot hold) is a MotionFormatError
-// with the file, the line and the problem. The hierarchy is parsed without recursion, so
-// any nesting depth works (memory grows with the joint count only), and no frame storage
-// is allocated before the count is checked against the file's size.
+// channels, more than 2^31 - 1 frames) is a MotionFormatError with the file, the line and
+// the problem. The hierarchy is parsed without recursion, so any nesting depth works
+// (memory grows with the joint count only), and storage is allocated for no more frames
+// than the rest of the file can hold (a larger Frames: count is a truncated file).
 // Accepted with a warning (BvhFile::warnings), as real files and other readers do: blank
 // lines after MOTION or Frames:, and one frame line more than Frames: says (checked like
 // a frame, then left out).

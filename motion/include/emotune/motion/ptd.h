@@ -11,7 +11,8 @@ namespace emotune::motion {
 
 // Returns positions converted to Y up (x, z, -y), still in inches (metres_per_unit =
 // 0.0254), on a Pelvis-rooted skeleton. MotionFormatError on a bad count line, a frame
-// line without 45 finite numbers, fewer frames than announced, or zero frames.
+// line without 45 finite numbers, fewer frames than announced, zero frames or more than
+// 2^31 - 1; storage is allocated for no more frames than the rest of the file can hold.
 Motion read_ptd(const std::string& path);
 
 }  // namespace emotune::motion
