@@ -19,6 +19,11 @@ std::vector<Leg> find_legs(const Skeleton& skeleton) {
     std::string name = skeleton.joints[j].name;
     std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
     if (name.find("toe") == std::string::npos) continue;
+    // The first toe joint of a chain (Mixamo's LeftToe_End hangs below LeftToeBase).
+    const int parent = skeleton.joints[j].parent;
+    std::string parent_name = parent >= 0 ? skeleton.joints[parent].name : "";
+    std::transform(parent_name.begin(), parent_name.end(), parent_name.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (parent_name.find("toe") != std::string::npos) continue;
     Leg leg;
     leg.toe = j;
     leg.ankle = skeleton.joints[j].parent;

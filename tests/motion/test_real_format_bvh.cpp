@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "emotune/motion/bvh.h"
+#include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_dataset.h"
 #include "emotune/motion/motion_error.h"
@@ -254,6 +255,14 @@ TEST(RealFormatBvh, FingersAreNotWrists) {
   const std::vector<int> wrists = wrist_joints(m.skeleton);
   ASSERT_EQ(wrists.size(), 2u);
   EXPECT_EQ(m.skeleton.joints[wrists[0]].name, "mixamorig:LeftHand");
+}
+
+TEST(RealFormatBvh, AToeEndJointIsNotAnotherLeg) {
+  const Motion m = read_back(real_format_walk(mixamo_like_joints(), 5, BvhStyle{}), nullptr);
+  const std::vector<Leg> legs = find_legs(m.skeleton);
+  ASSERT_EQ(legs.size(), 2u);
+  EXPECT_EQ(m.skeleton.joints[legs[0].hip].name, "mixamorig:LeftUpLeg");
+  EXPECT_EQ(m.skeleton.joints[legs[0].toe].name, "mixamorig:LeftToeBase");
 }
 
 TEST(RealFormatBvh, LabelsComeFromACsv) {

@@ -15,7 +15,8 @@ struct Leg {
 };
 
 // Every chain hip -> knee -> ankle -> toe whose last joint's name contains "toe"
-// (case-insensitive) and which has three ancestors. Empty when there is none.
+// (case-insensitive), whose parent's does not (a toe's end joint below it is not another
+// leg), and which has three ancestors. Empty when there is none.
 std::vector<Leg> find_legs(const Skeleton& skeleton);
 
 // The lowest height (y) of any leg's ankle or toe over all frames of `positions`
