@@ -15,8 +15,11 @@ find_package(OpenCV 4 QUIET COMPONENTS core)
 emotune_require(OpenCV_FOUND "OpenCV 4 (core)" libopencv-dev)
 
 if(NOT EMOTUNE_CORE_ONLY)
-  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect optflow ximgproc shape calib3d)
-  emotune_require(OpenCV_FOUND "OpenCV 4 with contrib modules optflow, ximgproc" "libopencv-dev libopencv-contrib-dev")
+  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect ximgproc shape)
+  emotune_require(OpenCV_FOUND "OpenCV 4 with the contrib modules ximgproc and shape" "libopencv-dev libopencv-contrib-dev")
+
+  find_package(ZLIB QUIET)
+  emotune_require(ZLIB_FOUND "zlib" zlib1g-dev)
 
   find_package(dlib QUIET)
   emotune_require(dlib_FOUND "dlib 19" libdlib-dev)

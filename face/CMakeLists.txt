@@ -1,5 +1,7 @@
 # emotune_face: landmarks, face features, pose clusters, FaceModel, warp, FaceEditor.
 add_library(emotune_face
+  src/model_cache.cpp
+  src/shape_predictor.cpp
   src/landmark_detector.cpp
   src/frontal_detector.cpp
   src/frontal_detector_avx2.cpp
@@ -17,9 +19,13 @@ add_library(emotune_face
   src/batch_editor.cpp
 )
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Only what the code calls: opencv_objdetect (HOG of the mouth), opencv_shape (the spline).
+# opencv_ximgproc (the edge-aware interpolator) is opened by flow_warp.cpp on first use, as
+# it loads opencv_imgcodecs and GDAL with it; its headers are opencv_core's.
 target_link_libraries(emotune_face
   PUBLIC emotune_core opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE dlib::dlib opencv_objdetect opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2)
+  PRIVATE dlib::dlib opencv_objdetect opencv_shape PkgConfig::EXIV2 ZLIB::ZLIB ${CMAKE_DL_LIBS})
+target_compile_definitions(emotune_face PRIVATE EMOTUNE_XIMGPROC_LIBRARY="$<TARGET_FILE:opencv_ximgproc>")
 # FaceModel's last place to look for the shipped model: the source tree (out-of-tree builds).
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 emotune_target_warnings(emotune_face)

@@ -1,9 +1,12 @@
 #include "emotune/face/flow_warp.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -127,6 +130,25 @@ cv::Mat thin_plate_flow(const Controls& c, const CoarseGrid& grid, double regula
   return flow;
 }
 
+// opencv_ximgproc links opencv_imgcodecs, and through it GDAL, HDF5 and about 120 more
+// shared libraries, which take longer to load than a whole photo edit. So the edge-aware
+// variant (a comparison option) opens it on first use instead of every process at start-up;
+// the interpolator is then used through its virtual interface alone.
+cv::Ptr<cv::ximgproc::EdgeAwareInterpolator> create_edge_aware_interpolator() {
+  using Create = cv::Ptr<cv::ximgproc::EdgeAwareInterpolator> (*)();
+  static const Create create = [] {
+    void* library = ::dlopen(EMOTUNE_XIMGPROC_LIBRARY, RTLD_NOW | RTLD_LOCAL);
+    void* symbol = library ? ::dlsym(library, "_ZN2cv8ximgproc27createEdgeAwareInterpolatorEv") : nullptr;
+    if (!symbol) {
+      const char* why = ::dlerror();
+      throw std::runtime_error(std::string("the edge-aware interpolator needs ") + EMOTUNE_XIMGPROC_LIBRARY +
+                               " (Debian package libopencv-contrib406): " + (why ? why : "not found"));
+    }
+    return reinterpret_cast<Create>(symbol);
+  }();
+  return create();
+}
+
 cv::Mat edge_aware_flow(const Controls& c, const CoarseGrid& grid, const cv::Mat& region_pixels) {
   cv::Mat guide;
   cv::resize(region_pixels, guide, cv::Size(grid.cols, grid.rows), 0, 0, cv::INTER_AREA);
@@ -143,7 +165,7 @@ cv::Mat edge_aware_flow(const Controls& c, const CoarseGrid& grid, const cv::Mat
     to.push_back(g + cv::Point2f(static_cast<float>(c.displacement[i].x / grid.step_x),
                                  static_cast<float>(c.displacement[i].y / grid.step_y)));
   }
-  auto interpolator = cv::ximgproc::createEdgeAwareInterpolator();
+  auto interpolator = create_edge_aware_interpolator();
   interpolator->setK(std::min<int>(128, static_cast<int>(from.size())));
   cv::Mat flow;
   interpolator->interpolate(guide, from, guide, to, flow);

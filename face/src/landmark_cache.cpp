@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <mutex>
@@ -16,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "emotune/core/model_io.h"
+#include "emotune/face/model_cache.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
@@ -211,18 +211,13 @@ LandmarkCache load_landmark_cache(const std::string& path) {
 }
 
 std::string default_landmark_cache_path(const std::string& root) {
-  fs::path base;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
-    base = xdg;
-  else if (const char* home = std::getenv("HOME"); home && *home)
-    base = fs::path(home) / ".cache";
-  else
-    base = fs::temp_directory_path();
+  std::string folder = model_cache_directory();
+  if (folder.empty()) folder = (fs::temp_directory_path() / "emotune").string();
   std::error_code ec;
   const fs::path absolute = fs::weakly_canonical(root, ec);
   char hash[32];
   std::snprintf(hash, sizeof hash, "%016zx", std::hash<std::string>{}((ec ? fs::path(root) : absolute).string()));
-  return (base / "emotune" / ("landmarks-" + std::string(hash) + ".yml")).string();
+  return (fs::path(folder) / ("landmarks-" + std::string(hash) + ".yml")).string();
 }
 
 namespace {

@@ -14,6 +14,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/frontal_detector.h"
+#include "emotune/face/model_cache.h"
+#include "shape_predictor.h"
 
 namespace emotune {
 
@@ -44,124 +46,7 @@ std::string resolve_landmark_model_path(const std::string& model_path) {
 
 namespace {
 
-const char* const kHowToGet =
-    "install the Debian package libdlib-data (apt-get install libdlib-data), or point "
-    "--landmarks / $EMOTUNE_LANDMARKS at dlib's shape_predictor_68_face_landmarks.dat";
-
-// dlib's shape_predictor, read from its file and evaluated here (hand-written because
-// dlib's loop waits on each of its 7,500 scattered leaf reads, 3.6 ms per face on this
-// machine, and rounds the landmarks to whole pixels): the same cascade, the trees walked
-// first and their leaves summed with the next ones prefetched, sub-pixel results. Each
-// level's splits and leaves are packed into two flat arrays (dlib allocates each of the
-// 120,000 leaves on its own), which halves the cache and TLB misses; the arithmetic and
-// its order are dlib's, so the landmarks are the same to the bit.
-struct ShapePredictor {
-  struct Split {
-    std::uint32_t idx1, idx2;  // feature pixels compared
-    float thresh;
-  };
-  struct Level {
-    std::vector<unsigned long> anchor_idx;
-    std::vector<dlib::vector<float, 2>> deltas;
-    std::size_t trees = 0, splits_per_tree = 0;  // full trees: splits_per_tree + 1 leaves each
-    std::vector<Split> splits;                   // tree t's at t * splits_per_tree
-    std::vector<float> leaves;                   // tree t's leaf l at (t * (splits_per_tree + 1) + l) * values
-  };
-  dlib::matrix<float, 0, 1> initial_shape;
-  std::vector<Level> levels;
-
-  std::size_t num_parts() const { return static_cast<std::size_t>(initial_shape.size() / 2); }
-
-  Landmarks operator()(const dlib::cv_image<unsigned char>& image, const dlib::rectangle& rect) const {
-    dlib::matrix<float, 0, 1> shape = initial_shape;
-    std::vector<float> pixels;
-    std::vector<const float*> leaves;
-    const std::size_t values = static_cast<std::size_t>(shape.size());
-    for (const Level& level : levels) {
-      dlib::impl::extract_feature_pixel_values(image, rect, shape, initial_shape, level.anchor_idx, level.deltas,
-                                               pixels);
-      const std::size_t depth = level.splits_per_tree;
-      leaves.resize(level.trees);
-      for (std::size_t t = 0; t < level.trees; ++t) {
-        if (t + 4 < level.trees) {
-          const char* ahead = reinterpret_cast<const char*>(&level.splits[(t + 4) * depth]);
-          for (std::size_t b = 0; b < depth * sizeof(Split); b += 64) __builtin_prefetch(ahead + b);
-        }
-        const Split* splits = &level.splits[t * depth];
-        std::size_t node = 0;
-        while (node < depth)
-          node = pixels[splits[node].idx1] - pixels[splits[node].idx2] > splits[node].thresh ? 2 * node + 1
-                                                                                              : 2 * node + 2;
-        leaves[t] = &level.leaves[(t * (depth + 1) + node - depth) * values];
-        for (std::size_t k = 0; k < values; k += 16) __builtin_prefetch(leaves[t] + k);
-      }
-      float* out = &shape(0);
-      for (const float* leaf : leaves)
-        for (std::size_t k = 0; k < values; ++k) out[k] += leaf[k];
-    }
-    const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(rect);
-    Landmarks landmarks;
-    for (int i = 0; i < kLandmarkCount; ++i) {
-      const dlib::vector<double, 2> p = to_image(dlib::impl::location(shape, static_cast<unsigned long>(i)));
-      landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
-    return landmarks;
-  }
-};
-
-// One cascade level of dlib's trees in ShapePredictor's flat layout. Throws
-// dlib::serialization_error for trees that are not full and of one size, or feature
-// indices that do not fit.
-ShapePredictor::Level pack_level(const std::vector<dlib::impl::regression_tree>& forest, std::size_t values) {
-  ShapePredictor::Level level;
-  level.trees = forest.size();
-  level.splits_per_tree = forest.empty() ? 0 : forest[0].splits.size();
-  level.splits.reserve(level.trees * level.splits_per_tree);
-  level.leaves.reserve(level.trees * (level.splits_per_tree + 1) * values);
-  for (const dlib::impl::regression_tree& tree : forest) {
-    if (tree.splits.size() != level.splits_per_tree || tree.leaf_values.size() != level.splits_per_tree + 1)
-      throw dlib::serialization_error("regression trees of different sizes");
-    for (const dlib::impl::split_feature& s : tree.splits) {
-      if (s.idx1 > UINT32_MAX || s.idx2 > UINT32_MAX) throw dlib::serialization_error("split feature index too large");
-      level.splits.push_back({static_cast<std::uint32_t>(s.idx1), static_cast<std::uint32_t>(s.idx2), s.thresh});
-    }
-    for (const dlib::matrix<float, 0, 1>& leaf : tree.leaf_values) {
-      if (static_cast<std::size_t>(leaf.size()) != values) throw dlib::serialization_error("leaf of the wrong size");
-      level.leaves.insert(level.leaves.end(), &leaf(0), &leaf(0) + values);
-    }
-  }
-  return level;
-}
-
-std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw LandmarkModelError("landmark model '" + path + "' not found: " + kHowToGet);
-  auto predictor = std::make_shared<ShapePredictor>();
-  try {
-    int version = 0;  // the layout of dlib's deserialize(shape_predictor&)
-    std::vector<std::vector<dlib::impl::regression_tree>> forests;
-    std::vector<std::vector<unsigned long>> anchor_idx;
-    std::vector<std::vector<dlib::vector<float, 2>>> deltas;
-    dlib::deserialize(path) >> version >> predictor->initial_shape >> forests >> anchor_idx >> deltas;
-    if (version != 1) throw dlib::serialization_error("unexpected shape_predictor version " + std::to_string(version));
-    if (forests.size() != anchor_idx.size() || forests.size() != deltas.size())
-      throw dlib::serialization_error("inconsistent cascade levels");
-    for (std::size_t i = 0; i < forests.size(); ++i) {
-      predictor->levels.push_back(pack_level(forests[i], static_cast<std::size_t>(predictor->initial_shape.size())));
-      predictor->levels.back().anchor_idx = std::move(anchor_idx[i]);
-      predictor->levels.back().deltas = std::move(deltas[i]);
-      std::vector<dlib::impl::regression_tree>().swap(forests[i]);  // at most one level held twice
-    }
-  } catch (const std::exception& e) {
-    throw LandmarkModelError("landmark model '" + path + "' is not a readable dlib shape predictor (" +
-                             e.what() + "): " + kHowToGet);
-  }
-  if (predictor->num_parts() != static_cast<std::size_t>(kLandmarkCount))
-    throw LandmarkModelError("landmark model '" + path + "' predicts " + std::to_string(predictor->num_parts()) +
-                             " points, not 68: " + kHowToGet);
-  return predictor;
-}
+using detail::ShapePredictor;
 
 Landmarks fit_grey(const ShapePredictor& predictor, const cv::Mat& grey, const cv::Rect& box,
                    cv::Point origin = {0, 0}) {
@@ -179,6 +64,7 @@ struct LandmarkDetector::Impl {
   LandmarkDetectorOptions options;
   std::string model_path;
   std::shared_ptr<const ShapePredictor> predictor;
+  LandmarkModelSource source = LandmarkModelSource::kModelFileOnly;
   // Made on the first detect(): its scratch state is per detector, and copies that only
   // fit() (FaceEditor's verifier) stay small.
   std::optional<FrontalDetector> detector;
@@ -191,7 +77,10 @@ LandmarkDetector::LandmarkDetector(const LandmarkDetectorOptions& options) : imp
   // two take about 0.4 s each at start-up.
   std::future<void> decoding;
   if (!options.whole_image_face) decoding = std::async(std::launch::async, FrontalDetector::prepare);
-  impl_->predictor = load_predictor(impl_->model_path);
+  detail::LoadedPredictor loaded = detail::load_shape_predictor(
+      impl_->model_path, options.use_cache ? resolve_model_cache_directory(options.cache_directory) : std::string());
+  impl_->predictor = std::move(loaded.predictor);
+  impl_->source = loaded.source;
 }
 
 // A clone shares the read-only predictor and builds its own detector (its scratch state
@@ -200,6 +89,7 @@ LandmarkDetector::LandmarkDetector(const LandmarkDetector& other) : impl_(std::m
   impl_->options = other.impl_->options;
   impl_->model_path = other.impl_->model_path;
   impl_->predictor = other.impl_->predictor;
+  impl_->source = other.impl_->source;
 }
 
 LandmarkDetector& LandmarkDetector::operator=(const LandmarkDetector& other) {
@@ -213,6 +103,7 @@ LandmarkDetector::~LandmarkDetector() = default;
 
 const LandmarkDetectorOptions& LandmarkDetector::options() const { return impl_->options; }
 const std::string& LandmarkDetector::model_path() const { return impl_->model_path; }
+LandmarkModelSource LandmarkDetector::model_source() const { return impl_->source; }
 
 namespace {
 // The element of `items` whose box (box_of) overlaps `box` most, by IoU, if above 0.3.

@@ -5,9 +5,12 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -153,4 +156,94 @@ TEST_F(EditCommand, BatchRefusesItsInputFolderAsOutputAndBadShards) {
   const CliRun under_file = run_emotune("batch " + quoted(dir / "in") + " " + quoted(dir / "in" / "a.png" / "out") + with_model());
   EXPECT_NE(under_file.exit_code, 0);
   EXPECT_NE(under_file.output.find("not a folder"), std::string::npos) << under_file.output;
+}
+
+namespace {
+// Sets an environment variable for the life of the object.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (had_)
+      ::setenv(name_, old_.c_str(), 1);
+    else
+      ::unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+
+// The files of the model cache folder whose names start with `prefix`.
+std::vector<fs::path> cached(const fs::path& folder, const std::string& prefix) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(folder, ec))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) files.push_back(e.path());
+  return files;
+}
+}  // namespace
+
+// Both landmark models (the shape predictor and dlib's frontal detector) are cached under
+// $XDG_CACHE_HOME/emotune by the first edit, read by the next, rebuilt when damaged, and
+// the edit is the same byte for byte every time, also when no cache can be written.
+TEST_F(EditCommand, ModelCacheIsMadeReusedAndRebuiltWithTheSameEdit) {
+  const ScopedEnv xdg("XDG_CACHE_HOME", (dir / "cache").string());
+  const fs::path folder = dir / "cache" / "emotune";
+  const auto edit = [&](const std::string& name) {
+    const fs::path out = dir / name;
+    const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 1" + with_model());
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return bytes_of(out);
+  };
+  const std::string first = edit("1.png");
+  ASSERT_FALSE(first.empty());
+  ASSERT_EQ(cached(folder, "shape_predictor-").size(), 1u);
+  ASSERT_EQ(cached(folder, "frontal_detector-").size(), 1u);
+  const fs::path predictor = cached(folder, "shape_predictor-").front();
+  const fs::path frontal = cached(folder, "frontal_detector-").front();
+  const auto predictor_size = fs::file_size(predictor), frontal_size = fs::file_size(frontal);
+  const auto predictor_written = fs::last_write_time(predictor), frontal_written = fs::last_write_time(frontal);
+  EXPECT_EQ(edit("2.png"), first);
+  EXPECT_EQ(fs::last_write_time(predictor), predictor_written);  // read, not made again
+  EXPECT_EQ(fs::last_write_time(frontal), frontal_written);
+  fs::resize_file(predictor, predictor_size / 3);
+  fs::resize_file(frontal, frontal_size - 1);
+  EXPECT_EQ(edit("3.png"), first);
+  EXPECT_EQ(fs::file_size(predictor), predictor_size);
+  EXPECT_EQ(fs::file_size(frontal), frontal_size);
+  std::ofstream(frontal, std::ios::binary | std::ios::in | std::ios::out).seekp(100) << "XYZ";  // bytes changed, same size
+  EXPECT_EQ(edit("4.png"), first);
+  EXPECT_NE(bytes_of(frontal).substr(100, 3), "XYZ");  // rewritten
+  {
+    const ScopedEnv nowhere("XDG_CACHE_HOME", (dir / "1.png" / "not-a-folder").string());
+    const fs::path out = dir / "5.png";
+    const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 1" + with_model());
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_EQ(run.output.find("cache"), std::string::npos) << run.output;  // silently
+    EXPECT_EQ(bytes_of(out), first);
+  }
+}
+
+// --version and --help load no model: they work with none to be found, and write no cache.
+TEST(CliStartup, VersionAndHelpLoadNoModel) {
+  const fs::path dir = fs::temp_directory_path() / ("emotune_cli_startup_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const ScopedEnv xdg("XDG_CACHE_HOME", dir.string());
+  const ScopedEnv landmarks("EMOTUNE_LANDMARKS", (dir / "missing.dat").string());
+  const ScopedEnv face("EMOTUNE_FACE_MODEL", (dir / "missing.yml").string());
+  const ScopedEnv motion("EMOTUNE_MOTION_MODELS", (dir / "missing").string());
+  for (const std::string args : {"--version", "--help", "edit --help", "synth --help"}) {
+    const CliRun run = run_emotune(args);
+    EXPECT_EQ(run.exit_code, 0) << args << ": " << run.output;
+    EXPECT_EQ(run.output.find("missing"), std::string::npos) << args << ": " << run.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "emotune"));
+  fs::remove_all(dir);
 }

@@ -18,6 +18,7 @@ emotune_add_test(emotune_face_model_tests
     test_mouth_appearance.cpp
     test_lfw_data.cpp
     test_landmark_detector.cpp
+    test_landmark_model_cache.cpp
     test_frontal_detector.cpp
     test_face_model_lfw.cpp
   LIBS emotune_face

@@ -29,7 +29,8 @@ struct NearbyScan {
 bool cpu_supports_avx2();
 
 // One detector with its own scratch state: not thread safe, use one per thread. Copies are
-// cheap (dlib's detector is decoded once per process, about 0.4 s, and then copied).
+// cheap (dlib's detector is read once per process from the model cache, about 2 ms, or
+// decoded from dlib's header, about 0.4 s, which then writes the cache; then copied).
 class FrontalDetector {
  public:
   // The AVX2 build when `use_avx2` and the CPU supports it, else the portable build.

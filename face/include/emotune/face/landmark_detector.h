@@ -34,6 +34,19 @@ struct LandmarkDetectorOptions {
   int working_size = 800;        // HOG runs on a copy whose longer side is at most this (<= 0: full size)
   int upsample = 0;              // extra 2x pyramid-up steps of the working copy, for small faces
   bool whole_image_face = false;  // skip detection: the whole image is one face box
+  // The compact copy of the landmark model, made from the .dat on its first use and then
+  // memory-mapped (milliseconds instead of a second): kept in this folder, empty meaning
+  // model_cache_directory() ($XDG_CACHE_HOME/emotune, else ~/.cache/emotune). A folder that
+  // cannot be written only means the .dat is read every time.
+  std::string cache_directory;
+  bool use_cache = true;  // false: always read the .dat, write nothing
+};
+
+// Where a LandmarkDetector's shape predictor came from.
+enum class LandmarkModelSource {
+  kCache,            // the cache, valid and made from this .dat (same path, size and mtime)
+  kModelFileCached,  // the .dat; the cache was missing, stale or corrupt and has been (re)written
+  kModelFileOnly,    // the .dat; no cache (use_cache off, or the cache could not be written)
 };
 
 inline constexpr const char* kDefaultLandmarkModel =
@@ -64,8 +77,9 @@ std::string resolve_landmark_model_path(const std::string& model_path);
 // first detect().
 class LandmarkDetector {
  public:
-  // Loads the shape predictor. Throws LandmarkModelError naming the path when it is
-  // missing or not a dlib 68-point shape predictor.
+  // Loads the shape predictor: from the cache when it is valid for the .dat, else from the
+  // .dat (then writing the cache). Throws LandmarkModelError naming the path when the .dat
+  // is missing or not a dlib 68-point shape predictor (even when a cache of it exists).
   explicit LandmarkDetector(const LandmarkDetectorOptions& options = {});
   LandmarkDetector(const LandmarkDetector& other);
   LandmarkDetector& operator=(const LandmarkDetector& other);
@@ -93,6 +107,7 @@ class LandmarkDetector {
 
   const LandmarkDetectorOptions& options() const;
   const std::string& model_path() const;  // the resolved path actually loaded
+  LandmarkModelSource model_source() const;
 
  private:
   // The factor from the image to the HOG detector's working copy.
