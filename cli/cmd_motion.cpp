@@ -307,8 +307,13 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
     json list = json::array();
     for (const auto& m : library.models())
       list.push_back({{"action", m.action}, {"emotion", m.emotion}, {"ranker_scope", m.ranker_scope}, {"file", m.file}});
+    json unreadable = json::array();
+    for (const auto& u : library.unreadable()) {
+      unreadable.push_back({{"file", u.file}, {"error", u.error}});
+      std::cerr << "emotune synth: " << u.error << "\n";
+    }
     if (o.json) {
-      std::cout << json{{"models_directory", dir}, {"models", list}}.dump(2) << "\n";
+      std::cout << json{{"models_directory", dir}, {"models", list}, {"unreadable", unreadable}}.dump(2) << "\n";
     } else {
       std::printf("Motion models in %s (strength %.1f .. %.1f; 0 = neutral, 1 = strongest class):\n", dir.c_str(),
                   kMinStrength, kMaxStrength);
@@ -318,7 +323,7 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
         std::printf("  %-22s %s\n", action.c_str(), emotions.c_str());
       }
     }
-    return kExitOk;
+    return library.unreadable().empty() ? kExitOk : kExitSomeFailed;
   }
   if (o.action.empty() || o.emotion.empty() || o.out.empty() || command.count("--strength") == 0)
     throw CLI::RequiredError("synth needs --action, --emotion, --strength and -o (or --list)");

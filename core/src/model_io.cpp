@@ -287,32 +287,81 @@ void save_model_file(const std::string& path, const std::string& format, int ver
   }
 }
 
-int load_model_file(const std::string& path, const std::string& format, int max_version,
-                    const std::function<void(const ModelReader& root, int version)>& body) {
+namespace {
+
+// Fails unless `path` is a non-empty regular file that can be opened.
+void require_readable_file(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
   if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
   if (std::filesystem::file_size(path, error) == 0) throw ModelFormatError(path, "", "empty file");
   if (!std::ifstream(path, std::ios::binary))
     throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
+}
 
+// Opens `text` (the file's content when `in_memory`, else the file `path`) for reading.
+cv::FileStorage open_storage(const std::string& path, const std::string& text, bool in_memory) {
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ | storage_format(path));
+    if (in_memory)
+      fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | storage_format(path));
+    else
+      fs.open(path, cv::FileStorage::READ | storage_format(path));
   } catch (const cv::Exception& e) {
     // OpenCV's parsers put "<file>(<line>): <problem>" into func and a short tag into err.
     const std::string detail = e.func.find("): ") != std::string::npos ? e.func : e.err;
     throw ModelFormatError(path, "", "not a readable model file (" + detail + ")");
   }
   if (!fs.isOpened()) throw ModelFormatError(path, "", "not a readable model file");
-  const ModelReader root(fs.root(), path, "");
+  return fs;
+}
+
+// The format and version of the file at `root`, checked.
+int checked_version(const ModelReader& root, const std::string& format, int max_version) {
   if (!root.node().isMap()) root.fail("", "not a map of fields");
   const std::string found_format = root.text("format");
   if (found_format != format) root.fail("format", "expected '" + format + "', found '" + found_format + "'");
   const int version = root.integer("version");
   if (version < 1 || version > max_version)
     root.fail("version", "expected 1.." + std::to_string(max_version) + ", found " + std::to_string(version));
+  return version;
+}
+
+}  // namespace
+
+int load_model_file(const std::string& path, const std::string& format, int max_version,
+                    const std::function<void(const ModelReader& root, int version)>& body) {
+  require_readable_file(path);
+  cv::FileStorage fs = open_storage(path, "", false);
+  const ModelReader root(fs.root(), path, "");
+  const int version = checked_version(root, format, max_version);
   if (!root.has(kEndMarker)) root.fail(kEndMarker, "missing: the file is truncated");
+  body(root, version);
+  return version;
+}
+
+int load_model_header(const std::string& path, const std::string& format, int max_version,
+                      const std::function<void(const ModelReader& header, int version)>& body) {
+  require_readable_file(path);
+  // YAML's top-level scalars come one per line, "key: value"; the first line without a
+  // value (a map or sequence follows) or indented ends them. Other formats are read whole.
+  std::string text;
+  if (storage_format(path) == cv::FileStorage::FORMAT_YAML) {
+    std::ifstream in(path, std::ios::binary);
+    int lines = 0;
+    for (std::string line; lines < 64 && std::getline(in, line); ++lines) {
+      const std::size_t colon = line.find(": ");
+      const bool scalar = !line.empty() && line[0] != ' ' && colon != std::string::npos &&
+                          line.find_first_not_of(' ', colon + 1) != std::string::npos &&
+                          line[line.find_first_not_of(' ', colon + 1)] != '[' &&
+                          line[line.find_first_not_of(' ', colon + 1)] != '{';
+      if (lines >= 2 && !scalar) break;  // the first two are "%YAML:1.0" and "---"
+      text += line + "\n";
+    }
+  }
+  cv::FileStorage fs = open_storage(path, text, !text.empty());
+  const ModelReader root(fs.root(), path, "");
+  const int version = checked_version(root, format, max_version);
   body(root, version);
   return version;
 }

@@ -3,12 +3,18 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 
 namespace emotune::motion {
 
 namespace fs = std::filesystem;
+
+struct MotionLibrary::Slot {
+  std::mutex mutex;
+  std::unique_ptr<const MotionModel> model;
+};
 
 MotionLibrary MotionLibrary::load(const std::string& directory) {
   std::error_code ec;
@@ -21,11 +27,19 @@ MotionLibrary MotionLibrary::load(const std::string& directory) {
   std::sort(files.begin(), files.end());
   MotionLibrary library;
   for (const auto& file : files) {
-    MotionModel model = load_motion_model(file);
-    library.infos_.push_back({model.action, model.emotion, model.ranker_scope, file});
-    library.models_.push_back(std::move(model));
+    try {
+      MotionModelNames names = read_motion_model_names(file);
+      library.infos_.push_back({std::move(names.action), std::move(names.emotion), std::move(names.ranker_scope), file});
+      library.slots_.push_back(std::make_shared<Slot>());
+    } catch (const std::exception& e) {
+      library.unreadable_.push_back({file, e.what()});
+    }
   }
-  if (library.models_.empty()) throw std::runtime_error(directory + ": holds no motion model (*.yml)");
+  if (library.infos_.empty()) {
+    std::string why;
+    for (const auto& u : library.unreadable_) why += "; " + u.error;
+    throw std::runtime_error(directory + ": holds no motion model (*.yml)" + why);
+  }
   return library;
 }
 
@@ -68,10 +82,16 @@ bool MotionLibrary::has(const std::string& action, const std::string& emotion) c
 }
 
 const MotionModel& MotionLibrary::model(const std::string& action, const std::string& emotion) const {
-  for (std::size_t k = 0; k < infos_.size(); ++k)
-    if (infos_[k].action == action && infos_[k].emotion == emotion) return models_[k];
+  for (std::size_t k = 0; k < infos_.size(); ++k) {
+    if (infos_[k].action != action || infos_[k].emotion != emotion) continue;
+    Slot& slot = *slots_[k];
+    const std::lock_guard<std::mutex> lock(slot.mutex);
+    if (!slot.model) slot.model = std::make_unique<const MotionModel>(load_motion_model(infos_[k].file));
+    return *slot.model;
+  }
   std::string choices;
   for (const auto& i : infos_) choices += (choices.empty() ? "" : ", ") + i.action + "/" + i.emotion;
+  for (const auto& u : unreadable_) choices += "; unreadable: " + u.error;
   throw std::invalid_argument("no motion model for action '" + action + "' and emotion '" + emotion +
                               "'; available: " + choices);
 }

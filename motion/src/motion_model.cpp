@@ -964,13 +964,27 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
   });
 }
 
+namespace {
+MotionModelNames read_names(const emotune::ModelReader& r) {
+  MotionModelNames names{r.text("action"), r.text("emotion"), r.text("ranker_scope")};
+  if (!find_emotion_scale(names.emotion)) r.fail("emotion", "unknown emotion '" + names.emotion + "'");
+  return names;
+}
+}  // namespace
+
+MotionModelNames read_motion_model_names(const std::string& path) {
+  MotionModelNames names;
+  emotune::load_model_header(path, kModelFormat, 6, [&](const emotune::ModelReader& r, int) { names = read_names(r); });
+  return names;
+}
+
 MotionModel load_motion_model(const std::string& path) {
   MotionModel m;
   emotune::load_model_file(path, kModelFormat, 6, [&](const emotune::ModelReader& r, int version) {
-    m.action = r.text("action");
-    m.emotion = r.text("emotion");
-    if (!find_emotion_scale(m.emotion)) r.fail("emotion", "unknown emotion '" + m.emotion + "'");
-    m.ranker_scope = r.text("ranker_scope");
+    MotionModelNames names = read_names(r);
+    m.action = std::move(names.action);
+    m.emotion = std::move(names.emotion);
+    m.ranker_scope = std::move(names.ranker_scope);
     m.keyframes = r.integer("keyframes");
     if (m.keyframes < 2) r.fail("keyframes", "must be at least 2");
     m.root_joint = r.integer("root_joint");

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <unistd.h>
@@ -123,4 +125,39 @@ TEST(CliMotion, EvalMotionReportsEveryFigure) {
   EXPECT_FALSE(r["emotions"]["energy"]["synthesis_error_cm"].empty());
   ASSERT_EQ(r["models"].size(), 1u);
   EXPECT_TRUE(r["models"][0]["finite"].get<bool>());
+}
+
+// synth reads the one model asked for: a folder with a file that is no model and a model
+// cut short still synthesizes the others; --list names the unreadable file and exits 1;
+// asking for the cut model names its file.
+TEST(CliMotion, SynthReadsOnlyTheModelAskedFor) {
+  const fs::path root = models_dir();
+  const fs::path folder = root / "with_bad_files";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  fs::copy_file(root / "models" / "energy_walk.yml", folder / "energy_walk.yml");
+  std::ofstream(folder / "anger_bow.yml") << "not a model\n";
+  {
+    std::ifstream in(root / "models" / "energy_walk.yml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text = text.substr(0, text.size() / 2);
+    text.replace(text.find("action: walk"), 12, "action: limp");
+    std::ofstream(folder / "energy_limp.yml") << text;
+  }
+  const std::string models = " --models " + folder.string();
+  const std::string bvh = (folder / "walk.bvh").string();
+  const CliRun synth = run_emotune("synth --action walk --emotion energy --strength 0.5 -o " + bvh + models);
+  EXPECT_EQ(synth.exit_code, 0) << synth.output;
+  EXPECT_TRUE(fs::exists(bvh));
+  const CliRun list = run_emotune("synth --list" + models);
+  EXPECT_EQ(list.exit_code, 1) << list.output;
+  EXPECT_NE(list.output.find("anger_bow.yml"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find("limp"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find("walk"), std::string::npos) << list.output;
+  const CliRun cut = run_emotune("synth --action limp --emotion energy --strength 0.5 -o " +
+                                 (folder / "limp.bvh").string() + models);
+  EXPECT_EQ(cut.exit_code, 1) << cut.output;
+  EXPECT_NE(cut.output.find("energy_limp.yml"), std::string::npos) << cut.output;
+  EXPECT_FALSE(fs::exists(folder / "limp.bvh"));
+  fs::remove_all(folder);
 }

@@ -98,7 +98,24 @@ TEST(MotionModel, SavesLoadsAndRefusesBrokenFiles) {
   } catch (const emotune::ModelFormatError& e) {
     EXPECT_EQ(e.file(), bad);
   }
-  EXPECT_THROW(MotionLibrary::load(dir.string()), emotune::ModelFormatError);
+  // A bad file stops only what needs it: models are read when asked for. broken.yml's head
+  // is intact (listed, first by name for its action), a file that is no model is listed
+  // as unreadable, and the other action still synthesizes.
+  std::ofstream(dir / "garbage.yml") << "not: [a model";
+  const MotionLibrary with_bad = MotionLibrary::load(dir.string());
+  EXPECT_EQ(with_bad.models().size(), 3u);
+  ASSERT_EQ(with_bad.unreadable().size(), 1u);
+  EXPECT_EQ(with_bad.unreadable()[0].file, (dir / "garbage.yml").string());
+  EXPECT_THROW(with_bad.model(original.action, "energy"), emotune::ModelFormatError);
+  EXPECT_THROW(with_bad.model(original.action, "energy"), emotune::ModelFormatError);  // every time
+  const MotionModel& second = result.models[1];
+  ASSERT_NE(second.action, original.action);
+  EXPECT_EQ(with_bad.synthesize(second.action, "energy", 0.5).frame_count(), second.synthesize(0.5).frame_count());
+  std::vector<std::filesystem::path> models;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename() != "garbage.yml") models.push_back(e.path());
+  for (const auto& m : models) std::filesystem::remove(m);
+  EXPECT_THROW(MotionLibrary::load(dir.string()), std::runtime_error);  // no readable model
   EXPECT_THROW(MotionLibrary::load((dir / "none").string()), std::runtime_error);
   std::filesystem::remove_all(dir);
 }

@@ -75,6 +75,14 @@ void save_model_file(const std::string& path, const std::string& format, int ver
 int load_model_file(const std::string& path, const std::string& format, int max_version,
                     const std::function<void(const ModelReader& root, int version)>& body);
 
+// The leading top-level scalar fields of `path` alone (format, version and whatever
+// scalars follow them up to the first map or sequence: a model's names), read without
+// parsing the rest: for listing many large model files. Checks `format` and the version as
+// load_model_file does, not the end marker (load_model_file checks it when the model is
+// read). Throws ModelFormatError as load_model_file.
+int load_model_header(const std::string& path, const std::string& format, int max_version,
+                      const std::function<void(const ModelReader& header, int version)>& body);
+
 // Single-model convenience files: formats emotune.ranker, emotune.pca and
 // emotune.strength_regressor, version 1, the model under the key ranker / pca / regressor.
 void save_ranker(const std::string& path, const LinearRanker& r);

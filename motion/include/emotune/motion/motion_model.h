@@ -246,4 +246,12 @@ struct MotionModelTrainer {
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 
+// The names of the model in `path`, read from the head of the file alone (not the model:
+// milliseconds for a file of any size). ModelFormatError for a head load_motion_model
+// would refuse (format, version, the names); the rest is checked when the model is loaded.
+struct MotionModelNames {
+  std::string action, emotion, ranker_scope;
+};
+MotionModelNames read_motion_model_names(const std::string& path);
+
 }  // namespace emotune::motion
