@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -43,6 +44,14 @@ LandmarkDetector make_detector(const std::string& landmarks) {
   return LandmarkDetector(options);
 }
 
+// The face model and the landmark detector, the model read on another core meanwhile.
+std::pair<std::shared_ptr<const FaceModel>, LandmarkDetector> load_model_and_detector(const std::string& model,
+                                                                                      const std::string& landmarks) {
+  std::future<std::shared_ptr<const FaceModel>> reading = std::async(std::launch::async, load_model, model);
+  LandmarkDetector detector = make_detector(landmarks);
+  return {reading.get(), std::move(detector)};
+}
+
 // v to `decimals` places (dividing by a power of ten keeps the JSON short: 0.412, not 0.41200000000000003)
 double rounded(double v, int decimals) {
   const double scale = std::pow(10.0, decimals);
@@ -70,8 +79,7 @@ int run_edit(const EditOptions& o) {
       throw std::runtime_error("'" + o.output + "': unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
     if (!o.overwrite && fs::exists(o.output, ec))
       throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
-    const auto model = load_model(o.model);
-    LandmarkDetector detector = make_detector(o.landmarks);
+    auto [model, detector] = load_model_and_detector(o.model, o.landmarks);
     const FaceEditor editor = FaceEditor::open(o.input, model, detector);
     if (editor.face_count() == 0) throw std::runtime_error("'" + o.input + "': no face found");
     if (o.face >= editor.face_count())
@@ -141,8 +149,7 @@ int run_batch_command(const BatchOptions& o) {
   settings.overwrite = o.overwrite;
   parse_shard(o.shard, settings);
   check_batch(o.input_dir, o.output_dir, settings);
-  const auto model = load_model(o.model);
-  const LandmarkDetector detector = make_detector(o.landmarks);
+  const auto [model, detector] = load_model_and_detector(o.model, o.landmarks);
 
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar("batch");

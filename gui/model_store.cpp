@@ -2,6 +2,7 @@
 
 #include <QFileInfo>
 #include <QtConcurrent>
+#include <future>
 
 #include "resource_locator.h"
 
@@ -31,15 +32,19 @@ void ModelStore::start_loading() {
   const QString beside = resource_path("face/happiness.yml");  // for a build directory outside the checkout
   watcher_.setFuture(QtConcurrent::run([beside] {
     auto result = std::make_shared<Loaded>();
+    std::string path = default_face_model_path();
+    if (path.empty() && !beside.isEmpty() && QFileInfo::exists(beside)) path = beside.toStdString();
+    result->face_model_path = QString::fromStdString(path);
+    // The face model is read on another core while the landmark models load.
+    std::future<std::shared_ptr<const FaceModel>> face_model;
+    if (!path.empty())
+      face_model = std::async(std::launch::async, [path] { return std::make_shared<const FaceModel>(load_face_model(path)); });
     try {
       result->detector = std::make_shared<const LandmarkDetector>();
-      std::string path = default_face_model_path();
-      if (path.empty() && !beside.isEmpty() && QFileInfo::exists(beside)) path = beside.toStdString();
-      result->face_model_path = QString::fromStdString(path);
       if (path.empty())
         result->face_error = QObject::tr("no face model found (resources/face/happiness.yml, or $EMOTUNE_FACE_MODEL)");
       else
-        result->face_model = std::make_shared<const FaceModel>(load_face_model(path));
+        result->face_model = face_model.get();
     } catch (const std::exception& e) {
       result->face_error = QString::fromStdString(e.what());
     }

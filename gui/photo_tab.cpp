@@ -99,6 +99,7 @@ PhotoTab::PhotoTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
     }
     show_document(opened->document);
     emit photo_opened(file);
+    if (can_edit()) emit ready_to_edit(file);
   });
   connect(models_, &ModelStore::loaded, this, [this] {
     if (!waiting_for_models_.isEmpty()) start_open(std::exchange(waiting_for_models_, QString()));
@@ -114,6 +115,7 @@ PhotoTab::~PhotoTab() {
 }
 
 bool PhotoTab::has_faces() const { return document_ && document_->face_count() > 0; }
+bool PhotoTab::can_edit() const { return document_ && document_->can_edit(); }
 QString PhotoTab::file() const { return document_ ? document_->file() : QString(); }
 QString PhotoTab::message() const { return message_->shown_text(); }
 bool PhotoTab::preview_busy() const { return renderer_->busy(); }

@@ -35,6 +35,7 @@ class PhotoTab : public QWidget {
   void open(const QString& file);
   bool has_photo() const { return document_ != nullptr; }
   bool has_faces() const;
+  bool can_edit() const;  // faces, and the face model to edit them
   QString file() const;
   // Save: to the last Save As target, else asks (as Save As). Never over the opened photo.
   bool save();
@@ -61,6 +62,8 @@ class PhotoTab : public QWidget {
 
  signals:
   void photo_opened(const QString& file);
+  // After photo_opened, when the photo shown has faces and the face model to edit them.
+  void ready_to_edit(const QString& file);
   void photo_changed();  // opened, edited, saved, failed
   void preview_updated();  // a new render is on screen
   void preview_idle();     // and no render is pending
