@@ -226,6 +226,38 @@ TEST_F(ModelIo, TruncatedFilesAreRefused) {
   expect_refused(load_ranker, cut, "", "empty");
 }
 
+// load_model_header reads the leading scalars alone: a file cut after them still lists,
+// nothing past them is read, and the format and version are checked as by a full load.
+TEST_F(ModelIo, HeaderReadsTheLeadingScalarsAlone) {
+  const std::string file = path("named.yml");
+  save_model_file(file, "emotune.test", 2, [](cv::FileStorage& fs) {
+    fs << "name" << "walk" << "kind" << "energy";
+    write_vector(fs, "values", Vector::Constant(3, 1.5));
+    fs << "later" << "not read";
+  });
+  const auto names = [](const std::string& f, const std::string& format = "emotune.test") {
+    std::string got;
+    load_model_header(f, format, 2, [&](const ModelReader& header, int version) {
+      EXPECT_EQ(version, 2);
+      got = header.text("name") + "/" + header.text("kind");
+      EXPECT_FALSE(header.has("values"));
+      EXPECT_FALSE(header.has("later"));
+    });
+    return got;
+  };
+  EXPECT_EQ(names(file), "walk/energy");
+  const std::string text = read(file);
+  const std::string cut = path("cut.yml");
+  write(cut, text.substr(0, text.find("values") + 12));  // cut inside the vector
+  EXPECT_EQ(names(cut), "walk/energy");
+  EXPECT_THROW(load_model_file(cut, "emotune.test", 2, [](const ModelReader&, int) {}), ModelFormatError);
+  EXPECT_THROW(names(file, "emotune.other"), ModelFormatError);
+  write(cut, "not: [a model");
+  EXPECT_THROW(names(cut), ModelFormatError);
+  write(cut, "");
+  EXPECT_THROW(names(cut), ModelFormatError);
+}
+
 TEST_F(ModelIo, WrongFormatOrVersionIsRefused) {
   const std::string file = path("r.yml");
   save_ranker(file, sample_ranker());
