@@ -92,7 +92,7 @@ const MotionModel& MotionLibrary::model(const std::string& action, const std::st
   std::string choices;
   for (const auto& i : infos_) choices += (choices.empty() ? "" : ", ") + i.action + "/" + i.emotion;
   for (const auto& u : unreadable_) choices += "; unreadable: " + u.error;
-  throw std::invalid_argument("no motion model for action '" + action + "' and emotion '" + emotion +
+  throw InvalidArgument("no motion model for action '" + action + "' and emotion '" + emotion +
                               "'; available: " + choices);
 }
 

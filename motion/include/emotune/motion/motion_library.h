@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "emotune/core/errors.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_model.h"
 
@@ -50,7 +51,7 @@ class MotionLibrary {
   std::vector<std::string> emotions(const std::string& action) const;
   bool has(const std::string& action, const std::string& emotion) const;
   // The model (the first file by name, when two hold the same action and emotion), read
-  // from its file on the first call. Throws std::invalid_argument naming the available
+  // from its file on the first call. Throws InvalidArgument naming the available
   // choices when absent, ModelFormatError (on every call) when its file is bad.
   const MotionModel& model(const std::string& action, const std::string& emotion) const;
 
