@@ -300,25 +300,38 @@ void save_model_file(const std::string& path, const std::string& format, int ver
   }
 }
 
-int load_model_file(const std::string& path, const std::string& format, int max_version,
-                    const std::function<void(const ModelReader& root, int version)>& body) {
+namespace {
+
+// The size of `path` after checking that it is a regular file a model may be.
+std::uintmax_t checked_model_file_size(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
   if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (error) throw ModelFormatError(path, "", "cannot read its size (" + error.message() + ")");
   check_model_size(path, size);  // before reading it into memory
+  return size;
+}
+
+std::ifstream open_model_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");
+  return in;
+}
+
+// The whole of the model file `path`.
+std::string read_model_text(const std::string& path) {
+  const std::uintmax_t size = checked_model_file_size(path);
+  std::ifstream in = open_model_file(path);
   std::string text(static_cast<std::size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
   text.resize(static_cast<std::size_t>(in.gcount()));  // a file shrinking meanwhile reads as cut short
   if (in.bad()) throw ModelFormatError(path, "", "read error");
-  return parse_model_text(text, path, format, max_version, body);
+  return text;
 }
 
-int parse_model_text(const std::string& text, const std::string& name, const std::string& format, int max_version,
-                     const std::function<void(const ModelReader& root, int version)>& body) {
+// `text` (named `name` in errors) parsed by OpenCV, after the checks OpenCV's parser needs.
+cv::FileStorage open_model_text(const std::string& text, const std::string& name) {
   check_model_size(name, text.size());
   detail::check_model_text(text, name);
   cv::FileStorage fs;
@@ -330,14 +343,60 @@ int parse_model_text(const std::string& text, const std::string& name, const std
     throw ModelFormatError(name, "", "not a readable model file (" + detail + ")");
   }
   if (!fs.isOpened()) throw ModelFormatError(name, "", "not a readable model file");
-  const ModelReader root(fs.root(), name, "");
+  return fs;
+}
+
+// The format and version of the file at `root`, checked.
+int checked_version(const ModelReader& root, const std::string& format, int max_version) {
   if (!root.node().isMap()) root.fail("", "not a map of fields");
   const std::string found_format = root.text("format");
   if (found_format != format) root.fail("format", "expected '" + format + "', found '" + found_format + "'");
   const int version = root.integer("version");
   if (version < 1 || version > max_version)
     root.fail("version", "expected 1.." + std::to_string(max_version) + ", found " + std::to_string(version));
+  return version;
+}
+
+}  // namespace
+
+int load_model_file(const std::string& path, const std::string& format, int max_version,
+                    const std::function<void(const ModelReader& root, int version)>& body) {
+  return parse_model_text(read_model_text(path), path, format, max_version, body);
+}
+
+int parse_model_text(const std::string& text, const std::string& name, const std::string& format, int max_version,
+                     const std::function<void(const ModelReader& root, int version)>& body) {
+  cv::FileStorage fs = open_model_text(text, name);
+  const ModelReader root(fs.root(), name, "");
+  const int version = checked_version(root, format, max_version);
   if (!root.has(kEndMarker)) root.fail(kEndMarker, "missing: the file is truncated");
+  body(root, version);
+  return version;
+}
+
+int load_model_header(const std::string& path, const std::string& format, int max_version,
+                      const std::function<void(const ModelReader& header, int version)>& body) {
+  // YAML's top-level scalars come one per line, "key: value"; the first line without a
+  // value (a map or sequence follows) or indented ends them. Other formats are read whole.
+  std::string text;
+  if (storage_format(path) == cv::FileStorage::FORMAT_YAML) {
+    checked_model_file_size(path);
+    std::ifstream in = open_model_file(path);
+    int lines = 0;
+    for (std::string line; lines < 64 && std::getline(in, line); ++lines) {
+      const std::size_t colon = line.find(": ");
+      const std::size_t value = colon == std::string::npos ? colon : line.find_first_not_of(' ', colon + 1);
+      const bool scalar = !line.empty() && line[0] != ' ' && value != std::string::npos &&
+                          line[value] != '[' && line[value] != '{';
+      if (lines >= 2 && !scalar) break;  // the first two are "%YAML:1.0" and "---"
+      text += line + "\n";
+    }
+  } else {
+    text = read_model_text(path);
+  }
+  cv::FileStorage fs = open_model_text(text, path);
+  const ModelReader root(fs.root(), path, "");
+  const int version = checked_version(root, format, max_version);
   body(root, version);
   return version;
 }
