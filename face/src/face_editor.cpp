@@ -184,6 +184,7 @@ void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, d
 void FaceEditor::forget_gains() {
   cache_->nodes.assign(faces_.size(), {});
   cache_->reached.assign(faces_.size(), {});
+  cache_->strengths.assign(faces_.size(), {});
 }
 
 void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
@@ -243,6 +244,28 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
   const EditedCrop edited = edited_crop(face, moved, texture_change);
   const cv::Rect& box = faces_.at(static_cast<std::size_t>(face)).detected.box;
   return change_in(face, edited, redetect ? redetected_box(face, edited) : box);
+}
+
+std::optional<double> FaceEditor::reached_strength(int face, double delta) const {
+  if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
+  if (!verifier_ || !model_) return std::nullopt;
+  const double before = faces_[static_cast<std::size_t>(face)].score.strength;
+  if (delta == 0.0) return before;
+  {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    const auto& strengths = cache_->strengths[static_cast<std::size_t>(face)];
+    if (const auto it = strengths.find(delta); it != strengths.end()) return it->second;
+  }
+  const double g = gain(face, delta);  // outside the lock: it may calibrate
+  std::optional<double> reached;
+  try {
+    reached = before + verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), true);
+  } catch (const InvalidArgument&) {
+    // the re-fit has no eyes apart or no mouth to crop: nothing the model can score
+  }
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  cache_->strengths[static_cast<std::size_t>(face)][delta] = reached;
+  return reached;
 }
 
 FaceEditor::EditedCrop FaceEditor::edited_crop(int face, const Landmarks& moved, double texture_change) const {

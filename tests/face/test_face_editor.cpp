@@ -446,3 +446,30 @@ TEST_F(ClosedLoop, ConcurrentFirstRendersAgree) {
   const cv::Mat expected = editor_->render(1.5);
   for (auto& r : renders) EXPECT_EQ(cv::norm(r.get(), expected, cv::NORM_INF), 0);
 }
+
+// What an edit reaches, for the studio's label and the command line's happiness_reached:
+// the full detector run again on the rendered photo sees the same strength (the nearby
+// scan finds the box the full one finds on this photo), delta = 0 is the score itself.
+TEST_F(ClosedLoop, ReachedStrengthIsTheEditedPhotoRescored) {
+  LandmarkDetector full(*detector_);
+  const double before = editor_->faces()[0].score.strength;
+  EXPECT_EQ(editor_->reached_strength(0, 0.0), before);
+  for (double d : {-1.5, -0.75, 1.0, 2.0}) {
+    const std::optional<double> reached = editor_->reached_strength(0, d);
+    ASSERT_TRUE(reached.has_value()) << "D = " << d;
+    const cv::Mat edited = detection_image(editor_->render(d));
+    const std::vector<DetectedFace> found = full.detect(edited);
+    const DetectedFace* again = overlapping_face(found, editor_->faces()[0].detected.box);
+    ASSERT_NE(again, nullptr) << "D = " << d;
+    EXPECT_NEAR(*reached, smile_model()->score(edited, again->landmarks).strength, 1e-4) << "D = " << d;
+    EXPECT_GT((*reached - before) * d, 0.0) << "D = " << d;
+    EXPECT_EQ(editor_->reached_strength(0, d), reached) << "D = " << d;  // cached, the same
+  }
+  EXPECT_THROW(editor_->reached_strength(1, 1.0), std::out_of_range);
+}
+
+TEST(FaceEditor, WithoutAVerifierNothingIsReported) {
+  const FaceEditor editor(astronaut_photo(), smile_model(), {astronaut_face()});
+  EXPECT_FALSE(editor.reached_strength(0, 1.0).has_value());
+  EXPECT_FALSE(editor.reached_strength(0, 0.0).has_value());
+}

@@ -163,6 +163,23 @@ class FaceEditor {
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const { return verifier_.has_value(); }
 
+  // What the edit of face `face` by `delta` reaches: the face's strength as the landmark
+  // detector and the model see it in the edited photo, for a front end to show beside (or
+  // instead of) the request score.strength + delta. The face alone is edited as render()
+  // edits it (moved_landmarks(face, delta), the same texture change), the HOG detector is
+  // run again around it (LandmarkDetector::boxes_nearby, the face's box when it finds none
+  // there), the shape predictor fitted in that box and the result scored with
+  // FaceModel::score: what `eval-edit` measures, face by face. delta = 0 gives
+  // score.strength exactly.
+  // Cost: gain(face, delta) first (the first visit of a calibration node calibrates it,
+  // see gain()); then one warp of the face's neighbourhood, one nearby HOG scan and one
+  // predictor fit (the cost of one re-detected calibration step), cached per (face, delta):
+  // cheap enough to call on every slider step.
+  // std::nullopt when the editor cannot verify (no verifier or no model) or the re-fit on
+  // the edited pixels is degenerate (no face to score). Throws std::out_of_range for a
+  // face that does not exist. Thread safe like every const member.
+  std::optional<double> reached_strength(int face, double delta) const;
+
   // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
   // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
@@ -207,6 +224,7 @@ class FaceEditor {
     std::mutex mutex;
     std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
     std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
+    std::vector<std::map<double, std::optional<double>>> strengths;  // per face: delta -> reached_strength
     std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
     std::once_flag grey_once;
     cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
