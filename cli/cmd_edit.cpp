@@ -49,6 +49,11 @@ double rounded(double v, int decimals) {
   return std::round(v * scale) / scale;
 }
 
+// A reached strength to 3 places, null when the editor could not measure it.
+nlohmann::json reached_json(const std::optional<double>& reached) {
+  return reached ? nlohmann::json(rounded(*reached, 3)) : nlohmann::json(nullptr);
+}
+
 // --- edit ----------------------------------------------------------------------------
 
 struct EditOptions {
@@ -89,6 +94,7 @@ int run_edit(const EditOptions& o) {
                                  {"cluster", face.score.cluster},
                                  {"happiness_before", rounded(face.score.strength, 3)},
                                  {"happiness_requested", rounded(face.score.strength + deltas[i], 3)},
+                                 {"happiness_reached", reached_json(editor.reached_strength(i, deltas[i]))},
                                  {"moved_landmarks", landmarks_json(editor.moved_landmarks(i, deltas[i]))}});
     }
   } catch (const std::exception& e) {
@@ -101,10 +107,14 @@ int run_edit(const EditOptions& o) {
     return kExitSomeFailed;
   }
   if (!o.json)
-    for (const auto& f : result["faces"])
-      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f\n", o.input.c_str(), o.output.c_str(),
-                  f["box"][0].get<int>(), f["box"][1].get<int>(), f["box"][2].get<int>(), f["box"][3].get<int>(),
-                  f["happiness_before"].get<double>(), f["happiness_requested"].get<double>());
+    for (const auto& f : result["faces"]) {
+      char reached[32] = "not measured";
+      if (!f["happiness_reached"].is_null()) std::snprintf(reached, sizeof reached, "%+.2f", f["happiness_reached"].get<double>());
+      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f requested, %s reached\n", o.input.c_str(),
+                  o.output.c_str(), f["box"][0].get<int>(), f["box"][1].get<int>(), f["box"][2].get<int>(),
+                  f["box"][3].get<int>(), f["happiness_before"].get<double>(), f["happiness_requested"].get<double>(),
+                  reached);
+    }
   return kExitOk;
 }
 
@@ -131,6 +141,16 @@ void parse_shard(const std::string& text, BatchSettings& settings) {
   } catch (const std::logic_error&) {
     throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
   }
+}
+
+nlohmann::json face_results_json(const std::vector<BatchFace>& faces) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const BatchFace& f : faces)
+    out.push_back({{"box", box_json(f.box)},
+                   {"happiness_before", rounded(f.happiness_before, 3)},
+                   {"happiness_requested", rounded(f.happiness_requested, 3)},
+                   {"happiness_reached", reached_json(f.happiness_reached)}});
+  return out;
 }
 
 int run_batch_command(const BatchOptions& o) {
@@ -163,6 +183,7 @@ int run_batch_command(const BatchOptions& o) {
                        {"output", item.output.string()},
                        {"status", to_string(item.status)},
                        {"faces", item.faces},
+                       {"face_results", face_results_json(item.face_results)},
                        {"reason", item.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(item.reason)}});
     const nlohmann::json doc = {{"input_dir", o.input_dir}, {"output_dir", o.output_dir},
                                 {"happiness", o.happiness},  {"shard", o.shard},

@@ -53,6 +53,12 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
     write_photo(item.output, editor.edited_photo(std::vector<double>(editor.face_count(), settings.delta)), write);
     item.status = BatchStatus::kDone;
     item.faces = editor.face_count();
+    for (int i = 0; i < editor.face_count(); ++i) {
+      const FaceScore& score = editor.faces()[static_cast<std::size_t>(i)].score;
+      // The box re-fit: free on a calibration node (what a batch's change usually is).
+      item.face_results.push_back({editor.faces()[static_cast<std::size_t>(i)].detected.box, score.strength,
+                                   score.strength + settings.delta, editor.reached_strength(i, settings.delta, false)});
+    }
   } catch (const std::exception& e) {
     item.status = BatchStatus::kFailed;
     item.reason = e.what();

@@ -246,25 +246,32 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
   return change_in(face, edited, redetect ? redetected_box(face, edited) : box);
 }
 
-std::optional<double> FaceEditor::reached_strength(int face, double delta) const {
+std::optional<double> FaceEditor::reached_strength(int face, double delta, bool redetect) const {
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
   if (!verifier_ || !model_) return std::nullopt;
   const double before = faces_[static_cast<std::size_t>(face)].score.strength;
   if (delta == 0.0) return before;
+  const std::pair<double, bool> key(delta, redetect);
   {
     std::lock_guard<std::mutex> lock(cache_->mutex);
     const auto& strengths = cache_->strengths[static_cast<std::size_t>(face)];
-    if (const auto it = strengths.find(delta); it != strengths.end()) return it->second;
+    if (const auto it = strengths.find(key); it != strengths.end()) return it->second;
+    // A calibrated node's own check, when it fitted in the face's box (re-detection there
+    // recalibrates only when the box moved, so a node that re-detects is measured again).
+    if (!redetect && calibration_.enabled && !redetects(delta)) {
+      const auto& nodes = cache_->nodes[static_cast<std::size_t>(face)];
+      if (const auto it = nodes.find(delta); it != nodes.end()) return before + it->second.change;
+    }
   }
   const double g = gain(face, delta);  // outside the lock: it may calibrate
   std::optional<double> reached;
   try {
-    reached = before + verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), true);
+    reached = before + verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), redetect);
   } catch (const InvalidArgument&) {
     // the re-fit has no eyes apart or no mouth to crop: nothing the model can score
   }
   std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->strengths[static_cast<std::size_t>(face)][delta] = reached;
+  cache_->strengths[static_cast<std::size_t>(face)][key] = reached;
   return reached;
 }
 

@@ -65,6 +65,9 @@ TEST_F(EditCommand, EditsAndPrintsJson) {
   EXPECT_TRUE(face["cluster"].is_number_integer());
   EXPECT_NEAR(face["happiness_requested"].get<double>() - face["happiness_before"].get<double>(), 1.0, 2e-3);  // each rounded to 3 places
   EXPECT_EQ(face["moved_landmarks"].size(), 68u);
+  // The edited photo re-scored: happier than before, the way the request went.
+  ASSERT_TRUE(face["happiness_reached"].is_number()) << line;
+  EXPECT_GT(face["happiness_reached"].get<double>(), face["happiness_before"].get<double>() + 0.3) << line;
   const cv::Mat before = cv::imread(sample.string()), after = cv::imread(out.string());
   ASSERT_EQ(after.size(), before.size());
   EXPECT_GT(cv::norm(after, before, cv::NORM_INF), 0);
@@ -134,6 +137,11 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
       EXPECT_FALSE(f["reason"].is_null());
     } else {
       EXPECT_EQ(f["status"], "done");
+      ASSERT_EQ(f["face_results"].size(), 1u) << f;
+      const auto& face = f["face_results"][0];
+      EXPECT_NEAR(face["happiness_requested"].get<double>() - face["happiness_before"].get<double>(), 1.0, 2e-3);
+      ASSERT_TRUE(face["happiness_reached"].is_number()) << f;
+      EXPECT_GT(face["happiness_reached"].get<double>(), face["happiness_before"].get<double>() + 0.3) << f;
     }
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "sub" / "b.png"));

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,11 +40,20 @@ struct BatchSettings {
 
 enum class BatchStatus { kDone, kSkipped, kFailed };
 
+// One face of a photo a batch edited (BatchItem::face_results).
+struct BatchFace {
+  cv::Rect box;                             // the detector's box
+  double happiness_before = 0.0;            // FaceModel strength before the edit
+  double happiness_requested = 0.0;         // before + the batch's change
+  std::optional<double> happiness_reached;  // FaceEditor::reached_strength, the box re-fit
+};
+
 struct BatchItem {
   std::filesystem::path input, output;
   BatchStatus status = BatchStatus::kFailed;
   std::string reason;  // why skipped or failed; empty when done
   int faces = 0;       // faces edited (done items)
+  std::vector<BatchFace> face_results;  // per face, in the editor's order (done items)
 };
 
 struct BatchReport {

@@ -178,7 +178,10 @@ class FaceEditor {
   // std::nullopt when the editor cannot verify (no verifier or no model) or the re-fit on
   // the edited pixels is degenerate (no face to score). Throws std::out_of_range for a
   // face that does not exist. Thread safe like every const member.
-  std::optional<double> reached_strength(int face, double delta) const;
+  // With `redetect` false the predictor is fitted in the face's own box instead (the
+  // calibration's check): free on a calibration node, whose calibration measured it
+  // already, one warp and fit elsewhere; the batch engine reports that one.
+  std::optional<double> reached_strength(int face, double delta, bool redetect = true) const;
 
   // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
@@ -224,7 +227,8 @@ class FaceEditor {
     std::mutex mutex;
     std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
     std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
-    std::vector<std::map<double, std::optional<double>>> strengths;  // per face: delta -> reached_strength
+    // per face: (delta, redetect) -> reached_strength
+    std::vector<std::map<std::pair<double, bool>, std::optional<double>>> strengths;
     std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
     std::once_flag grey_once;
     cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
