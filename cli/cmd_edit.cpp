@@ -60,8 +60,13 @@ struct EditOptions {
   std::string input, output, model, landmarks;
   double happiness = 1.0;
   int face = -1;
-  bool json = false, overwrite = false;
+  bool json = false, overwrite = false, force = false;
 };
+
+// A face's skip reason for JSON: null when the face was edited.
+nlohmann::json skipped_json(const std::string& reason) {
+  return reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(reason);
+}
 
 int run_edit(const EditOptions& o) {
   nlohmann::json result = {{"file", o.input}, {"output", o.output}, {"faces", nlohmann::json::array()}, {"error", nullptr}};
@@ -77,7 +82,8 @@ int run_edit(const EditOptions& o) {
       throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
     const auto model = load_model(o.model);
     LandmarkDetector detector = make_detector(o.landmarks);
-    const FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    editor.set_force(o.force);
     if (editor.face_count() == 0) throw std::runtime_error("'" + o.input + "': no face found");
     if (o.face >= editor.face_count())
       throw std::runtime_error("'" + o.input + "': --face " + std::to_string(o.face) + " but only " +
@@ -95,7 +101,9 @@ int run_edit(const EditOptions& o) {
                                  {"happiness_before", rounded(face.score.strength, 3)},
                                  {"happiness_requested", rounded(face.score.strength + deltas[i], 3)},
                                  {"happiness_reached", reached_json(editor.reached_strength(i, deltas[i]))},
-                                 {"moved_landmarks", landmarks_json(editor.moved_landmarks(i, deltas[i]))}});
+                                 {"skipped", skipped_json(editor.edits(i) ? std::string() : face.skipped)},
+                                 {"moved_landmarks", landmarks_json(editor.edits(i) ? editor.moved_landmarks(i, deltas[i])
+                                                                                    : face.detected.landmarks)}});
     }
   } catch (const std::exception& e) {
     error = e.what();
@@ -110,10 +118,11 @@ int run_edit(const EditOptions& o) {
     for (const auto& f : result["faces"]) {
       char reached[32] = "not measured";
       if (!f["happiness_reached"].is_null()) std::snprintf(reached, sizeof reached, "%+.2f", f["happiness_reached"].get<double>());
-      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f requested, %s reached\n", o.input.c_str(),
-                  o.output.c_str(), f["box"][0].get<int>(), f["box"][1].get<int>(), f["box"][2].get<int>(),
-                  f["box"][3].get<int>(), f["happiness_before"].get<double>(), f["happiness_requested"].get<double>(),
-                  reached);
+      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f requested, %s reached%s%s\n",
+                  o.input.c_str(), o.output.c_str(), f["box"][0].get<int>(), f["box"][1].get<int>(),
+                  f["box"][2].get<int>(), f["box"][3].get<int>(), f["happiness_before"].get<double>(),
+                  f["happiness_requested"].get<double>(), reached, f["skipped"].is_null() ? "" : "\tleft unedited: ",
+                  f["skipped"].is_null() ? "" : f["skipped"].get<std::string>().c_str());
     }
   return kExitOk;
 }
@@ -123,7 +132,7 @@ int run_edit(const EditOptions& o) {
 struct BatchOptions {
   std::string input_dir, output_dir, model, landmarks, report, shard = "0/1";
   double happiness = 1.0;
-  bool recursive = false, overwrite = false;
+  bool recursive = false, overwrite = false, force = false;
   int jobs = 1;
 };
 
@@ -149,7 +158,8 @@ nlohmann::json face_results_json(const std::vector<BatchFace>& faces) {
     out.push_back({{"box", box_json(f.box)},
                    {"happiness_before", rounded(f.happiness_before, 3)},
                    {"happiness_requested", rounded(f.happiness_requested, 3)},
-                   {"happiness_reached", reached_json(f.happiness_reached)}});
+                   {"happiness_reached", reached_json(f.happiness_reached)},
+                   {"skipped", skipped_json(f.skipped)}});
   return out;
 }
 
@@ -159,6 +169,7 @@ int run_batch_command(const BatchOptions& o) {
   settings.recursive = o.recursive;
   settings.jobs = o.jobs;
   settings.overwrite = o.overwrite;
+  settings.force = o.force;
   parse_shard(o.shard, settings);
   check_batch(o.input_dir, o.output_dir, settings);
   const auto model = load_model(o.model);
@@ -509,6 +520,8 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   edit->add_option("--landmarks", edit_options->landmarks, "dlib 68-point landmark model");
   edit->add_flag("--json", edit_options->json, "print the result as one JSON object");
   edit->add_flag("--overwrite", edit_options->overwrite, "replace an existing output");
+  edit->add_flag("--force", edit_options->force,
+                 "also edit faces left alone by default (too small, partial, mouth covered: JSON 'skipped')");
   edit->callback([edit_options, &exit_code] { exit_code = run_edit(*edit_options); });
 
   auto batch_options = std::make_shared<BatchOptions>();
@@ -528,6 +541,8 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   batch->add_option("--model", batch_options->model, "face model (default: the shipped happiness model)");
   batch->add_option("--landmarks", batch_options->landmarks, "dlib 68-point landmark model");
   batch->add_flag("--overwrite", batch_options->overwrite, "replace existing outputs (default: skip them)");
+  batch->add_flag("--force", batch_options->force,
+                  "also edit faces left alone by default (too small, partial, mouth covered: report 'skipped')");
   batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
 
   add_eval_edit_command(app, exit_code);

@@ -13,6 +13,7 @@ add_library(emotune_face
   src/face_training.cpp
   src/photo_io.cpp
   src/flow_warp.cpp
+  src/edit_obstacle.cpp
   src/face_editor.cpp
   src/batch_editor.cpp
 )

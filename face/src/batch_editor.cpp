@@ -43,6 +43,7 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
   try {
     DetectorPool::Lease lease(pool);
     FaceEditor editor = FaceEditor::open(item.input, model, lease.detector(), settings.read);
+    editor.set_force(settings.force);
     if (editor.face_count() == 0) {
       item.status = BatchStatus::kFailed;
       item.reason = "'" + item.input.string() + "': no face found";
@@ -54,10 +55,11 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
     item.status = BatchStatus::kDone;
     item.faces = editor.face_count();
     for (int i = 0; i < editor.face_count(); ++i) {
-      const FaceScore& score = editor.faces()[static_cast<std::size_t>(i)].score;
+      const EditorFace& face = editor.faces()[static_cast<std::size_t>(i)];
       // The box re-fit: free on a calibration node (what a batch's change usually is).
-      item.face_results.push_back({editor.faces()[static_cast<std::size_t>(i)].detected.box, score.strength,
-                                   score.strength + settings.delta, editor.reached_strength(i, settings.delta, false)});
+      item.face_results.push_back({face.detected.box, face.score.strength, face.score.strength + settings.delta,
+                                   editor.reached_strength(i, settings.delta, false),
+                                   editor.edits(i) ? std::string() : face.skipped});
     }
   } catch (const std::exception& e) {
     item.status = BatchStatus::kFailed;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "emotune/face/edit_obstacle.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
@@ -162,6 +163,7 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
       }
     }
     contrast_.push_back(contrast);
+    f.skipped = edit_obstacle(detection_, face);
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
@@ -246,11 +248,16 @@ double FaceEditor::verified_change(int face, const Landmarks& moved, double text
   return change_in(face, edited, redetect ? redetected_box(face, edited) : box);
 }
 
+bool FaceEditor::edits(int face) const {
+  if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
+  return force_ || faces_[static_cast<std::size_t>(face)].skipped.empty();
+}
+
 std::optional<double> FaceEditor::reached_strength(int face, double delta, bool redetect) const {
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
   if (!verifier_ || !model_) return std::nullopt;
   const double before = faces_[static_cast<std::size_t>(face)].score.strength;
-  if (delta == 0.0) return before;
+  if (delta == 0.0 || !edits(face)) return before;
   const std::pair<double, bool> key(delta, redetect);
   {
     std::lock_guard<std::mutex> lock(cache_->mutex);
@@ -521,7 +528,8 @@ std::vector<Landmarks> FaceEditor::all_moved_landmarks(const std::vector<double>
                                 " changes for " + std::to_string(faces_.size()) + " faces");
   std::vector<Landmarks> moved(faces_.size());
   for (std::size_t i = 0; i < faces_.size(); ++i)
-    moved[i] = deltas[i] == 0.0 ? faces_[i].detected.landmarks : moved_landmarks(static_cast<int>(i), deltas[i]);
+    moved[i] = deltas[i] == 0.0 || !edits(static_cast<int>(i)) ? faces_[i].detected.landmarks
+                                                               : moved_landmarks(static_cast<int>(i), deltas[i]);
   return moved;
 }
 
@@ -542,7 +550,7 @@ void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output)
     output = photo_.pixels.clone();
   warp_faces_into(photo_.pixels, warps, warp_settings_, output);
   for (std::size_t i = 0; i < warps.size(); ++i)
-    if (deltas[i] != 0.0)
+    if (deltas[i] != 0.0 && edits(static_cast<int>(i)))
       add_texture(output, static_cast<int>(i), moved[i], texture_change(deltas[i], gain(static_cast<int>(i), deltas[i])),
                   warps[i].region & cv::Rect(cv::Point(), output.size()));
 }

@@ -105,7 +105,8 @@ std::string describe_detector(const LandmarkDetectorOptions& o) {
   // one before it hold other landmarks and are extracted again.
   return fs::path(model).filename().string() + " size " + std::to_string(ec ? 0 : size) +
          " working_size " + std::to_string(o.working_size) + " upsample " + std::to_string(o.upsample) +
-         " whole_image_face " + std::to_string(o.whole_image_face) + " fit 2";
+         " whole_image_face " + std::to_string(o.whole_image_face) + " small_face " + std::to_string(o.small_face) +
+         " padded_pass " + std::to_string(o.padded_pass) + " pass_pixels " + std::to_string(o.pass_pixels) + " fit 2";
 }
 
 LandmarkCache extract_landmarks(const std::string& root, const std::vector<std::string>& files,

@@ -264,8 +264,71 @@ auto nearby_finder(const cv::Rect& box) {
 }
 }  // namespace
 
+namespace {
+// A portrait: its largest face is at least 0.3 of the image's shorter side (LFW's faces
+// are 0.35-0.5 of theirs). Other people in such a photo are in the background.
+bool is_portrait(const std::vector<DetectedFace>& faces, cv::Size size) {
+  int widest = 0;
+  for (const DetectedFace& f : faces) widest = std::max(widest, f.box.width);
+  return widest >= 0.3 * std::min(size.width, size.height);
+}
+
+// The factor that enlarges an image of `size` so faces `small_face` px wide fill dlib's
+// 80 px window, at most so far that the copy has `pass_pixels` pixels.
+double small_face_scale(cv::Size size, int small_face, int pass_pixels) {
+  constexpr double kWindow = 80.0;  // dlib's frontal detector window, in pixels
+  const double wanted = kWindow / std::max(small_face, 1);
+  return std::min(wanted, std::sqrt(static_cast<double>(pass_pixels) / size.area()));
+}
+
+// The faces of `extra` that no face of `faces` overlaps (overlapping_face), appended.
+void add_new_faces(std::vector<DetectedFace>& faces, std::vector<DetectedFace> extra) {
+  for (DetectedFace& f : extra)
+    if (!overlapping_face(faces, f.box)) faces.push_back(std::move(f));
+}
+
+// The HOG detector on `grey` scaled by `scale`, boxes in grey's pixels, landmarks fitted.
+std::vector<DetectedFace> scaled_pass(FrontalDetector& detector, const ShapePredictor& predictor, const cv::Mat& grey,
+                                      double scale, cv::Point offset = {0, 0}, const cv::Mat* fit_on = nullptr) {
+  cv::Mat work;
+  cv::resize(grey, work, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  std::vector<DetectedFace> faces;
+  for (const FrontalDetection& d : detector(work)) {
+    const cv::Rect& r = d.box;
+    const cv::Rect box(static_cast<int>(std::lround(r.x / scale)) - offset.x,
+                       static_cast<int>(std::lround(r.y / scale)) - offset.y,
+                       static_cast<int>(std::lround(r.width / scale)), static_cast<int>(std::lround(r.height / scale)));
+    faces.push_back({box, fit_grey(predictor, fit_on ? *fit_on : grey, box), d.confidence});
+  }
+  return faces;
+}
+}  // namespace
+
 std::vector<DetectedFace> LandmarkDetector::detect(const cv::Mat& image) {
-  return detect_with(image, true, [](FrontalDetector& detector, const cv::Mat& work, double) { return detector(work); });
+  std::vector<DetectedFace> faces =
+      detect_with(image, true, [](FrontalDetector& detector, const cv::Mat& work, double) { return detector(work); });
+  const LandmarkDetectorOptions& o = impl_->options;
+  if (o.whole_image_face) return faces;
+  const cv::Mat grey = landmark_grey(image);
+  const double first_scale = working_scale(grey.size());
+  // Both passes only where the first one leaves room for faces it cannot see: a portrait
+  // (an LFW photo) costs what it cost before.
+  if (o.small_face > 0 && !is_portrait(faces, grey.size())) {
+    const double scale = small_face_scale(grey.size(), o.small_face, o.pass_pixels);
+    if (scale > 1.2 * first_scale) add_new_faces(faces, scaled_pass(*impl_->detector, *impl_->predictor, grey, scale));
+  }
+  if (o.padded_pass && faces.empty()) {
+    const int pad_x = grey.cols / 3, pad_y = grey.rows / 3;
+    cv::Mat padded;
+    cv::copyMakeBorder(grey, padded, pad_y, pad_y, pad_x, pad_x, cv::BORDER_CONSTANT, cv::mean(grey));
+    // A face that fills the frame is about as wide as the image.
+    const int face = std::max(std::min(grey.cols, grey.rows), std::max(o.small_face, 1));
+    const double scale = std::max(first_scale, small_face_scale(padded.size(), face, o.pass_pixels));
+    add_new_faces(faces, scaled_pass(*impl_->detector, *impl_->predictor, padded, scale, {pad_x, pad_y}, &grey));
+  }
+  std::stable_sort(faces.begin(), faces.end(),
+                   [](const DetectedFace& a, const DetectedFace& b) { return a.box.area() > b.box.area(); });
+  return faces;
 }
 
 std::vector<DetectedFace> LandmarkDetector::detect_nearby(const cv::Mat& image, const cv::Rect& box) {

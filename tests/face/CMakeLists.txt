@@ -7,6 +7,7 @@ emotune_add_test(emotune_face_edit_tests
     test_flow_warp.cpp
     test_face_editor.cpp
     test_batch_editor.cpp
+    test_faces_in_the_wild.cpp
   LIBS emotune_face opencv_shape)  # opencv_shape: the reference spline of test_flow_warp
 
 # Face model: landmarks, features, pose clusters, FaceModel, LFW data and training (helper "face-model").

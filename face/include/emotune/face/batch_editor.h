@@ -34,6 +34,7 @@ struct BatchSettings {
   int shard_index = 0;       // this run edits the photos whose sorted position p has
   int shard_count = 1;       //   p % shard_count == shard_index (0 <= index < count)
   bool overwrite = false;    // replace existing outputs instead of skipping them
+  bool force = false;        // also edit the faces FaceEditor skips (EditorFace::skipped)
   PhotoReadSettings read;
   PhotoWriteSettings write;  // its `overwrite` is replaced by the one above
 };
@@ -46,13 +47,14 @@ struct BatchFace {
   double happiness_before = 0.0;            // FaceModel strength before the edit
   double happiness_requested = 0.0;         // before + the batch's change
   std::optional<double> happiness_reached;  // FaceEditor::reached_strength, the box re-fit
+  std::string skipped;                      // why the face was left unedited; empty when edited
 };
 
 struct BatchItem {
   std::filesystem::path input, output;
   BatchStatus status = BatchStatus::kFailed;
   std::string reason;  // why skipped or failed; empty when done
-  int faces = 0;       // faces edited (done items)
+  int faces = 0;       // faces found (done items), skipped ones included
   std::vector<BatchFace> face_results;  // per face, in the editor's order (done items)
 };
 

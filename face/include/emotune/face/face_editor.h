@@ -18,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "emotune/face/face_model.h"
@@ -73,6 +74,9 @@ cv::Mat detection_image(const cv::Mat& image);
 struct EditorFace {
   DetectedFace detected;  // box and landmarks found in the photo
   FaceScore score;        // cluster and strength before any edit
+  // Why the editor leaves this face as it is (edit_obstacle: too small, partial, mouth
+  // covered); empty when it edits it. FaceEditor::set_force edits it anyway.
+  std::string skipped;
 };
 
 // How the closed loop picks a face's gain for a change `delta`. Deltas on `nodes` are
@@ -183,7 +187,7 @@ class FaceEditor {
   // already, one warp and fit elsewhere; the batch engine reports that one.
   std::optional<double> reached_strength(int face, double delta, bool redetect = true) const;
 
-  // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
+  // The photo's pixels with every face that edits() changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
   // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
   // delta = 0 returns the pixels exactly.
@@ -213,6 +217,12 @@ class FaceEditor {
   // The model's texture change is applied for texture_weight() * delta (0: geometry only).
   double texture_weight() const { return texture_weight_; }
   void set_texture_weight(double weight);  // forgets the calibrated gains
+
+  // Whether render() edits face `face`: its `skipped` reason is empty, or force() is on.
+  // A face not edited renders as it is for every change, and reaches its own strength.
+  bool edits(int face) const;
+  bool force() const { return force_; }
+  void set_force(bool force) { force_ = force; }  // edit the skipped faces too
 
   const EditCalibration& calibration() const { return calibration_; }
   // Forgets every calibrated gain.
@@ -282,6 +292,7 @@ class FaceEditor {
   FlowWarpSettings warp_settings_;
   double max_shift_ = 0.25;
   double texture_weight_ = 1.0;
+  bool force_ = false;
   EditCalibration calibration_;
   std::unique_ptr<GainCache> cache_;
 };

@@ -34,6 +34,19 @@ struct LandmarkDetectorOptions {
   int working_size = 800;        // HOG runs on a copy whose longer side is at most this (<= 0: full size)
   int upsample = 0;              // extra 2x pyramid-up steps of the working copy, for small faces
   bool whole_image_face = false;  // skip detection: the whole image is one face box
+  // The small-face pass: unless the first pass found a portrait's face (a box at least
+  // 0.3 of the image's shorter side: other people there are background), HOG runs
+  // again on a copy enlarged so that faces down to `small_face` pixels wide reach its
+  // 80 px window, the copy at most `pass_pixels` pixels (so the pass costs at most a few
+  // first passes at the working size, whatever the photo; faces below what that copy
+  // resolves stay unfound). 0: no small-face pass.
+  int small_face = 36;
+  // The padded pass: when no face is found yet, HOG runs on the image framed by a border
+  // of a third of its size on each side (the image's mean grey), enlarged as above: a face
+  // that fills the frame (an avatar, a passport crop) gets the margin the 80 px window
+  // needs around a face. Cost: one scan of a copy at most `pass_pixels` pixels.
+  bool padded_pass = true;
+  int pass_pixels = 2'000'000;
 };
 
 inline constexpr const char* kDefaultLandmarkModel =
@@ -74,7 +87,10 @@ class LandmarkDetector {
   ~LandmarkDetector();
 
   // All faces in `image` (CV_8UC1 grey, CV_8UC3 BGR or CV_8UC4 BGRA; other types throw
-  // std::invalid_argument: convert 16-bit or float images first), largest box first.
+  // std::invalid_argument: convert 16-bit or float images first), largest box first:
+  // the first pass on the working copy, then the small-face and padded passes when their
+  // conditions hold (LandmarkDetectorOptions), a face found by two passes kept once (the
+  // earlier pass's box).
   // With whole_image_face: exactly one face whose box is the whole image.
   // An empty result means no face was found.
   std::vector<DetectedFace> detect(const cv::Mat& image);

@@ -1,0 +1,213 @@
+// Faces as people photograph them: small faces on a larger canvas and in groups, tight
+// crops, JPEG copies of them (LandmarkDetector's small-face and padded passes); faces the
+// editor leaves alone and says why (too small, partial, mouth covered) unless forced.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "emotune/face/edit_obstacle.h"
+#include "emotune/face/face_editor.h"
+#include "face_edit_support.h"
+
+namespace emotune {
+namespace {
+
+const char* const kFaces[] = {"Jennifer_Lopez/Jennifer_Lopez_0001.jpg", "Amelie_Mauresmo/Amelie_Mauresmo_0009.jpg",
+                              "Hans_Blix/Hans_Blix_0020.jpg", "Gloria_Macapagal_Arroyo/Gloria_Macapagal_Arroyo_0038.jpg",
+                              "Pete_Sampras/Pete_Sampras_0005.jpg", "Andre_Agassi/Andre_Agassi_0002.jpg"};
+
+cv::Mat lfw_photo(int i) { return cv::imread(test::fixture(std::string("face/lfw/images/") + kFaces[i]).string()); }
+
+// A plain first pass, as the detector was before the extra passes.
+LandmarkDetector first_pass_only() {
+  LandmarkDetectorOptions o;
+  o.small_face = 0;
+  o.padded_pass = false;
+  return LandmarkDetector(o);
+}
+
+// A smooth grey background with some texture, `size`.
+cv::Mat canvas(cv::Size size) {
+  cv::Mat c(size, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(c, cv::RNG::UNIFORM, cv::Scalar::all(80), cv::Scalar::all(180));
+  cv::GaussianBlur(c, c, cv::Size(0, 0), 4);
+  return c;
+}
+
+struct Placed {
+  cv::Mat image;
+  std::vector<cv::Rect> boxes;  // where each face's box went
+};
+
+// Each LFW photo of `photos` shrunk so its face box is `width` px wide, in a row on a
+// canvas with a face's width of room between them.
+Placed shrunk_on_canvas(LandmarkDetector& detector, const std::vector<int>& photos, int width) {
+  std::vector<cv::Mat> small;
+  std::vector<cv::Rect> boxes;
+  for (int i : photos) {
+    const cv::Mat photo = lfw_photo(i);
+    const std::vector<DetectedFace> found = detector.detect(photo);
+    EXPECT_FALSE(found.empty()) << kFaces[i];
+    if (found.empty()) continue;
+    const double scale = static_cast<double>(width) / found[0].box.width;
+    cv::Mat s;
+    cv::resize(photo, s, cv::Size(), scale, scale, cv::INTER_AREA);
+    small.push_back(s);
+    const cv::Rect& b = found[0].box;
+    boxes.push_back(cv::Rect(cvRound(b.x * scale), cvRound(b.y * scale), cvRound(b.width * scale), cvRound(b.height * scale)));
+  }
+  Placed placed;
+  int side = 0;
+  for (const cv::Mat& s : small) side = std::max(side, std::max(s.cols, s.rows));
+  placed.image = canvas(cv::Size(static_cast<int>(small.size()) * (side + width) + 2 * width, 3 * side));
+  for (std::size_t k = 0; k < small.size(); ++k) {
+    const cv::Point at(width + static_cast<int>(k) * (side + width), side);
+    small[k].copyTo(placed.image(cv::Rect(at, small[k].size())));
+    placed.boxes.push_back(boxes[k] + at);
+  }
+  return placed;
+}
+
+int found_of(const std::vector<DetectedFace>& faces, const std::vector<cv::Rect>& boxes) {
+  int n = 0;
+  for (const cv::Rect& b : boxes) n += overlapping_face(faces, b) != nullptr;
+  return n;
+}
+
+cv::Mat as_jpeg(const cv::Mat& image, int quality) {
+  std::vector<unsigned char> bytes;
+  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return cv::imdecode(bytes, cv::IMREAD_COLOR);
+}
+
+class FacesInTheWild : public ::testing::Test {
+ protected:
+  void SetUp() override { EMOTUNE_REQUIRE_LANDMARK_MODEL(); }
+};
+
+TEST_F(FacesInTheWild, SmallFacesOnACanvasAreFound) {
+  LandmarkDetector detector, before = first_pass_only();
+  for (int width : {40, 60}) {
+    const Placed one = shrunk_on_canvas(detector, {0}, width);
+    EXPECT_EQ(found_of(detector.detect(one.image), one.boxes), 1) << width << " px";
+    if (width == 40) {
+      EXPECT_EQ(found_of(before.detect(one.image), one.boxes), 0) << "the first pass alone sees it";
+    }
+  }
+}
+
+TEST_F(FacesInTheWild, AGroupOfSmallFacesIsFoundAlsoAsJpeg) {
+  LandmarkDetector detector;
+  const Placed group = shrunk_on_canvas(detector, {0, 1, 2, 3, 4, 5}, 45);
+  EXPECT_EQ(found_of(detector.detect(group.image), group.boxes), 6);
+  EXPECT_EQ(found_of(detector.detect(as_jpeg(group.image, 75)), group.boxes), 6);
+  EXPECT_EQ(found_of(first_pass_only().detect(group.image), group.boxes), 0);
+}
+
+TEST_F(FacesInTheWild, TightCropsAreFound) {
+  LandmarkDetector detector, before = first_pass_only();
+  int found = 0, found_before = 0, crops = 0;
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat photo = lfw_photo(i);
+    const std::vector<DetectedFace> faces = detector.detect(photo);
+    ASSERT_FALSE(faces.empty()) << kFaces[i];
+    const cv::Rect& b = faces[0].box;
+    for (double factor : {1.0, 1.1}) {
+      // A square crop of factor x the box around its centre, shrunk to an avatar's size.
+      constexpr int kAvatar = 56;
+      const int side = cvRound(b.width * factor);
+      const cv::Point centre = (b.tl() + b.br()) / 2;
+      const cv::Rect crop = cv::Rect(centre.x - side / 2, centre.y - side / 2, side, side) & cv::Rect(0, 0, photo.cols, photo.rows);
+      cv::Mat avatar;
+      cv::resize(photo(crop), avatar, cv::Size(kAvatar, kAvatar), 0, 0, cv::INTER_AREA);
+      const double s = static_cast<double>(kAvatar) / crop.width;
+      const cv::Rect expected(cvRound((b.x - crop.x) * s), cvRound((b.y - crop.y) * s), cvRound(b.width * s),
+                              cvRound(b.height * s));
+      ++crops;
+      found += overlapping_face(detector.detect(avatar), expected) != nullptr;
+      found_before += overlapping_face(before.detect(avatar), expected) != nullptr;
+    }
+  }
+  EXPECT_GE(found, crops - 1) << "of " << crops;
+  EXPECT_LT(found_before, found) << "the first pass alone finds " << found_before << " of " << crops;
+}
+
+TEST_F(FacesInTheWild, APortraitPaysForNoExtraPass) {
+  // An LFW photo's face is a portrait's: the extra passes do not run, so nothing changes.
+  LandmarkDetector detector, before = first_pass_only();
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat photo = lfw_photo(i);
+    const std::vector<DetectedFace> now = detector.detect(photo), then = before.detect(photo);
+    ASSERT_EQ(now.size(), then.size()) << kFaces[i];
+    for (std::size_t k = 0; k < now.size(); ++k) EXPECT_EQ(now[k].box, then[k].box) << kFaces[i];
+  }
+}
+
+// A flat patch or a dark microphone over the mouth of an LFW face.
+cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& l, bool microphone) {
+  cv::Mat covered = photo.clone();
+  const double eyes = cv::norm(0.5f * (l[36] + l[39]) - 0.5f * (l[42] + l[45]));
+  cv::Point2f mouth(0, 0);
+  for (int i = 48; i < 60; ++i) mouth += l[i] * (1.0f / 12);
+  if (microphone) {
+    cv::circle(covered, mouth + cv::Point2f(0, 0.15f * static_cast<float>(eyes)), cvRound(0.4 * eyes),
+               cv::Scalar(50, 50, 55), cv::FILLED);
+  } else {
+    const cv::Point2f half(static_cast<float>(0.8 * eyes), static_cast<float>(0.4 * eyes));
+    cv::rectangle(covered, cv::Rect(mouth - half, mouth + half), cv::Scalar(200, 160, 90), cv::FILLED);
+  }
+  return covered;
+}
+
+TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
+  LandmarkDetector detector;
+  const auto model = std::make_shared<const FaceModel>(test::synthetic_smile_model());
+  int covered_found = 0, missed = 0;
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat photo = lfw_photo(i);
+    const FaceEditor plain(Photo{photo, {}, 1}, model, detector);
+    ASSERT_GE(plain.face_count(), 1) << kFaces[i];
+    EXPECT_EQ(plain.faces()[0].skipped, "") << kFaces[i];
+    for (bool microphone : {false, true}) {
+      const cv::Mat covered = cover_mouth(photo, plain.faces()[0].detected.landmarks, microphone);
+      FaceEditor editor(Photo{covered, {}, 1}, model, detector);
+      if (editor.face_count() == 0) continue;  // the detector no longer sees a face: nothing to edit either
+      ++covered_found;
+      const std::string what = std::string(kFaces[i]) + (microphone ? " microphone" : " patch");
+      if (editor.faces()[0].skipped.find("mouth covered") == std::string::npos) {
+        std::printf("not seen as covered (one such miss is tolerated): %s\n", what.c_str());
+        ++missed;
+        continue;
+      }
+      ASSERT_FALSE(editor.edits(0)) << what;
+      // Left alone: the render moves no pixel, and the face reaches its own strength.
+      const std::vector<double> happier(static_cast<std::size_t>(editor.face_count()), 1.0);
+      EXPECT_EQ(cv::norm(editor.render(happier), covered, cv::NORM_INF), 0) << what;
+      EXPECT_EQ(editor.reached_strength(0, 1.0), editor.faces()[0].score.strength) << what;
+      editor.set_force(true);
+      EXPECT_TRUE(editor.edits(0));
+      EXPECT_GT(cv::norm(editor.render(happier), covered, cv::NORM_INF), 0) << what;
+    }
+  }
+  EXPECT_GE(covered_found, 8);
+  EXPECT_LE(missed, 1);
+}
+
+TEST(EditObstacle, TooSmallAndPartialFacesAreNamed) {
+  const cv::Mat photo = lfw_photo(0);
+  DetectedFace face;
+  face.box = cv::Rect(10, 10, 20, 20);
+  EXPECT_NE(edit_obstacle(photo, face).find("too small"), std::string::npos);
+  face.box = cv::Rect(-54, 40, 120, 120);
+  for (int i = 0; i < kLandmarkCount; ++i) face.landmarks[i] = cv::Point2f(-54.f + 2.f * i, 60.f + i);
+  EXPECT_NE(edit_obstacle(photo, face).find("partial"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace emotune
