@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "emotune/face/batch_editor.h"
+#include "emotune/face/detection_evaluation.h"
 #include "emotune/face/detector_pool.h"
 #include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
@@ -503,6 +504,83 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });
 }
 
+// --- eval-detect -----------------------------------------------------------------------
+
+struct EvalDetectOptions {
+  std::string lfw, landmarks, model;
+  DetectionEvaluationSettings settings;
+  bool json = false, first_pass_only = false;
+};
+
+int run_eval_detect(const EvalDetectOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::string> files = list_lfw_images(o.lfw);
+  LandmarkDetectorOptions options;
+  options.model_path = o.landmarks;
+  if (o.first_pass_only) options.small_face = 0, options.padded_pass = false;
+  const LandmarkDetector detector(options);
+  const auto model = load_model(o.model);
+  ProgressBar bar("photos");
+  const DetectionEvaluation e = evaluate_detection((fs::path(o.lfw) / "images").string(), files, detector, model,
+                                                   o.settings, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  bar.finish();
+  const auto rate = [&](int count) { return e.photos ? rounded(static_cast<double>(count) / e.photos, 4) : 0.0; };
+  nlohmann::json widths = nlohmann::json::array();
+  for (std::size_t w = 0; w < o.settings.face_widths.size(); ++w)
+    widths.push_back({{"face_width", o.settings.face_widths[w]}, {"found", rate(e.found_at_width[w])}});
+  nlohmann::json covered = nlohmann::json::array();
+  const char* names[2] = {"patch", "microphone"};
+  for (int k = 0; k < 2; ++k)
+    covered.push_back({{"cover", names[k]},
+                       {"still_detected", rate(e.covered[k])},
+                       {"left_alone_of_detected", e.covered[k] ? rounded(static_cast<double>(e.covered_skipped[k]) / e.covered[k], 4) : 0.0}});
+  const nlohmann::json summary = {
+      {"photos", e.photos},
+      {"on_canvas", widths},
+      {"tight_crops_found", rate(e.crops_found)},
+      {"skipped_unoccluded", rate(e.skipped_unoccluded)},
+      {"covered", covered},
+      {"sharpness_ratio_median", rounded(e.sharpness_median, 3)},
+      {"sharpness_ratio_p5", rounded(e.sharpness_p5, 3)},
+      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1)}};
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("Detection on %d LFW photos whose face is found as they are\n", e.photos);
+  for (const auto& w : widths)
+    std::printf("  shrunk to a %d px face on a canvas 3x the photo: %.1f %% found\n", w["face_width"].get<int>(),
+                100.0 * w["found"].get<double>());
+  std::printf("  tight crops (%.1f-%.1fx the box, shown at %d-%d px): %.1f %% found\n", o.settings.crop_least,
+              o.settings.crop_most, o.settings.crop_side_least, o.settings.crop_side_most,
+              100.0 * summary["tight_crops_found"].get<double>());
+  std::printf("  left alone as they are (no cover): %.2f %%\n", 100.0 * summary["skipped_unoccluded"].get<double>());
+  for (const auto& c : covered)
+    std::printf("  mouth covered by a %s: %.1f %% still detected, %.1f %% of those left alone\n",
+                c["cover"].get<std::string>().c_str(), 100.0 * c["still_detected"].get<double>(),
+                100.0 * c["left_alone_of_detected"].get<double>());
+  std::printf("  sharpness of the edited region at D = %+.1f (Laplacian variance after / before): median %.3f, 5th percentile %.3f\n",
+              o.settings.delta, e.sharpness_median, e.sharpness_p5);
+  return kExitOk;
+}
+
+void add_eval_detect_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EvalDetectOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval-detect", "Measure detection on LFW photos made small, tightly cropped or with the mouth covered, "
+                     "which faces the editor leaves alone, and how sharp an edited face stays");
+  cmd->add_option("--lfw", o->lfw, "LFW folder (images/)")->required();
+  cmd->add_option("--limit", o->settings.limit, "photos (evenly spaced over the sorted list)")->capture_default_str();
+  cmd->add_option("--seed", o->settings.seed, "seed of the canvas positions and crop sizes")->capture_default_str();
+  cmd->add_option("--happiness", o->settings.delta, "the edit whose sharpness is measured")->capture_default_str();
+  cmd->add_option("--landmarks", o->landmarks, "dlib 68-point landmark model");
+  cmd->add_option("--model", o->model, "face model (default: the shipped happiness model)");
+  cmd->add_option("--jobs", o->settings.jobs, "threads (0: all cores)")->capture_default_str();
+  cmd->add_flag("--first-pass-only", o->first_pass_only, "the detector without its small-face and padded passes");
+  cmd->add_flag("--json", o->json, "machine-readable results");
+  cmd->callback([o, &exit_code] { exit_code = run_eval_detect(*o); });
+}
+
 }  // namespace
 
 void add_edit_commands(CLI::App& app, int& exit_code) {
@@ -546,6 +624,7 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
 
   add_eval_edit_command(app, exit_code);
+  add_eval_detect_command(app, exit_code);
 }
 
 }  // namespace emotune::cli

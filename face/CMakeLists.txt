@@ -14,6 +14,7 @@ add_library(emotune_face
   src/photo_io.cpp
   src/flow_warp.cpp
   src/edit_obstacle.cpp
+  src/detection_evaluation.cpp
   src/face_editor.cpp
   src/batch_editor.cpp
 )

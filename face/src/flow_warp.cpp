@@ -288,7 +288,7 @@ double min_flow_jacobian(const cv::Mat& flow) {
   return lowest;
 }
 
-void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination) {
+void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination, int interpolation) {
   CV_Assert(flow.type() == CV_32FC2 && source.size() == flow.size());
   CV_Assert(destination.size() == source.size() && destination.type() == source.type());
   cv::Mat map(flow.size(), CV_32FC2);
@@ -299,7 +299,7 @@ void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& de
   }
   cv::Mat fixed_xy, fixed_fraction;
   cv::convertMaps(map, cv::noArray(), fixed_xy, fixed_fraction, CV_16SC2);
-  cv::remap(source, destination, fixed_xy, fixed_fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(source, destination, fixed_xy, fixed_fraction, interpolation, cv::BORDER_REPLICATE);
 }
 
 cv::Mat warp_faces(const cv::Mat& image, const std::vector<FaceWarp>& faces,
@@ -329,7 +329,7 @@ void warp_faces_into(const cv::Mat& image, const std::vector<FaceWarp>& faces,
                                       [&](const cv::Rect& r) { return (r & region).area() > 0; });
     const cv::Mat source = overlaps ? output(region).clone() : image(region);
     cv::Mat destination = output(region);
-    apply_backward_flow(source, dense_flow(coarse, region.size()), destination);
+    apply_backward_flow(source, dense_flow(coarse, region.size()), destination, settings.interpolation);
     warped.push_back(region);
   }
 }

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "emotune/face/detection_evaluation.h"
 #include "emotune/face/edit_obstacle.h"
 #include "emotune/face/face_editor.h"
 #include "face_edit_support.h"
@@ -149,22 +150,6 @@ TEST_F(FacesInTheWild, APortraitPaysForNoExtraPass) {
   }
 }
 
-// A flat patch or a dark microphone over the mouth of an LFW face.
-cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& l, bool microphone) {
-  cv::Mat covered = photo.clone();
-  const double eyes = cv::norm(0.5f * (l[36] + l[39]) - 0.5f * (l[42] + l[45]));
-  cv::Point2f mouth(0, 0);
-  for (int i = 48; i < 60; ++i) mouth += l[i] * (1.0f / 12);
-  if (microphone) {
-    cv::circle(covered, mouth + cv::Point2f(0, 0.15f * static_cast<float>(eyes)), cvRound(0.4 * eyes),
-               cv::Scalar(50, 50, 55), cv::FILLED);
-  } else {
-    const cv::Point2f half(static_cast<float>(0.8 * eyes), static_cast<float>(0.4 * eyes));
-    cv::rectangle(covered, cv::Rect(mouth - half, mouth + half), cv::Scalar(200, 160, 90), cv::FILLED);
-  }
-  return covered;
-}
-
 TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
   LandmarkDetector detector;
   const auto model = std::make_shared<const FaceModel>(test::synthetic_smile_model());
@@ -175,7 +160,7 @@ TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
     ASSERT_GE(plain.face_count(), 1) << kFaces[i];
     EXPECT_EQ(plain.faces()[0].skipped, "") << kFaces[i];
     for (bool microphone : {false, true}) {
-      const cv::Mat covered = cover_mouth(photo, plain.faces()[0].detected.landmarks, microphone);
+      const cv::Mat covered = cover_mouth(photo, plain.faces()[0].detected.landmarks, microphone ? Occluder::kMicrophone : Occluder::kPatch);
       FaceEditor editor(Photo{covered, {}, 1}, model, detector);
       if (editor.face_count() == 0) continue;  // the detector no longer sees a face: nothing to edit either
       ++covered_found;
@@ -207,6 +192,34 @@ TEST(EditObstacle, TooSmallAndPartialFacesAreNamed) {
   face.box = cv::Rect(-54, 40, 120, 120);
   for (int i = 0; i < kLandmarkCount; ++i) face.landmarks[i] = cv::Point2f(-54.f + 2.f * i, 60.f + i);
   EXPECT_NE(edit_obstacle(photo, face).find("partial"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace emotune
+
+namespace emotune {
+namespace {
+
+// The edited mouth keeps its fine detail: bicubic resampling holds the Laplacian variance
+// of the mouth region at >= 0.9 of the photo's, where bilinear loses more.
+TEST(NaturalMouths, TheEditedMouthStaysSharp) {
+  Photo photo;
+  photo.pixels = test::astronaut_image();
+  DetectedFace face;
+  face.box = cv::Rect(179, 83, 88, 88);
+  face.landmarks = test::astronaut_landmarks();
+  const auto model = std::make_shared<const FaceModel>(test::synthetic_smile_model());
+  FaceEditor editor(photo, model, {face});
+  const cv::Rect mouth = mouth_region(face.landmarks);
+  const double before = laplacian_variance(photo.pixels, mouth);
+  ASSERT_GT(before, 0.0);
+  const double cubic = laplacian_variance(editor.render(1.5), mouth) / before;
+  FlowWarpSettings linear = editor.warp_settings();
+  linear.interpolation = cv::INTER_LINEAR;
+  editor.set_warp_settings(linear);
+  const double bilinear = laplacian_variance(editor.render(1.5), mouth) / before;
+  EXPECT_GE(cubic, 0.9) << "bilinear: " << bilinear;
+  EXPECT_GT(cubic, bilinear);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace emotune {
 
@@ -38,6 +39,10 @@ struct FlowWarpSettings {
   // points a few pixels apart (the inner lips) instead of folding there, so that the
   // whole field needs damping far less often (docs/editing.md).
   double spline_regularization = 30.0;
+  // How the warp resamples the pixels (cv::InterpolationFlags): bicubic keeps the texture
+  // of stretched lips and teeth, which bilinear resampling visibly softens at full
+  // resolution (docs/editing.md "Sharpness").
+  int interpolation = cv::INTER_CUBIC;
 };
 
 // The region a face's warp may change: the bounding box of `points` grown by `margin`
@@ -62,10 +67,12 @@ cv::Mat dense_flow(const cv::Mat& coarse, cv::Size region_size);
 double min_flow_jacobian(const cv::Mat& flow);
 
 // destination(p) = source(p + flow(p)) for every pixel p, with cv::remap through
-// fixed-point maps (CV_16SC2) and border replication. `source` and `destination` are
-// images (or region views) of the flow's size and the same type, not sharing pixels.
-// Any depth and channel count cv::remap takes (8U, 16U, 32F; 1-4 channels).
-void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination);
+// fixed-point maps (CV_16SC2), `interpolation` (cv::INTER_LINEAR or INTER_CUBIC) and
+// border replication. `source` and `destination` are images (or region views) of the
+// flow's size and the same type, not sharing pixels. Any depth and channel count
+// cv::remap takes (8U, 16U, 32F; 1-4 channels).
+void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination,
+                         int interpolation = cv::INTER_LINEAR);
 
 // Warps every face of `faces` in turn and returns the result; the input is not changed.
 // Faces whose points do not move return the input's pixels exactly.
