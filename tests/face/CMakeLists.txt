@@ -1,6 +1,6 @@
 # Tests for face: see tests/CMakeLists.txt emotune_add_test().
 
-# Face editing: photo I/O, the warp, FaceEditor, the batch engine (helper "face-edit").
+# Face editing: photo I/O, the warp, FaceEditor, the batch engine.
 emotune_add_test(emotune_face_edit_tests
   SOURCES
     test_photo_io.cpp
@@ -10,7 +10,7 @@ emotune_add_test(emotune_face_edit_tests
     test_faces_in_the_wild.cpp
   LIBS emotune_face opencv_shape)  # opencv_shape: the reference spline of test_flow_warp
 
-# Face model: landmarks, features, pose clusters, FaceModel, LFW data and training (helper "face-model").
+# Face model: landmarks, features, pose clusters, FaceModel, LFW data and training.
 emotune_add_test(emotune_face_model_tests
   SOURCES
     test_face_features.cpp
@@ -27,3 +27,4 @@ emotune_add_test(emotune_face_model_tests
 # The AVX2 build of dlib's frontal detector keeps its AVX2 code to itself (see the script).
 add_test(NAME frontal_detector_avx2_isolation
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/frontal_detector_avx2_isolation.sh "$<TARGET_OBJECTS:emotune_face>")
+set_tests_properties(frontal_detector_avx2_isolation PROPERTIES LABELS unit)

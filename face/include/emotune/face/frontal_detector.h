@@ -10,6 +10,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/errors.h"
+
 namespace emotune {
 
 struct FrontalDetection {
@@ -41,14 +43,14 @@ class FrontalDetector {
   ~FrontalDetector();
 
   // The faces dlib's frontal_face_detector finds in `grey` (CV_8UC1; other types throw
-  // std::invalid_argument), in dlib's order.
+  // InvalidArgument), in dlib's order.
   std::vector<FrontalDetection> operator()(const cv::Mat& grey);
   // The faces operator()(grey) finds near `box` (in grey's pixels, say a face it found
   // before an edit), from the window positions of `scan` only: the same pyramid, features,
   // scores (to the bit) and non-max suppression, on crops of the levels. It misses what
   // operator() finds elsewhere (other faces, boxes of levels further off), so a box it
   // returns can differ from operator()'s when a detection outside the scan wins there
-  // (docs/EVALUATION.md, session 5, counts how often). Same types as operator().
+  // (eval-edit counts how often). Same types as operator().
   std::vector<FrontalDetection> nearby(const cv::Mat& grey, const cv::Rect& box, const NearbyScan& scan = {});
   bool uses_avx2() const;
 
