@@ -200,8 +200,8 @@ TEST(EditObstacle, TooSmallAndPartialFacesAreNamed) {
 namespace emotune {
 namespace {
 
-// The edited mouth keeps its fine detail: bicubic resampling holds the Laplacian variance
-// of the mouth region at >= 0.9 of the photo's, where bilinear loses more.
+// The edited mouth keeps its fine detail: bicubic resampling (an option, not the default)
+// holds the Laplacian variance of the mouth region at >= 0.9 of the photo's, above bilinear.
 TEST(NaturalMouths, TheEditedMouthStaysSharp) {
   Photo photo;
   photo.pixels = test::astronaut_image();
@@ -213,10 +213,12 @@ TEST(NaturalMouths, TheEditedMouthStaysSharp) {
   const cv::Rect mouth = mouth_region(face.landmarks);
   const double before = laplacian_variance(photo.pixels, mouth);
   ASSERT_GT(before, 0.0);
+  FlowWarpSettings warp = editor.warp_settings();
+  warp.interpolation = cv::INTER_CUBIC;
+  editor.set_warp_settings(warp);
   const double cubic = laplacian_variance(editor.render(1.5), mouth) / before;
-  FlowWarpSettings linear = editor.warp_settings();
-  linear.interpolation = cv::INTER_LINEAR;
-  editor.set_warp_settings(linear);
+  warp.interpolation = cv::INTER_LINEAR;
+  editor.set_warp_settings(warp);
   const double bilinear = laplacian_variance(editor.render(1.5), mouth) / before;
   EXPECT_GE(cubic, 0.9) << "bilinear: " << bilinear;
   EXPECT_GT(cubic, bilinear);

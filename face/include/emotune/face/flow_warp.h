@@ -41,10 +41,11 @@ struct FlowWarpSettings {
   // points a few pixels apart (the inner lips) instead of folding there, so that the
   // whole field needs damping far less often (docs/editing.md).
   double spline_regularization = 30.0;
-  // How the warp resamples the pixels (cv::InterpolationFlags): bicubic keeps the texture
-  // of stretched lips and teeth, which bilinear resampling visibly softens at full
-  // resolution (docs/editing.md "Sharpness").
-  int interpolation = cv::INTER_CUBIC;
+  // How the warp resamples the pixels (cv::InterpolationFlags). cv::INTER_CUBIC keeps more
+  // of the texture of stretched lips (docs/editing.md "Sharpness") but moves the closed
+  // loop's re-fit at D = +2 on the sample photo below the open loop's, so bilinear stays
+  // the default until the calibration is checked with it.
+  int interpolation = cv::INTER_LINEAR;
 };
 
 // The region a face's warp may change: the bounding box of `points` grown by `margin`
