@@ -19,6 +19,7 @@
 
 #include "commands.h"
 #include "emotune/face/batch_editor.h"
+#include "emotune/face/detection_evaluation.h"
 #include "emotune/face/detector_pool.h"
 #include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
@@ -60,14 +61,24 @@ double rounded(double v, int decimals) {
   return std::round(v * scale) / scale;
 }
 
+// A reached strength to 3 places, null when the editor could not measure it.
+nlohmann::json reached_json(const std::optional<double>& reached) {
+  return reached ? nlohmann::json(rounded(*reached, 3)) : nlohmann::json(nullptr);
+}
+
 // --- edit ----------------------------------------------------------------------------
 
 struct EditOptions {
   std::string input, output, model, landmarks;
   double happiness = 1.0;
   int face = -1;
-  bool json = false, overwrite = false;
+  bool json = false, overwrite = false, force = false;
 };
+
+// A face's skip reason for JSON: null when the face was edited.
+nlohmann::json skipped_json(const std::string& reason) {
+  return reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(reason);
+}
 
 int run_edit(const EditOptions& o) {
   nlohmann::json result = {{"file", o.input}, {"output", o.output}, {"faces", nlohmann::json::array()}, {"error", nullptr}};
@@ -82,7 +93,8 @@ int run_edit(const EditOptions& o) {
     if (!o.overwrite && fs::exists(o.output, ec))
       throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
     auto [model, detector] = load_model_and_detector(o.model, o.landmarks);
-    const FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    editor.set_force(o.force);
     if (editor.face_count() == 0) throw std::runtime_error("'" + o.input + "': no face found");
     if (o.face >= editor.face_count())
       throw std::runtime_error("'" + o.input + "': --face " + std::to_string(o.face) + " but only " +
@@ -99,7 +111,10 @@ int run_edit(const EditOptions& o) {
                                  {"cluster", face.score.cluster},
                                  {"happiness_before", rounded(face.score.strength, 3)},
                                  {"happiness_requested", rounded(face.score.strength + deltas[i], 3)},
-                                 {"moved_landmarks", landmarks_json(editor.moved_landmarks(i, deltas[i]))}});
+                                 {"happiness_reached", reached_json(editor.reached_strength(i, deltas[i]))},
+                                 {"skipped", skipped_json(editor.edits(i) ? std::string() : face.skipped)},
+                                 {"moved_landmarks", landmarks_json(editor.edits(i) ? editor.moved_landmarks(i, deltas[i])
+                                                                                    : face.detected.landmarks)}});
     }
   } catch (const std::exception& e) {
     error = e.what();
@@ -111,10 +126,15 @@ int run_edit(const EditOptions& o) {
     return kExitSomeFailed;
   }
   if (!o.json)
-    for (const auto& f : result["faces"])
-      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f\n", o.input.c_str(), o.output.c_str(),
-                  f["box"][0].get<int>(), f["box"][1].get<int>(), f["box"][2].get<int>(), f["box"][3].get<int>(),
-                  f["happiness_before"].get<double>(), f["happiness_requested"].get<double>());
+    for (const auto& f : result["faces"]) {
+      char reached[32] = "not measured";
+      if (!f["happiness_reached"].is_null()) std::snprintf(reached, sizeof reached, "%+.2f", f["happiness_reached"].get<double>());
+      std::printf("%s -> %s\tface box %d,%d,%dx%d\thappiness %+.2f -> %+.2f requested, %s reached%s%s\n",
+                  o.input.c_str(), o.output.c_str(), f["box"][0].get<int>(), f["box"][1].get<int>(),
+                  f["box"][2].get<int>(), f["box"][3].get<int>(), f["happiness_before"].get<double>(),
+                  f["happiness_requested"].get<double>(), reached, f["skipped"].is_null() ? "" : "\tleft unedited: ",
+                  f["skipped"].is_null() ? "" : f["skipped"].get<std::string>().c_str());
+    }
   return kExitOk;
 }
 
@@ -123,7 +143,7 @@ int run_edit(const EditOptions& o) {
 struct BatchOptions {
   std::string input_dir, output_dir, model, landmarks, report, shard = "0/1";
   double happiness = 1.0;
-  bool recursive = false, overwrite = false;
+  bool recursive = false, overwrite = false, force = false;
   int jobs = 1;
 };
 
@@ -143,12 +163,24 @@ void parse_shard(const std::string& text, BatchSettings& settings) {
   if (!ok) throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N, e.g. 0/4; got '" + text + "'");
 }
 
+nlohmann::json face_results_json(const std::vector<BatchFace>& faces) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const BatchFace& f : faces)
+    out.push_back({{"box", box_json(f.box)},
+                   {"happiness_before", rounded(f.happiness_before, 3)},
+                   {"happiness_requested", rounded(f.happiness_requested, 3)},
+                   {"happiness_reached", reached_json(f.happiness_reached)},
+                   {"skipped", skipped_json(f.skipped)}});
+  return out;
+}
+
 int run_batch_command(const BatchOptions& o) {
   BatchSettings settings;
   settings.delta = o.happiness;
   settings.recursive = o.recursive;
   settings.jobs = o.jobs;
   settings.overwrite = o.overwrite;
+  settings.force = o.force;
   parse_shard(o.shard, settings);
   check_batch(o.input_dir, o.output_dir, settings);
   const auto [model, detector] = load_model_and_detector(o.model, o.landmarks);
@@ -172,6 +204,7 @@ int run_batch_command(const BatchOptions& o) {
                        {"output", item.output.string()},
                        {"status", to_string(item.status)},
                        {"faces", item.faces},
+                       {"face_results", face_results_json(item.face_results)},
                        {"reason", item.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(item.reason)}});
     const nlohmann::json doc = {{"input_dir", o.input_dir}, {"output_dir", o.output_dir},
                                 {"happiness", o.happiness},  {"shard", o.shard},
@@ -480,6 +513,83 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });
 }
 
+// --- eval-detect -----------------------------------------------------------------------
+
+struct EvalDetectOptions {
+  std::string lfw, landmarks, model;
+  DetectionEvaluationSettings settings;
+  bool json = false, first_pass_only = false;
+};
+
+int run_eval_detect(const EvalDetectOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::string> files = list_lfw_images(o.lfw);
+  LandmarkDetectorOptions options;
+  options.model_path = o.landmarks;
+  if (o.first_pass_only) options.small_face = 0, options.padded_pass = false;
+  const LandmarkDetector detector(options);
+  const auto model = load_model(o.model);
+  ProgressBar bar("photos");
+  const DetectionEvaluation e = evaluate_detection((fs::path(o.lfw) / "images").string(), files, detector, model,
+                                                   o.settings, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  bar.finish();
+  const auto rate = [&](int count) { return e.photos ? rounded(static_cast<double>(count) / e.photos, 4) : 0.0; };
+  nlohmann::json widths = nlohmann::json::array();
+  for (std::size_t w = 0; w < o.settings.face_widths.size(); ++w)
+    widths.push_back({{"face_width", o.settings.face_widths[w]}, {"found", rate(e.found_at_width[w])}});
+  nlohmann::json covered = nlohmann::json::array();
+  const char* names[2] = {"patch", "microphone"};
+  for (int k = 0; k < 2; ++k)
+    covered.push_back({{"cover", names[k]},
+                       {"still_detected", rate(e.covered[k])},
+                       {"left_alone_of_detected", e.covered[k] ? rounded(static_cast<double>(e.covered_skipped[k]) / e.covered[k], 4) : 0.0}});
+  const nlohmann::json summary = {
+      {"photos", e.photos},
+      {"on_canvas", widths},
+      {"tight_crops_found", rate(e.crops_found)},
+      {"skipped_unoccluded", rate(e.skipped_unoccluded)},
+      {"covered", covered},
+      {"sharpness_ratio_median", rounded(e.sharpness_median, 3)},
+      {"sharpness_ratio_p5", rounded(e.sharpness_p5, 3)},
+      {"seconds", rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1)}};
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("Detection on %d LFW photos whose face is found as they are\n", e.photos);
+  for (const auto& w : widths)
+    std::printf("  shrunk to a %d px face on a canvas 3x the photo: %.1f %% found\n", w["face_width"].get<int>(),
+                100.0 * w["found"].get<double>());
+  std::printf("  tight crops (%.1f-%.1fx the box, shown at %d-%d px): %.1f %% found\n", o.settings.crop_least,
+              o.settings.crop_most, o.settings.crop_side_least, o.settings.crop_side_most,
+              100.0 * summary["tight_crops_found"].get<double>());
+  std::printf("  left alone as they are (no cover): %.2f %%\n", 100.0 * summary["skipped_unoccluded"].get<double>());
+  for (const auto& c : covered)
+    std::printf("  mouth covered by a %s: %.1f %% still detected, %.1f %% of those left alone\n",
+                c["cover"].get<std::string>().c_str(), 100.0 * c["still_detected"].get<double>(),
+                100.0 * c["left_alone_of_detected"].get<double>());
+  std::printf("  sharpness of the edited region at D = %+.1f (Laplacian variance after / before): median %.3f, 5th percentile %.3f\n",
+              o.settings.delta, e.sharpness_median, e.sharpness_p5);
+  return kExitOk;
+}
+
+void add_eval_detect_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EvalDetectOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval-detect", "Measure detection on LFW photos made small, tightly cropped or with the mouth covered, "
+                     "which faces the editor leaves alone, and how sharp an edited face stays");
+  cmd->add_option("--lfw", o->lfw, "LFW folder (images/)")->required();
+  cmd->add_option("--limit", o->settings.limit, "photos (evenly spaced over the sorted list)")->capture_default_str();
+  cmd->add_option("--seed", o->settings.seed, "seed of the canvas positions and crop sizes")->capture_default_str();
+  cmd->add_option("--happiness", o->settings.delta, "the edit whose sharpness is measured")->capture_default_str();
+  cmd->add_option("--landmarks", o->landmarks, "dlib 68-point landmark model");
+  cmd->add_option("--model", o->model, "face model (default: the shipped happiness model)");
+  cmd->add_option("--jobs", o->settings.jobs, "threads (0: all cores)")->capture_default_str();
+  cmd->add_flag("--first-pass-only", o->first_pass_only, "the detector without its small-face and padded passes");
+  cmd->add_flag("--json", o->json, "machine-readable results");
+  cmd->callback([o, &exit_code] { exit_code = run_eval_detect(*o); });
+}
+
 }  // namespace
 
 void add_edit_commands(CLI::App& app, int& exit_code) {
@@ -497,6 +607,8 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   edit->add_option("--landmarks", edit_options->landmarks, "dlib 68-point landmark model");
   edit->add_flag("--json", edit_options->json, "print the result as one JSON object");
   edit->add_flag("--overwrite", edit_options->overwrite, "replace an existing output");
+  edit->add_flag("--force", edit_options->force,
+                 "also edit faces left alone by default (too small, partial, mouth covered: JSON 'skipped')");
   edit->callback([edit_options, &exit_code] { exit_code = run_edit(*edit_options); });
 
   auto batch_options = std::make_shared<BatchOptions>();
@@ -516,9 +628,12 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   batch->add_option("--model", batch_options->model, "face model (default: the shipped happiness model)");
   batch->add_option("--landmarks", batch_options->landmarks, "dlib 68-point landmark model");
   batch->add_flag("--overwrite", batch_options->overwrite, "replace existing outputs (default: skip them)");
+  batch->add_flag("--force", batch_options->force,
+                  "also edit faces left alone by default (too small, partial, mouth covered: report 'skipped')");
   batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
 
   add_eval_edit_command(app, exit_code);
+  add_eval_detect_command(app, exit_code);
 }
 
 }  // namespace emotune::cli

@@ -43,6 +43,7 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
   try {
     DetectorPool::Lease lease(pool);
     FaceEditor editor = FaceEditor::open(item.input, model, lease.detector(), settings.read);
+    editor.set_force(settings.force);
     if (editor.face_count() == 0) {
       item.status = BatchStatus::kFailed;
       item.reason = "'" + item.input.string() + "': no face found";
@@ -53,6 +54,13 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
     write_photo(item.output, editor.edited_photo(std::vector<double>(editor.face_count(), settings.delta)), write);
     item.status = BatchStatus::kDone;
     item.faces = editor.face_count();
+    for (int i = 0; i < editor.face_count(); ++i) {
+      const EditorFace& face = editor.faces()[static_cast<std::size_t>(i)];
+      // The box re-fit: free on a calibration node (what a batch's change usually is).
+      item.face_results.push_back({face.detected.box, face.score.strength, face.score.strength + settings.delta,
+                                   editor.reached_strength(i, settings.delta, false),
+                                   editor.edits(i) ? std::string() : face.skipped});
+    }
   } catch (const std::exception& e) {
     item.status = BatchStatus::kFailed;
     item.reason = e.what();

@@ -18,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "emotune/core/errors.h"
@@ -74,6 +75,9 @@ cv::Mat detection_image(const cv::Mat& image);
 struct EditorFace {
   DetectedFace detected;  // box and landmarks found in the photo
   FaceScore score;        // cluster and strength before any edit
+  // Why the editor leaves this face as it is (edit_obstacle: too small, partial, mouth
+  // covered); empty when it edits it. FaceEditor::set_force edits it anyway.
+  std::string skipped;
 };
 
 // How the closed loop picks a face's gain for a change `delta`. Deltas on `nodes` are
@@ -164,7 +168,27 @@ class FaceEditor {
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const { return verifier_.has_value(); }
 
-  // The photo's pixels with every face changed by `delta`: warped to moved_landmarks and,
+  // What the edit of face `face` by `delta` reaches: the face's strength as the landmark
+  // detector and the model see it in the edited photo, for a front end to show beside (or
+  // instead of) the request score.strength + delta. The face alone is edited as render()
+  // edits it (moved_landmarks(face, delta), the same texture change), the HOG detector is
+  // run again around it (LandmarkDetector::boxes_nearby, the face's box when it finds none
+  // there), the shape predictor fitted in that box and the result scored with
+  // FaceModel::score: what `eval-edit` measures, face by face. delta = 0 gives
+  // score.strength exactly.
+  // Cost: gain(face, delta) first (the first visit of a calibration node calibrates it,
+  // see gain()); then one warp of the face's neighbourhood, one nearby HOG scan and one
+  // predictor fit (the cost of one re-detected calibration step), cached per (face, delta):
+  // cheap enough to call on every slider step.
+  // std::nullopt when the editor cannot verify (no verifier or no model) or the re-fit on
+  // the edited pixels is degenerate (no face to score). Throws std::out_of_range for a
+  // face that does not exist. Thread safe like every const member.
+  // With `redetect` false the predictor is fitted in the face's own box instead (the
+  // calibration's check): free on a calibration node, whose calibration measured it
+  // already, one warp and fit elsewhere; the batch engine reports that one.
+  std::optional<double> reached_strength(int face, double delta, bool redetect = true) const;
+
+  // The photo's pixels with every face that edits() changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
   // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
   // delta = 0 returns the pixels exactly.
@@ -195,6 +219,12 @@ class FaceEditor {
   double texture_weight() const { return texture_weight_; }
   void set_texture_weight(double weight);  // forgets the calibrated gains
 
+  // Whether render() edits face `face`: its `skipped` reason is empty, or force() is on.
+  // A face not edited renders as it is for every change, and reaches its own strength.
+  bool edits(int face) const;
+  bool force() const { return force_; }
+  void set_force(bool force) { force_ = force; }  // edit the skipped faces too
+
   const EditCalibration& calibration() const { return calibration_; }
   // Forgets every calibrated gain.
   void set_calibration(const EditCalibration& calibration);
@@ -208,6 +238,8 @@ class FaceEditor {
     std::mutex mutex;
     std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
     std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
+    // per face: (delta, redetect) -> reached_strength
+    std::vector<std::map<std::pair<double, bool>, std::optional<double>>> strengths;
     std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
     std::once_flag grey_once;
     cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
@@ -261,6 +293,7 @@ class FaceEditor {
   FlowWarpSettings warp_settings_;
   double max_shift_ = 0.25;
   double texture_weight_ = 1.0;
+  bool force_ = false;
   EditCalibration calibration_;
   std::unique_ptr<GainCache> cache_;
 };
