@@ -13,6 +13,7 @@ add_library(emotune_studio_lib STATIC
   motion_tab.cpp
   photo_document.cpp
   photo_tab.cpp
+  reading_order.cpp
   resource_locator.cpp
   skeleton_clip.cpp
   skeleton_view.cpp

@@ -75,6 +75,32 @@ QString write_report(const QString& file, const BatchReport& report) {
   return out.commit() ? QString() : out.errorString();
 }
 
+// Why a photo was not edited, as Studio says it: the engine's skip reason names the
+// command line's --overwrite, which is the Replace existing outputs box here.
+QString skip_reason(const BatchItem& item) {
+  if (item.status == BatchStatus::kSkipped && item.reason != "cancelled")
+    return QObject::tr("output exists: %1 (Replace existing outputs is off)").arg(QString::fromStdString(item.output.string()));
+  return QString::fromStdString(item.reason);
+}
+
+// A finished batch's photos by what became of them.
+struct BatchCounts {
+  int total = 0, done = 0, failed = 0;
+  int existing = 0;     // skipped: the output exists
+  int not_started = 0;  // skipped: cancelled before they started
+};
+BatchCounts batch_counts(const BatchReport& report) {
+  BatchCounts n;
+  n.total = int(report.items.size());
+  for (const BatchItem& item : report.items) {
+    if (item.status == BatchStatus::kDone) ++n.done;
+    else if (item.status == BatchStatus::kFailed) ++n.failed;
+    else if (item.reason == "cancelled") ++n.not_started;
+    else ++n.existing;
+  }
+  return n;
+}
+
 // Lowers the calling thread's CPU priority (Linux nice 10; the engine's worker threads
 // inherit it), so that on a busy machine the UI thread is scheduled first.
 void lower_thread_priority() {
@@ -92,7 +118,6 @@ struct BatchTab::Run {
 };
 
 BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), models_(models) {
-  message_ = new MessageBar(this);
   input_ = new QLineEdit(this);
   input_->setPlaceholderText(tr("Folder of photos (drop one on the window)"));
   output_ = new QLineEdit(this);
@@ -100,12 +125,12 @@ BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   recursive_ = new QCheckBox(tr("Include subfolders (the output mirrors them)"), this);
   overwrite_ = new QCheckBox(tr("Replace existing outputs"), this);
   overwrite_->setToolTip(tr("Otherwise photos whose output already exists are skipped"));
-  strength_ = new StrengthControl(-3.0, 3.0, 0.05, 2, this);
+  strength_ = new StrengthControl(-3.0, 3.0, 0.05, 2, 0.1, this);
   strength_->set_value(1.0);
   strength_->setToolTip(tr("Change of happiness for every face, in standard deviations of the training faces"));
   jobs_ = new QSpinBox(this);
   jobs_->setRange(1, std::max(1, QThread::idealThreadCount() * 2));
-  jobs_->setValue(std::max(1, QThread::idealThreadCount()));
+  jobs_->setValue(QSettings().value("batch/jobs", std::max(1, QThread::idealThreadCount())).toInt());
   jobs_->setToolTip(tr("Photos edited at once"));
   jobs_->setMaximumWidth(90);
 
@@ -118,18 +143,20 @@ BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   open_output_ = new QPushButton(tr("Open Output Folder"), this);
   open_output_->setEnabled(false);
   progress_ = new QProgressBar(this);
-  progress_->setFormat(tr("%v of %m"));
   progress_->setRange(0, 1);
-  progress_->setValue(0);
-  counts_ = new QLabel(this);
-  failures_ = new QTableWidget(0, 2, this);
-  failures_->setHorizontalHeaderLabels({tr("Photo"), tr("Why it failed")});
+  progress_->reset();  // empty, no text, until a batch runs
+  counts_ = new QLabel(tr("Choose the folders and press Start."), this);
+  counts_->setWordWrap(true);
+  failures_ = new QTableWidget(0, 3, this);
+  failures_->setHorizontalHeaderLabels({tr("Photo"), tr("Result"), tr("Why")});
   failures_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  failures_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
   failures_->horizontalHeader()->setStretchLastSection(true);
   failures_->verticalHeader()->hide();
   failures_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   failures_->setSelectionBehavior(QAbstractItemView::SelectRows);
   failures_->setWordWrap(true);
+  message_ = new MessageBar(failures_);
 
   auto* form = new QFormLayout;
   form->addRow(tr("Input folder"), folder_row(input_, "batch/input_folder", tr("Input folder"), this));
@@ -150,7 +177,7 @@ BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   layout->addLayout(buttons);
   layout->addWidget(progress_);
   layout->addWidget(counts_);
-  layout->addWidget(new QLabel(tr("Failures"), this));
+  layout->addWidget(new QLabel(tr("Photos not edited"), this));
   layout->addWidget(failures_, 1);
 
   QSettings settings;
@@ -158,9 +185,21 @@ BatchTab::BatchTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   strength_->set_value(settings.value("batch/strength", 1.0).toDouble());
   connect(start_, &QPushButton::clicked, this, &BatchTab::start);
   connect(cancel_, &QPushButton::clicked, this, &BatchTab::cancel);
-  connect(open_report_, &QPushButton::clicked, this, [this] { QDesktopServices::openUrl(QUrl::fromLocalFile(report_)); });
-  connect(open_output_, &QPushButton::clicked, this,
-          [this] { QDesktopServices::openUrl(QUrl::fromLocalFile(output_->text())); });
+  connect(open_report_, &QPushButton::clicked, this, [this] { open_file(report_); });
+  connect(open_output_, &QPushButton::clicked, this, [this] { open_file(output_->text().trimmed()); });
+  // A message about the settings (a missing folder, ...) goes once they change.
+  for (QLineEdit* edit : {input_, output_})
+    connect(edit, &QLineEdit::textChanged, this, [this] {
+      if (message_->is_error() && !running_) message_->clear();
+    });
+  connect(jobs_, &QSpinBox::valueChanged, this, [](int jobs) { QSettings().setValue("batch/jobs", jobs); });
+}
+
+bool BatchTab::open_file(const QString& path) {
+  if (QDesktopServices::openUrl(QUrl::fromLocalFile(path))) return true;
+  message_->show_info(tr("No application is set up on this system to open %1 (no desktop launcher such as "
+                         "xdg-open was found). Open it yourself: %2").arg(QFileInfo(path).fileName(), QDir::toNativeSeparators(path)));
+  return false;
 }
 
 BatchTab::~BatchTab() { cancel_and_wait(); }
@@ -181,6 +220,11 @@ void BatchTab::set_running(bool on) {
 }
 
 void BatchTab::on_progress(int done, int total) {
+  // The engine's workers post their counts in turn; one finishing later may post a
+  // smaller count: the bar and the line below it show the largest so far, alike.
+  if (done < progress_->value() && progress_->maximum() == std::max(1, total)) return;
+  progress_->setTextVisible(true);
+  progress_->setFormat(tr("%v of %m"));
   progress_->setRange(0, std::max(1, total));
   progress_->setValue(done);
   const double elapsed = clock_.elapsed() / 1000.0;
@@ -190,15 +234,16 @@ void BatchTab::on_progress(int done, int total) {
   emit progressed(done, total);
 }
 
-void BatchTab::on_failure(const QString& file, const QString& reason) {
+void BatchTab::on_not_edited(const QString& file, const QString& result, const QString& reason) {
   const int row = failures_->rowCount();
   failures_->insertRow(row);
   auto* name = new QTableWidgetItem(QDir(input_->text()).relativeFilePath(file));
   name->setToolTip(file);
   failures_->setItem(row, 0, name);
+  failures_->setItem(row, 1, new QTableWidgetItem(result));
   auto* why = new QTableWidgetItem(reason);
   why->setToolTip(reason);
-  failures_->setItem(row, 1, why);
+  failures_->setItem(row, 2, why);
 }
 
 bool BatchTab::start() {
@@ -232,6 +277,7 @@ bool BatchTab::start() {
   message_->show_info(QString());
   report_.clear();
   counts_->setText(tr("Looking for photos…"));
+  progress_->setTextVisible(false);
   progress_->setRange(0, 0);  // busy until the first count arrives
   set_running(true);
   clock_.start();
@@ -251,12 +297,13 @@ bool BatchTab::start() {
                               },
                               &run->cancel,
                               [self](const BatchItem& item) {
-                                // Failures are listed as they happen, not when the batch ends.
-                                if (item.status != BatchStatus::kFailed) return;
+                                // Photos not edited are listed as they happen, not when the batch ends.
+                                if (item.status == BatchStatus::kDone) return;
                                 const QString file = QString::fromStdString(item.input.string());
-                                const QString reason = QString::fromStdString(item.reason);
-                                QMetaObject::invokeMethod(self, [self, file, reason] {
-                                  if (self) self->on_failure(file, reason);
+                                const QString result = item.status == BatchStatus::kFailed ? tr("failed") : tr("skipped");
+                                const QString reason = skip_reason(item);
+                                QMetaObject::invokeMethod(self, [self, file, result, reason] {
+                                  if (self) self->on_not_edited(file, result, reason);
                                 }, Qt::QueuedConnection);
                               });
     } catch (const std::exception& e) {
@@ -291,20 +338,25 @@ void BatchTab::on_finished(std::shared_ptr<Run> run) {
   set_running(false);
   if (!run->error.isEmpty()) {
     progress_->setRange(0, 1);
-    progress_->setValue(0);
+    progress_->reset();
     counts_->clear();
     message_->show_error(run->error);
     emit finished(0, 0, 0, false);
     return;
   }
-  const BatchReport& report = run->report;  // its failures are listed already (queued before this call)
-  const int done = int(report.count(BatchStatus::kDone)), failed = int(report.count(BatchStatus::kFailed)),
-            skipped = int(report.count(BatchStatus::kSkipped));
-  progress_->setRange(0, std::max<int>(1, int(report.items.size())));
-  progress_->setValue(int(report.items.size()));
-  const QString summary = tr("%1 edited · %2 failed · %3 skipped · %4")
-                              .arg(done).arg(failed).arg(skipped).arg(format_duration(clock_.elapsed() / 1000.0));
-  counts_->setText(report.cancelled ? tr("Cancelled: ") + summary : summary);
+  const BatchReport& report = run->report;  // its photos not edited are listed already (queued before this call)
+  const BatchCounts n = batch_counts(report);
+  // The bar shows the photos the batch worked on: after a cancel, fewer than all.
+  progress_->setTextVisible(true);
+  progress_->setRange(0, std::max(1, n.total));
+  progress_->setValue(n.total - n.not_started);
+  progress_->setFormat(report.cancelled ? tr("%v of %m · cancelled") : tr("%v of %m"));
+  QString summary = tr("%1 edited · %2 failed").arg(n.done).arg(n.failed);
+  if (n.existing > 0) summary += tr(" · %1 skipped (output exists; turn on Replace existing outputs to redo them)").arg(n.existing);
+  if (n.not_started > 0) summary += tr(" · %1 not started (cancelled)").arg(n.not_started);
+  summary += tr(" · %1").arg(format_duration(clock_.elapsed() / 1000.0));
+  counts_->setText(report.cancelled ? tr("Cancelled after %1 of %2 photos: %3").arg(n.total - n.not_started).arg(n.total).arg(summary)
+                                    : summary);
   const QString report_file = QDir(output_->text().trimmed()).filePath("emotune-batch-report.csv");
   const QString error = write_report(report_file, report);
   if (error.isEmpty()) {
@@ -315,7 +367,7 @@ void BatchTab::on_finished(std::shared_ptr<Run> run) {
   }
   open_output_->setEnabled(true);
   if (report.items.empty()) message_->show_info(tr("No photos found in %1.").arg(input_->text()));
-  emit finished(done, failed, skipped, report.cancelled);
+  emit finished(n.done, n.failed, n.existing + n.not_started, report.cancelled);
 }
 
 }  // namespace emotune::studio

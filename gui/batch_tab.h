@@ -1,6 +1,7 @@
 #pragma once
 // The Batch tab: edit every photo of a folder (optionally its subfolders) at one strength,
-// on a worker thread, with progress, time left, cancel, and a table of failures.
+// on a worker thread, with progress, time left, cancel, and a table of the photos not
+// edited (failed or skipped) with the reason.
 #include <QElapsedTimer>
 #include <QString>
 #include <QWidget>
@@ -42,18 +43,26 @@ class BatchTab : public QWidget {
   bool running() const { return running_; }
 
   QProgressBar* progress_bar() const { return progress_; }
+  QLabel* counts_label() const { return counts_; }
+  // The photos not edited: photo, result (failed / skipped), why.
   QTableWidget* failures() const { return failures_; }
+  QPushButton* open_report_button() const { return open_report_; }
+  QPushButton* open_output_button() const { return open_output_; }
+  QLineEdit* input_edit() const { return input_; }
   QString message() const;
   QString report_file() const { return report_; }
 
  signals:
   void progressed(int done, int total);
+  // skipped: the photos whose output existed and those a cancel left unstarted.
   void finished(int succeeded, int failed, int skipped, bool cancelled);
 
  private:
   struct Run;
   void on_progress(int done, int total);
-  void on_failure(const QString& file, const QString& reason);
+  void on_not_edited(const QString& file, const QString& result, const QString& reason);
+  // Opens `path` with the desktop's application for it; says so when there is none.
+  bool open_file(const QString& path);
   void on_finished(std::shared_ptr<Run> run);
   void set_running(bool on);
 

@@ -171,9 +171,26 @@ void ImageView::drawBackground(QPainter* painter, const QRectF& rect) {
   painter->drawImage(QRectF(QPointF(0, 0), QSizeF(original_.size())), showing_original_ ? original_ : edited_);
 }
 
+namespace {
+// A caption in a dark box at the top left of the view, wherever the image is scrolled.
+void draw_caption(QPainter* painter, const QString& text) {
+  painter->save();
+  painter->resetTransform();
+  const QFontMetrics metrics(painter->font());
+  const QRectF box(8, 8, metrics.horizontalAdvance(text) + 16, metrics.height() + 8);
+  painter->setPen(Qt::NoPen);
+  painter->setBrush(QColor(0, 0, 0, 170));
+  painter->drawRoundedRect(box, 4, 4);
+  painter->setPen(Qt::white);
+  painter->drawText(box, Qt::AlignCenter, text);
+  painter->restore();
+}
+}  // namespace
+
 void ImageView::drawForeground(QPainter* painter, const QRectF&) {
   if (original_.isNull()) return;
   const double pixel = 1.0 / std::max(1e-6, zoom());  // one screen pixel in image units
+  if (showing_original_) draw_caption(painter, tr("Original"));
   if (split_ && !showing_original_) {
     const double x = divider_ * original_.width();
     painter->setRenderHint(QPainter::SmoothPixmapTransform, smooth());
@@ -190,7 +207,15 @@ void ImageView::drawForeground(QPainter* painter, const QRectF&) {
     painter->drawText(label.translated(at + 6, 0), Qt::AlignLeft | Qt::AlignVCenter, tr("After"));
     painter->restore();
   }
-  if (!overlay_) return;
+  if (!overlay_) {
+    // Which face the slider edits, when there is a choice.
+    if (faces_.size() > 1 && selected_ >= 0 && selected_ < faces_.size()) {
+      painter->setPen(QPen(QColor(255, 200, 40), 2.5 * pixel));
+      painter->setBrush(Qt::NoBrush);
+      painter->drawRect(faces_[selected_].box);
+    }
+    return;
+  }
   for (int i = 0; i < faces_.size(); ++i) {
     const bool selected = i == selected_;
     const QColor colour = selected ? QColor(255, 200, 40) : QColor(80, 200, 255);

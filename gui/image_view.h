@@ -1,5 +1,6 @@
 #pragma once
-// A zoomable, pannable photo view with a before/after split and a landmark overlay.
+// A zoomable, pannable photo view with a before/after split and a landmark overlay. With
+// several faces the selected one is outlined, overlay or not.
 #include <QGraphicsView>
 #include <QImage>
 #include <QPointF>
@@ -32,8 +33,9 @@ class ImageView : public QGraphicsView {
   void set_faces(const QVector<FaceOverlay>& faces, int selected);
   const QVector<FaceOverlay>& faces() const { return faces_; }
   void set_overlay_visible(bool visible);
-  // Shows the original instead of the edit (held Space).
+  // Shows the original instead of the edit (held Space), labelled "Original".
   void set_showing_original(bool original);
+  bool showing_original() const { return showing_original_; }
   // Left of the divider the original, right the edit.
   void set_split(bool split);
   bool split() const { return split_; }

@@ -3,6 +3,12 @@
 #include <QAction>
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QHeaderView>
+#include <QTableWidget>
+#include <QVBoxLayout>
+#include <functional>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
@@ -59,7 +65,8 @@ MainWindow::MainWindow(const QString& photo, QWidget* parent) : QMainWindow(pare
   connect(photo_tab_, &PhotoTab::photo_opened, this, [this](const QString& file) {
     if (QFileInfo(file) != QFileInfo(resource_path("samples/astronaut.png"))) add_recent(file);
     setWindowFilePath(file);
-    setWindowTitle(tr("%1 — Emotune Studio").arg(QFileInfo(file).fileName()));
+    // [*]: Qt shows "*" there while the edit is unsaved (setWindowModified).
+    setWindowTitle(tr("%1[*] — Emotune Studio").arg(QFileInfo(file).fileName()));
     update_actions();
   });
   connect(photo_tab_, &PhotoTab::photo_changed, this, &MainWindow::update_actions);
@@ -118,8 +125,10 @@ void MainWindow::build_menus() {
   edit->addAction(undo);
   edit->addAction(redo);
   edit->addSeparator();
-  reset_ = edit->addAction(tr("Re&set All Faces"), photo_tab_, [this] { photo_tab_->reset(); });
-  reset_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  reset_face_ = edit->addAction(tr("&Reset Face"), photo_tab_, [this] { photo_tab_->reset_face(); });
+  reset_face_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  reset_ = edit->addAction(tr("Reset &All Faces"), photo_tab_, [this] { photo_tab_->reset(); });
+  reset_->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_R));
 
   QMenu* view = menuBar()->addMenu(tr("&View"));
   QAction* zoom_in = view->addAction(tr("Zoom &In"), photo_tab_, [this] { photo_tab_->view()->zoom_in(); });
@@ -149,6 +158,7 @@ void MainWindow::build_menus() {
   }
 
   QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->addAction(tr("&Keyboard Shortcuts"), this, &MainWindow::show_shortcuts)->setShortcut(QKeySequence::HelpContents);
   help->addAction(tr("&About Emotune Studio"), this, &MainWindow::show_about);
   help->addAction(tr("About &Qt"), qApp, &QApplication::aboutQt);
 }
@@ -159,7 +169,66 @@ void MainWindow::update_actions() {
   save_->setEnabled(has && photo_tab_->has_faces());
   save_as_->setEnabled(has && photo_tab_->has_faces());
   reset_->setEnabled(photo && has);
+  reset_face_->setEnabled(photo && has);
   for (QAction* a : view_actions_) a->setEnabled(photo);
+  setWindowModified(photo_tab_->has_unsaved_edit());
+}
+
+QList<QPair<QString, QString>> MainWindow::shortcuts() const {
+  QList<QPair<QString, QString>> list;
+  auto name = [](const QAction* a) { return a->text().remove('&').remove(QStringLiteral("…")); };
+  // Every menu command with a key, read from the menus so the list cannot drift from them.
+  std::function<void(const QMenu*, const QString&)> add_menu = [&](const QMenu* menu, const QString& path) {
+    for (const QAction* a : menu->actions()) {
+      if (a->menu()) {
+        add_menu(a->menu(), path + " › " + name(a));
+        continue;
+      }
+      if (a->isSeparator() || a->shortcuts().isEmpty()) continue;
+      QStringList keys;
+      for (const QKeySequence& k : a->shortcuts()) keys << k.toString(QKeySequence::NativeText);
+      list.append({keys.join(tr(" or ")), path + " › " + name(a)});
+    }
+  };
+  for (const QAction* a : menuBar()->actions())
+    if (a->menu()) add_menu(a->menu(), name(a));
+  // Keys that are not menu commands.
+  list.append({tr("Space (hold)"), tr("Photo: show the original while held")});
+  list.append({tr("Left / Right, Down / Up"), tr("Photo and Batch sliders: a step of 0.1 (Motion: 0.05)")});
+  list.append({tr("Page Down / Page Up"), tr("Sliders: a step of 0.5")});
+  list.append({tr("Home / End"), tr("Sliders: the lowest / highest value")});
+  list.append({motion_tab_->play_action()->shortcut().toString(QKeySequence::NativeText), tr("Motion: play / pause")});
+  list.append({tr("Left / Right"), tr("Motion, when no slider has the focus: previous / next frame")});
+  list.append({tr("Drag; Shift+drag or right-drag; wheel"), tr("Motion view: orbit; pan; zoom about the pointer")});
+  list.append({tr("Double-click"), tr("Motion view: reset the view")});
+  list.append({tr("Wheel; drag"), tr("Photo: zoom; pan")});
+  return list;
+}
+
+void MainWindow::show_shortcuts() {
+  QDialog dialog(this);
+  dialog.setWindowTitle(tr("Keyboard Shortcuts"));
+  auto* table = new QTableWidget(0, 2, &dialog);
+  table->setHorizontalHeaderLabels({tr("Keys"), tr("What they do")});
+  table->verticalHeader()->hide();
+  table->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  table->horizontalHeader()->setStretchLastSection(true);
+  for (const auto& [keys, what] : shortcuts()) {
+    const int row = table->rowCount();
+    table->insertRow(row);
+    table->setItem(row, 0, new QTableWidgetItem(keys));
+    table->setItem(row, 1, new QTableWidgetItem(what));
+  }
+  table->resizeColumnToContents(0);
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close, &dialog);
+  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+  auto* layout = new QVBoxLayout(&dialog);
+  layout->addWidget(table);
+  layout->addWidget(buttons);
+  dialog.resize(620, 520);
+  shortcuts_dialog_ = &dialog;
+  dialog.exec();
+  shortcuts_dialog_ = nullptr;
 }
 
 QStringList MainWindow::recent_files() const { return QSettings().value(kRecentKey).toStringList(); }

@@ -4,6 +4,7 @@
 #include <QStringList>
 
 class QAction;
+class QDialog;
 class QMenu;
 class QTabWidget;
 class QLabel;
@@ -32,6 +33,11 @@ class MainWindow : public QMainWindow {
 
   // Opens a photo in the Photo tab, switching to it; remembered in Open Recent.
   void open_photo(const QString& file);
+  // What Help › Keyboard Shortcuts lists: (keys, what they do), the menus' commands
+  // first, then the keys and mouse actions that are not menu commands.
+  QList<QPair<QString, QString>> shortcuts() const;
+  void show_shortcuts();  // modal
+  QDialog* shortcuts_dialog() const { return shortcuts_dialog_; }  // while shown
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -53,7 +59,8 @@ class MainWindow : public QMainWindow {
   MotionTab* motion_tab_;
   QLabel* status_;
   QMenu* recent_menu_ = nullptr;
-  QAction *save_ = nullptr, *save_as_ = nullptr, *reset_ = nullptr;
+  QAction *save_ = nullptr, *save_as_ = nullptr, *reset_ = nullptr, *reset_face_ = nullptr;
+  QDialog* shortcuts_dialog_ = nullptr;
   QList<QAction*> view_actions_;
 };
 

@@ -1,5 +1,6 @@
 #include "motion_tab.h"
 
+#include <QAction>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QCoreApplication>
@@ -76,58 +77,75 @@ struct MotionTab::Loaded {
 MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   synthesizer_ = new LatestOnlyRunner(this);
   view_ = new SkeletonView(this);
-  message_ = new MessageBar(this);
+  message_ = new MessageBar(view_);
+  QSettings settings;
 
   action_ = new QComboBox(this);
   emotion_ = new QComboBox(this);
-  strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
-  strength_->set_value(1.0);
+  strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, 0.05, this);
+  strength_->set_value(settings.value("motion/strength", 1.0).toDouble());
   strength_->setToolTip(tr("0 = the neutral takes, 1 = the strongest style the model was trained on"));
+  range_label_ = new QLabel(this);
+  range_label_->setToolTip(tr("The strengths this model was trained on; beyond them it would only hold the motion at the nearest end"));
   compare_ = new QCheckBox(tr("Compare with a second strength"), this);
-  compare_strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, this);
-  compare_strength_->set_value(0.0);
+  compare_strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, 0.05, this);
+  compare_strength_->set_value(settings.value("motion/compare_strength", 0.0).toDouble());
   compare_strength_->setEnabled(false);
   trajectories_ = new QCheckBox(tr("Hand trajectories"), this);
-  trajectories_->setChecked(true);
+  trajectories_->setChecked(settings.value("motion/trajectories", true).toBool());
+  view_->set_trajectories_visible(trajectories_->isChecked());
   trajectories_->setToolTip(tr("Left and right hand paths as spheres coloured by speed (blue slow, red fast)"));
   export_ = new QPushButton(tr("Export…"), this);
   export_->setToolTip(tr("Write the motion at the first strength as BVH (rotations) or CSV (joint positions)"));
+  reset_view_ = new QPushButton(tr("Reset View"), this);
+  reset_view_->setToolTip(tr("Frame both skeletons from the default direction (or double-click the view)"));
 
   play_ = new QPushButton(tr("Play"), this);
-  play_->setCheckable(true);
+  play_->setToolTip(tr("Play / pause (P)"));
+  // The shortcut is an action of its own: a button's shortcut is reset by setText
+  // (Play/Pause), so P on the button worked only once.
+  play_action_ = new QAction(tr("Play / Pause"), this);
+  play_action_->setShortcut(Qt::Key_P);
+  play_action_->setEnabled(false);  // while the tab is shown (showEvent)
+  addAction(play_action_);
   auto* back = new QPushButton(QStringLiteral("◀"), this);
   auto* forward = new QPushButton(QStringLiteral("▶"), this);
   back->setToolTip(tr("Previous frame (Left)"));
   forward->setToolTip(tr("Next frame (Right)"));
   back->setShortcut(Qt::Key_Left);
   forward->setShortcut(Qt::Key_Right);
-  play_->setShortcut(Qt::Key_P);
-  play_->setToolTip(tr("Play / pause (P)"));
   for (QPushButton* b : {back, forward}) b->setFixedWidth(36);
   scrubber_ = new QSlider(Qt::Horizontal, this);
+  scrubber_->setMinimumWidth(160);
+  scrubber_->setToolTip(tr("Frame"));
   frame_label_ = new QLabel(this);
-  frame_label_->setMinimumWidth(110);
+  frame_label_->setMinimumWidth(frame_label_->fontMetrics().horizontalAdvance(QStringLiteral("0000 / 0000")));
   loop_ = new QCheckBox(tr("Loop"), this);
-  loop_->setChecked(true);
+  loop_->setChecked(settings.value("motion/loop", true).toBool());
   speed_ = new QComboBox(this);
   for (double s : {0.25, 0.5, 1.0, 1.5, 2.0}) speed_->addItem(tr("%1×").arg(s), s);
-  speed_->setCurrentIndex(2);
+  speed_->setCurrentIndex(std::max(0, speed_->findData(settings.value("motion/speed", 1.0).toDouble())));
 
   auto* form = new QFormLayout;
   form->addRow(tr("Action"), action_);
   form->addRow(tr("Emotion"), emotion_);
   form->addRow(tr("Strength"), strength_);
+  form->addRow(QString(), range_label_);
   form->addRow(compare_);
   form->addRow(tr("Second"), compare_strength_);
   auto* side = new QVBoxLayout;
+  side->setContentsMargins(0, 0, 0, 0);
   side->addLayout(form);
   side->addWidget(trajectories_);
+  side->addWidget(reset_view_);
   side->addWidget(export_);
   side->addStretch(1);
   auto* side_widget = new QWidget(this);
   side_widget->setLayout(side);
-  side_widget->setFixedWidth(360);
+  side_widget->setMinimumWidth(240);
+  side_widget->setMaximumWidth(340);
 
+  // The transport spans the whole tab, so the scrubber keeps its width in small windows.
   auto* transport = new QHBoxLayout;
   transport->addWidget(play_);
   transport->addWidget(back);
@@ -137,28 +155,33 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   transport->addWidget(loop_);
   transport->addWidget(new QLabel(tr("Speed"), this));
   transport->addWidget(speed_);
-  auto* centre = new QVBoxLayout;
-  centre->addWidget(view_, 1);
-  centre->addLayout(transport);
   auto* body = new QHBoxLayout;
-  body->addWidget(side_widget);
-  body->addLayout(centre, 1);
+  body->addWidget(side_widget, 1);
+  body->addWidget(view_, 3);
   auto* layout = new QVBoxLayout(this);
-  layout->addWidget(message_);
   layout->addLayout(body, 1);
+  layout->addLayout(transport);
 
   for (QWidget* w : std::initializer_list<QWidget*>{action_, emotion_, strength_, compare_, export_, play_, scrubber_})
     w->setEnabled(false);
   connect(action_, &QComboBox::currentTextChanged, this, [this] { fill_emotions(); });
-  connect(emotion_, &QComboBox::currentTextChanged, this, &MotionTab::resynthesize);
+  connect(emotion_, &QComboBox::currentTextChanged, this, &MotionTab::on_model_chosen);
   connect(strength_, &StrengthControl::changed, this, &MotionTab::resynthesize);
   connect(compare_strength_, &StrengthControl::changed, this, &MotionTab::resynthesize);
   connect(compare_, &QCheckBox::toggled, this, [this](bool on) {
+    QSettings().setValue("motion/compare", on);
     compare_strength_->setEnabled(on);
+    view_->set_auto_framing(true);  // one skeleton or two: frame what is new
     resynthesize();
   });
   connect(trajectories_, &QCheckBox::toggled, view_, &SkeletonView::set_trajectories_visible);
-  connect(play_, &QPushButton::toggled, this, &MotionTab::play);
+  connect(trajectories_, &QCheckBox::toggled, this, [](bool on) { QSettings().setValue("motion/trajectories", on); });
+  connect(loop_, &QCheckBox::toggled, this, [](bool on) { QSettings().setValue("motion/loop", on); });
+  connect(speed_, &QComboBox::currentIndexChanged, this,
+          [this] { QSettings().setValue("motion/speed", speed_->currentData().toDouble()); });
+  connect(play_, &QPushButton::clicked, this, &MotionTab::toggle_play);
+  connect(play_action_, &QAction::triggered, this, &MotionTab::toggle_play);
+  connect(reset_view_, &QPushButton::clicked, view_, &SkeletonView::reset_view);
   connect(back, &QPushButton::clicked, this, [this] { step(-1); });
   connect(forward, &QPushButton::clicked, this, [this] { step(1); });
   connect(scrubber_, &QSlider::valueChanged, this, &MotionTab::set_frame);
@@ -190,8 +213,17 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
     }
     for (QWidget* w : std::initializer_list<QWidget*>{action_, emotion_, strength_, compare_, export_, play_, scrubber_})
       w->setEnabled(true);
+    {
+      const QSignalBlocker block(compare_);
+      compare_->setChecked(QSettings().value("motion/compare", false).toBool());
+      compare_strength_->setEnabled(compare_->isChecked());
+    }
+    const int saved = action_->findText(QSettings().value("motion/action", "walk").toString());
     const int walk = action_->findText("walk");
-    action_->setCurrentIndex(walk >= 0 ? walk : 0);
+    {
+      const QSignalBlocker block(action_);
+      action_->setCurrentIndex(saved >= 0 ? saved : walk >= 0 ? walk : 0);
+    }
     fill_emotions();
     emit library_loaded();
   });
@@ -215,71 +247,87 @@ void MotionTab::start_loading() {
 
 void MotionTab::fill_emotions() {
   if (!library_) return;
-  const QString previous = emotion_->currentText();
+  // The emotion shown stays when the new action has it; the first time, the remembered one.
+  const QString previous =
+      emotion_->currentText().isEmpty() ? QSettings().value("motion/emotion", "happiness").toString() : emotion_->currentText();
   {
     const QSignalBlocker block(emotion_);
     emotion_->clear();
     for (const std::string& e : library_->emotions(action_->currentText().toStdString()))
       emotion_->addItem(QString::fromStdString(e));
-    const int keep = emotion_->findText(previous.isEmpty() ? QStringLiteral("happiness") : previous);
+    const int keep = emotion_->findText(previous);
     emotion_->setCurrentIndex(keep >= 0 ? keep : 0);
   }
+  on_model_chosen();
+}
+
+void MotionTab::on_model_chosen() {
+  if (!library_ || action_->currentText().isEmpty() || emotion_->currentText().isEmpty()) return;
+  QSettings settings;
+  settings.setValue("motion/action", action_->currentText());
+  settings.setValue("motion/emotion", emotion_->currentText());
+  const motion::MotionModel& model = library_->model(action_->currentText().toStdString(), emotion_->currentText().toStdString());
+  // The training strengths, within what synthesis accepts at all.
+  const double min = std::max(motion::kMinStrength, model.min_training_strength);
+  const double max = std::min(motion::kMaxStrength, model.max_training_strength);
+  const auto [lo, hi] = strength_->set_range(min, max);
+  compare_strength_->set_range(min, max);
+  range_label_->setText(tr("trained %1 … %2").arg(lo, 0, 'f', 2).arg(hi, 0, 'f', 2));
+  view_->set_auto_framing(true);  // another motion: frame it
   resynthesize();
 }
 
 void MotionTab::set_action(const QString& action) { action_->setCurrentText(action); }
 void MotionTab::set_emotion(const QString& emotion) { emotion_->setCurrentText(emotion); }
 void MotionTab::set_strength(double strength) {
-  strength_->set_value(strength);
+  strength_->set_value(std::clamp(strength, minimum_strength(), maximum_strength()));
   resynthesize();
 }
 void MotionTab::set_compare(bool on, double strength) {
-  compare_strength_->set_value(strength);
+  compare_strength_->set_value(std::clamp(strength, minimum_strength(), maximum_strength()));
   if (compare_->isChecked() == on)
     resynthesize();
   else
     compare_->setChecked(on);
 }
+double MotionTab::minimum_strength() const { return strength_->minimum(); }
+double MotionTab::maximum_strength() const { return strength_->maximum(); }
 
 void MotionTab::resynthesize() {
   if (!library_ || action_->currentText().isEmpty() || emotion_->currentText().isEmpty()) return;
   const std::string action = action_->currentText().toStdString(), emotion = emotion_->currentText().toStdString();
   std::vector<double> strengths = {strength_->value()};
   if (compare_->isChecked()) strengths.push_back(compare_strength_->value());
+  QSettings settings;  // in memory; written out by Qt later, so a drag costs nothing here
+  settings.setValue("motion/strength", strength_->value());
+  settings.setValue("motion/compare_strength", compare_strength_->value());
   auto library = library_;
   synthesizer_->request([this, library, action, emotion, strengths]() -> std::function<void()> {
     std::vector<motion::Motion> motions;
     std::vector<SkeletonClip> clips;
-    QString error, note;
+    QString error;
     try {
       for (double s : strengths) {
         motions.push_back(library->synthesize(action, emotion, s));
-        const std::string beyond = library->model(action, emotion).beyond_training_note(s);
-        if (!beyond.empty() && note.isEmpty()) note = tr("Strength %1 is %2").arg(s, 0, 'f', 2).arg(QString::fromStdString(beyond));
         clips.push_back(skeleton_clip(motions.back(), tr("%1 %2").arg(QString::fromStdString(emotion)).arg(s, 0, 'f', 2)));
       }
     } catch (const std::exception& e) {
       error = QString::fromLocal8Bit(e.what());
     }
-    return [this, motions = std::move(motions), clips = std::move(clips), error, note]() mutable {
+    return [this, motions = std::move(motions), clips = std::move(clips), error]() mutable {
       if (!error.isEmpty()) {
         message_->show_error(tr("Could not synthesize: %1").arg(error));
         return;
       }
       show_motions(std::move(motions), std::move(clips));
-      if (!note.isEmpty()) message_->show_info(note);
     };
   });
 }
 
 void MotionTab::show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips) {
-  message_->show_info(QString());
-  const bool first = motions_.empty();
-  const int old_count = view_->clips().size();
+  message_->clear();  // what it said (a failed synthesis, an export) is about an earlier motion
   motions_ = std::move(motions);
-  const int count = int(clips.size());
   view_->set_clips(std::move(clips));
-  if (first || old_count != count) view_->reset_camera();
   {
     const QSignalBlocker block(scrubber_);
     scrubber_->setRange(0, std::max(0, frame_count() - 1));
@@ -313,12 +361,10 @@ void MotionTab::step(int frames) {
   set_frame(frame() + frames);
 }
 
+void MotionTab::toggle_play() { play(!playing()); }
+
 void MotionTab::play(bool on) {
-  {
-    const QSignalBlocker block(play_);
-    play_->setChecked(on);
-    play_->setText(on ? tr("Pause") : tr("Play"));
-  }
+  play_->setText(on && frame_count() > 1 ? tr("Pause") : tr("Play"));
   if (on && frame_count() > 1) {
     if (frame() >= frame_count() - 1) set_frame(0);
     clock_.start();
@@ -360,6 +406,17 @@ bool MotionTab::export_to(const QString& file) {
 
 QString MotionTab::message() const { return message_->shown_text(); }
 bool MotionTab::synthesis_busy() const { return synthesizer_->busy(); }
+
+// P plays and pauses wherever the focus is in the window, while this tab is shown.
+void MotionTab::showEvent(QShowEvent* event) {
+  QWidget::showEvent(event);
+  play_action_->setEnabled(true);
+}
+
+void MotionTab::hideEvent(QHideEvent* event) {
+  QWidget::hideEvent(event);
+  play_action_->setEnabled(false);
+}
 
 
 }  // namespace emotune::studio

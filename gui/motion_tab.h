@@ -10,6 +10,7 @@
 #include "emotune/motion/motion.h"
 #include "skeleton_clip.h"
 
+class QAction;
 class QCheckBox;
 class QComboBox;
 class QLabel;
@@ -45,8 +46,20 @@ class MotionTab : public QWidget {
   void set_emotion(const QString& emotion);
   void set_strength(double strength);
   void set_compare(bool on, double strength);
+  // The strengths the sliders allow: the chosen model's training strengths (beyond them
+  // synthesis holds the poses at the nearest end, so the label would promise more than
+  // plays), rounded inward to the slider's 0.05 steps.
+  double minimum_strength() const;
+  double maximum_strength() const;
+  StrengthControl* strength_control() const { return strength_; }
   // Playback: frame index of the (first) motion shown.
   void play(bool on);
+  void toggle_play();  // P
+  QAction* play_action() const { return play_action_; }
+  QPushButton* play_button() const { return play_; }
+  QPushButton* reset_view_button() const { return reset_view_; }
+  QSlider* scrubber() const { return scrubber_; }
+  QComboBox* action_box() const { return action_; }
   bool playing() const { return timer_.isActive(); }
   void step(int frames);
   int frame() const;
@@ -64,6 +77,7 @@ class MotionTab : public QWidget {
 
  private:
   void fill_emotions();
+  void on_model_chosen();  // a new action or emotion: its range, framing, settings
   void resynthesize();
   void show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips);
   void set_frame(int frame);
@@ -79,14 +93,19 @@ class MotionTab : public QWidget {
   QSlider* scrubber_;
   StrengthControl *strength_, *compare_strength_;
   QCheckBox *compare_, *loop_, *trajectories_;
-  QPushButton *play_, *export_;
+  QPushButton *play_, *export_, *reset_view_;
+  QAction* play_action_;
   MessageBar* message_;
-  QLabel* frame_label_;
+  QLabel *frame_label_, *range_label_;
   SkeletonView* view_;
   QTimer timer_;
   QElapsedTimer clock_;
   double time_ = 0.0;
   bool loading_finished_ = false;
+
+ protected:
+  void showEvent(QShowEvent* event) override;
+  void hideEvent(QHideEvent* event) override;
 };
 
 }  // namespace emotune::studio

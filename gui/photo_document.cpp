@@ -5,6 +5,7 @@
 
 #include "emotune/face/face_editor.h"
 #include "emotune/face/flow_warp.h"
+#include "reading_order.h"
 
 namespace emotune::studio {
 
@@ -42,6 +43,13 @@ struct PhotoDocument::Impl {
   std::unique_ptr<FaceEditor> editor;
   QImage original;
   std::vector<cv::Rect> regions;  // what an edit of each face may change (with a margin)
+  std::vector<int> editor_face;   // face i in reading order is the editor's face editor_face[i]
+  // Per-face values in reading order -> in the editor's order.
+  std::vector<double> to_editor(const std::vector<double>& deltas) const {
+    std::vector<double> out(deltas.size());
+    for (size_t i = 0; i < deltas.size() && i < editor_face.size(); ++i) out[size_t(editor_face[i])] = deltas[i];
+    return out;
+  }
   // The last render, reused by the next one: only face regions are rewritten.
   cv::Mat buffer;
   // Two display images used in turn: the one on screen is shared with the view, the other
@@ -65,11 +73,15 @@ std::shared_ptr<PhotoDocument> PhotoDocument::open(const QString& file, const La
   d.original = to_qimage(pixels);
   d.previews[0] = d.original.copy();
   d.previews[1] = d.original.copy();
+  std::vector<QRectF> boxes;
   for (const EditorFace& face : d.editor->faces()) {
     const std::vector<cv::Point2f> points(face.detected.landmarks.begin(), face.detected.landmarks.end());
     // landmark_warp changes face_warp_region(points) at most; the wider margin is for safety.
     d.regions.push_back(face_warp_region(points, pixels.size(), 0.35));
+    const cv::Rect& box = face.detected.box;
+    boxes.emplace_back(box.x, box.y, box.width, box.height);
   }
+  d.editor_face = reading_order(boxes);
   return document;
 }
 
@@ -78,7 +90,14 @@ const QImage& PhotoDocument::original() const { return impl_->original; }
 int PhotoDocument::face_count() const { return impl_->editor->face_count(); }
 bool PhotoDocument::can_edit() const { return impl_->editor->has_model() && face_count() > 0; }
 double PhotoDocument::strength(int face) const {
-  return impl_->editor->has_model() ? impl_->editor->faces().at(face).score.strength : 0.0;
+  return impl_->editor->has_model() ? impl_->editor->faces().at(size_t(impl_->editor_face.at(size_t(face)))).score.strength : 0.0;
+}
+
+QImage PhotoDocument::thumbnail(int face, int size) const {
+  const QRectF box = faces().at(face).box;
+  const double margin = box.width() / 5;
+  const QRect area = box.adjusted(-margin, -margin, margin, margin).toAlignedRect() & impl_->original.rect();
+  return impl_->original.copy(area).scaled(size, size, Qt::KeepAspectRatio, Qt::SmoothTransformation);
 }
 
 QRect PhotoDocument::editable_region() const {
@@ -89,8 +108,8 @@ QRect PhotoDocument::editable_region() const {
 
 QVector<FaceOverlay> PhotoDocument::faces() const {
   QVector<FaceOverlay> out;
-  for (const EditorFace& face : impl_->editor->faces()) {
-    const DetectedFace& f = face.detected;
+  for (int index : impl_->editor_face) {
+    const DetectedFace& f = impl_->editor->faces()[size_t(index)].detected;
     FaceOverlay overlay;
     overlay.box = QRectF(f.box.x, f.box.y, f.box.width, f.box.height);
     for (const cv::Point2f& p : f.landmarks) overlay.landmarks.push_back(QPointF(p.x, p.y));
@@ -102,7 +121,7 @@ QVector<FaceOverlay> PhotoDocument::faces() const {
 QImage PhotoDocument::render(const std::vector<double>& deltas) const {
   Impl& d = *impl_;
   if (!can_edit()) return d.original;
-  d.editor->render_into(deltas, d.buffer);
+  d.editor->render_into(d.to_editor(deltas), d.buffer);
   QImage& preview = d.previews[d.next_preview];
   d.next_preview ^= 1;
   for (const cv::Rect& region : d.regions) convert_region(d.buffer, region, preview);
@@ -110,7 +129,7 @@ QImage PhotoDocument::render(const std::vector<double>& deltas) const {
 }
 
 void PhotoDocument::save(const QString& file, const std::vector<double>& deltas) const {
-  const Photo out = can_edit() ? impl_->editor->edited_photo(deltas) : impl_->editor->photo();
+  const Photo out = can_edit() ? impl_->editor->edited_photo(impl_->to_editor(deltas)) : impl_->editor->photo();
   PhotoWriteSettings settings;
   settings.overwrite = true;  // the Save As dialog has asked already
   write_photo(file.toStdString(), out, settings);

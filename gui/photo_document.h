@@ -31,7 +31,11 @@ class PhotoDocument {
   const QImage& original() const;
   int face_count() const;
   bool can_edit() const;  // a face model is loaded and there is at least one face
+  // The faces in reading order (reading_order.h): face i of every member below is the
+  // i-th in that order, whatever order the detector found them in.
   QVector<FaceOverlay> faces() const;
+  // Face `face` cut from the photo with a margin, at most `size` pixels wide and high.
+  QImage thumbnail(int face, int size) const;
   // The part of the photo an edit may change: the faces' warp regions, with a margin.
   QRect editable_region() const;
   // The happiness each face shows now (z-score over its pose cluster's training faces).

@@ -2,6 +2,7 @@
 
 #include <QApplication>
 #include <QComboBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -12,6 +13,7 @@
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSettings>
+#include <QStandardPaths>
 #include <QUndoStack>
 #include <QVBoxLayout>
 #include <QtConcurrent>
@@ -27,6 +29,8 @@
 namespace emotune::studio {
 
 namespace {
+
+constexpr int kThumbnail = 40;  // face picker icons, pixels
 
 // One committed change of the per-face happiness changes; undo restores the previous set.
 class EditCommand : public QUndoCommand {
@@ -54,37 +58,46 @@ PhotoTab::PhotoTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   undo_ = new QUndoStack(this);
   renderer_ = new LatestOnlyRunner(this);
 
-  message_ = new MessageBar(this);
+  message_ = new MessageBar(view_);
 
   face_picker_ = new QComboBox(this);
-  face_picker_->setToolTip(tr("The face the slider edits (or click a face in the photo with the overlay on)"));
+  face_picker_->setToolTip(tr("The face the slider edits, numbered in reading order (or click a face in the photo)"));
   face_picker_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-  strength_ = new StrengthControl(-kMaxDelta, kMaxDelta, 0.01, 2, this);
+  face_picker_->setIconSize(QSize(kThumbnail, kThumbnail));
+  strength_ = new StrengthControl(-kMaxDelta, kMaxDelta, 0.01, 2, 0.1, this);
   strength_->setToolTip(tr("Change of happiness, in standard deviations of the training faces' happiness"));
   strength_->spin_box()->setPrefix(QStringLiteral("Δ "));
   strength_label_ = new QLabel(this);
-  reset_button_ = new QPushButton(tr("Reset"), this);
-  reset_button_->setToolTip(tr("All faces back to the photo as taken (Ctrl+R)"));
+  strength_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  reset_button_ = new QPushButton(tr("Reset Face"), this);
+  reset_button_->setToolTip(tr("The selected face back to the photo as taken (Ctrl+R)"));
+  reset_all_button_ = new QPushButton(tr("Reset All Faces"), this);
+  reset_all_button_->setToolTip(tr("Every face back to the photo as taken (Ctrl+Shift+R)"));
 
-  auto* controls = new QHBoxLayout;
-  controls->addWidget(face_picker_);
-  controls->addSpacing(8);
-  controls->addWidget(new QLabel(tr("Sadder"), this));
-  controls->addWidget(strength_, 1);
-  controls->addWidget(new QLabel(tr("Happier"), this));
-  controls->addSpacing(8);
-  controls->addWidget(strength_label_);
-  controls->addWidget(reset_button_);
+  // Two rows, so that the tab fits an 800 pixel wide window: the slider with the face it
+  // edits, then what it does and the resets.
+  auto* slider_row = new QHBoxLayout;
+  slider_row->addWidget(face_picker_);
+  slider_row->addSpacing(8);
+  slider_row->addWidget(new QLabel(tr("Sadder"), this));
+  slider_row->addWidget(strength_, 1);
+  slider_row->addWidget(new QLabel(tr("Happier"), this));
+  auto* status_row = new QHBoxLayout;
+  status_row->addWidget(strength_label_, 1);
+  status_row->addWidget(reset_button_);
+  status_row->addWidget(reset_all_button_);
   auto* layout = new QVBoxLayout(this);
-  layout->addWidget(message_);
   layout->addWidget(view_, 1);
-  layout->addLayout(controls);
+  layout->addLayout(slider_row);
+  layout->addLayout(status_row);
 
   connect(strength_, &StrengthControl::changed, this, &PhotoTab::on_strength_changed);
   connect(strength_, &StrengthControl::committed, this, &PhotoTab::commit);
   connect(face_picker_, &QComboBox::currentIndexChanged, this, &PhotoTab::select_face);
   connect(view_, &ImageView::face_clicked, this, &PhotoTab::select_face);
-  connect(reset_button_, &QPushButton::clicked, this, &PhotoTab::reset);
+  connect(reset_button_, &QPushButton::clicked, this, &PhotoTab::reset_face);
+  connect(reset_all_button_, &QPushButton::clicked, this, &PhotoTab::reset);
+  connect(undo_, &QUndoStack::indexChanged, this, &PhotoTab::photo_changed);
   connect(undo_, &QUndoStack::cleanChanged, this, &PhotoTab::photo_changed);
   connect(renderer_, &LatestOnlyRunner::idle, this, &PhotoTab::preview_idle);
   connect(&opener_, &QFutureWatcher<std::shared_ptr<Opened>>::finished, this, [this] {
@@ -110,6 +123,7 @@ PhotoTab::PhotoTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
 
 PhotoTab::~PhotoTab() {
   qApp->removeEventFilter(this);
+  undo_->disconnect(this);  // its clear() while it is destroyed is no edit
   opener_.waitForFinished();
 }
 
@@ -161,7 +175,9 @@ void PhotoTab::show_document(std::shared_ptr<PhotoDocument> document) {
   {
     const QSignalBlocker block(face_picker_);
     face_picker_->clear();
-    for (int i = 0; i < document_->face_count(); ++i) face_picker_->addItem(tr("Face %1 of %2").arg(i + 1).arg(document_->face_count()));
+    for (int i = 0; i < document_->face_count(); ++i)
+      face_picker_->addItem(QPixmap::fromImage(document_->thumbnail(i, kThumbnail)),
+                            tr("Face %1 of %2").arg(i + 1).arg(document_->face_count()));
   }
   view_->set_faces(document_->faces(), 0);
   const QString name = QFileInfo(document_->file()).fileName();
@@ -179,8 +195,9 @@ void PhotoTab::show_document(std::shared_ptr<PhotoDocument> document) {
 
 void PhotoTab::sync_controls() {
   const bool editable = document_ && document_->can_edit();
-  for (QWidget* w : std::initializer_list<QWidget*>{strength_, face_picker_, reset_button_}) w->setEnabled(editable);
+  for (QWidget* w : std::initializer_list<QWidget*>{strength_, face_picker_, reset_button_, reset_all_button_}) w->setEnabled(editable);
   face_picker_->setVisible(document_ && document_->face_count() > 1);
+  reset_all_button_->setVisible(document_ && document_->face_count() > 1);
   if (!editable || face_ >= int(deltas_.size())) {
     strength_label_->clear();
     strength_->set_value(0);
@@ -259,18 +276,40 @@ void PhotoTab::reset() {
   undo_->push(new EditCommand(tr("Reset all faces"), committed_, zero, [this](const std::vector<double>& d) { apply(d); }));
 }
 
+void PhotoTab::reset_face() {
+  if (!document_ || face_ >= int(deltas_.size())) return;
+  std::vector<double> reset = committed_;
+  reset[size_t(face_)] = 0.0;
+  if (committed_ == reset && deltas_ == reset) return;
+  undo_->push(new EditCommand(tr("Reset face %1").arg(face_ + 1), committed_, reset, [this](const std::vector<double>& d) { apply(d); }));
+}
+
+bool PhotoTab::has_unsaved_edit() const {
+  return document_ && !undo_->isClean() && std::any_of(deltas_.begin(), deltas_.end(), [](double d) { return d != 0; });
+}
+
 bool PhotoTab::save() {
   if (save_target_.isEmpty()) return save_as();
   return save_to(save_target_);
 }
 
+QString PhotoTab::suggested_save_path() const {
+  if (!document_) return {};
+  // The folder last saved to, else the user's pictures folder (not the folder of the
+  // photo: that may be the application's own samples).
+  QString folder = QSettings().value("photo/save_folder").toString();
+  if (folder.isEmpty() || !QFileInfo(folder).isDir()) {
+    folder = QStandardPaths::writableLocation(QStandardPaths::PicturesLocation);
+    if (folder.isEmpty() || !QFileInfo(folder).isDir()) folder = QDir::homePath();
+  }
+  const QFileInfo input(document_->file());
+  return QDir(folder).filePath(input.completeBaseName() + "_edited." + input.suffix());
+}
+
 bool PhotoTab::save_as() {
   if (!document_) return false;
   QSettings settings;
-  const QFileInfo input(document_->file());
-  const QString folder = settings.value("photo/save_folder", input.absolutePath()).toString();
-  const QString suggestion = folder + "/" + input.completeBaseName() + "_edited." + input.suffix();
-  const QString chosen = QFileDialog::getSaveFileName(this, tr("Save edited photo"), suggestion,
+  const QString chosen = QFileDialog::getSaveFileName(this, tr("Save edited photo"), suggested_save_path(),
                                                       tr("Photos (*.jpg *.jpeg *.png *.tif *.tiff *.bmp *.webp)"));
   if (chosen.isEmpty()) return false;
   settings.setValue("photo/save_folder", QFileInfo(chosen).absolutePath());
@@ -304,8 +343,7 @@ bool PhotoTab::save_to(const QString& file) {
 }
 
 bool PhotoTab::confirm_discard() {
-  if (!document_ || undo_->isClean() || std::all_of(deltas_.begin(), deltas_.end(), [](double d) { return d == 0; }))
-    return true;
+  if (!has_unsaved_edit()) return true;
   const auto answer = QMessageBox::question(this, tr("Unsaved edit"),
                                             tr("Save the edit of %1 first?").arg(QFileInfo(document_->file()).fileName()),
                                             QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
@@ -314,6 +352,16 @@ bool PhotoTab::confirm_discard() {
 }
 
 bool PhotoTab::eventFilter(QObject* watched, QEvent* event) {
+  // On the face list Up and Down choose a face; the slider's other keys (Home, End, Page
+  // Up/Down, Left, Right) edit the face chosen, as they would on the slider.
+  if (watched == face_picker_ && event->type() == QEvent::KeyPress) {
+    static const int kSliderKeys[] = {Qt::Key_Home, Qt::Key_End, Qt::Key_PageUp, Qt::Key_PageDown, Qt::Key_Left, Qt::Key_Right};
+    const int key = static_cast<QKeyEvent*>(event)->key();
+    if (std::find(std::begin(kSliderKeys), std::end(kSliderKeys), key) != std::end(kSliderKeys)) {
+      QApplication::sendEvent(strength_->slider(), event);
+      return true;
+    }
+  }
   // Hold Space anywhere in the tab (but in a text field or on a button) to see the original.
   if ((event->type() == QEvent::KeyPress || event->type() == QEvent::KeyRelease) && isVisible()) {
     auto* key = static_cast<QKeyEvent*>(event);

@@ -43,6 +43,13 @@ class PhotoTab : public QWidget {
   bool save_to(const QString& file);
   // All faces back to their detected happiness (one undoable step).
   void reset();
+  // The selected face back to its detected happiness (one undoable step).
+  void reset_face();
+  // An edit that is neither saved nor all zero (what confirm_discard asks about).
+  bool has_unsaved_edit() const;
+  // What Save As offers: <name>_edited.<ext> in the folder last saved to, else in the
+  // user's pictures folder (else home).
+  QString suggested_save_path() const;
   // Asks to save unsaved edits; false when the user cancels.
   bool confirm_discard();
 
@@ -50,7 +57,11 @@ class PhotoTab : public QWidget {
   ImageView* view() const { return view_; }
   StrengthControl* strength_control() const { return strength_; }
   QComboBox* face_picker() const { return face_picker_; }
-  QString message() const;  // the tab's current message line (errors, no face)
+  QPushButton* reset_face_button() const { return reset_button_; }
+  QPushButton* reset_all_button() const { return reset_all_button_; }
+  int selected_face() const { return face_; }
+  QString message() const;  // the tab's current message (errors, no face)
+  MessageBar* message_bar() const { return message_; }
   const std::vector<double>& deltas() const { return deltas_; }
   bool preview_busy() const;
   void select_face(int face);
@@ -61,7 +72,7 @@ class PhotoTab : public QWidget {
 
  signals:
   void photo_opened(const QString& file);
-  void photo_changed();  // opened, edited, saved, failed
+  void photo_changed();  // opened, edited (each undo step), saved, failed
   void preview_updated();  // a new render is on screen
   void preview_idle();     // and no render is pending
   void status_message(const QString& text);
@@ -85,7 +96,7 @@ class PhotoTab : public QWidget {
   QComboBox* face_picker_;
   MessageBar* message_;
   QLabel* strength_label_;
-  QPushButton* reset_button_;
+  QPushButton *reset_button_, *reset_all_button_;
   QUndoStack* undo_;
   LatestOnlyRunner* renderer_;
   struct Opened;

@@ -16,6 +16,25 @@ namespace {
 
 constexpr double kClipSpacing = 1.5;  // metres between side-by-side skeletons
 constexpr int kTrajectorySpheres = 90;
+constexpr double kHalfFov = 20.0 * M_PI / 180;  // vertical
+constexpr double kDefaultYaw = 30, kDefaultPitch = 18;
+constexpr double kMinDistance = 0.5, kMaxDistance = 60;
+// The clips fill at most this fraction of the view's half width and height: room for the
+// labels above the skeletons and the speed legend.
+constexpr double kFill = 0.82;
+
+// The camera's unit vectors: `back` from the target towards the eye, `right`, `up`.
+struct CameraBasis {
+  QVector3D back, right, up;
+};
+CameraBasis camera_basis(double yaw_degrees, double pitch_degrees) {
+  const double yaw = yaw_degrees * M_PI / 180, pitch = pitch_degrees * M_PI / 180;
+  CameraBasis b;
+  b.back = QVector3D(float(std::cos(pitch) * std::sin(yaw)), float(std::sin(pitch)), float(std::cos(pitch) * std::cos(yaw)));
+  b.right = QVector3D::crossProduct(-b.back, QVector3D(0, 1, 0)).normalized();
+  b.up = QVector3D::crossProduct(b.right, -b.back);
+  return b;
+}
 
 // Blue (slow) -> cyan -> yellow -> red (fast), as the paper's speed colouring.
 QColor speed_colour(double t) {
@@ -111,6 +130,7 @@ void SkeletonView::repaint_scene() { surface_->update(); }
 void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
   const bool was_empty = clips_.empty();
   clips_ = std::move(clips);
+  if (was_empty) yaw_ = kDefaultYaw, pitch_ = kDefaultPitch;
   hand_speeds_.clear();
   std::vector<double> all;
   for (const SkeletonClip& clip : clips_) {
@@ -127,7 +147,7 @@ void SkeletonView::set_clips(std::vector<SkeletonClip> clips) {
     std::nth_element(all.begin(), top, all.end());
     max_speed_ = std::max(max_speed_, *top);
   }
-  if (was_empty) reset_camera();
+  if (was_empty || auto_frame_) frame_clips();
   repaint_scene();
 }
 
@@ -144,12 +164,18 @@ void SkeletonView::set_trajectories_visible(bool visible) {
 void SkeletonView::set_camera(double yaw, double pitch, double distance) {
   yaw_ = yaw;
   pitch_ = std::clamp(pitch, -5.0, 89.0);
-  distance_ = std::clamp(distance, 0.5, 60.0);
+  distance_ = std::clamp(distance, kMinDistance, kMaxDistance);
   repaint_scene();
+  emit view_changed();
 }
 
-void SkeletonView::reset_camera() {
-  // Frame the bounding box of every clip's root path and first pose.
+void SkeletonView::set_target(const QVector3D& target) {
+  target_ = target;
+  repaint_scene();
+  emit view_changed();
+}
+
+void SkeletonView::frame_clips() {
   QVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
   for (size_t c = 0; c < clips_.size(); ++c) {
     for (const auto& frame : clips_[c].frames) {
@@ -161,9 +187,32 @@ void SkeletonView::reset_camera() {
     }
   }
   if (lo.x() > hi.x()) lo = hi = QVector3D(0, 1, 0);
-  target_ = (lo + hi) / 2;
-  const double extent = std::max(1.8, double((hi - lo).length()));
-  set_camera(30, 18, extent * 0.95);
+  const QVector3D centre = (lo + hi) / 2;
+  // The nearest distance at which every point is inside kFill of the view: a point at
+  // (x, y) across and z towards the camera from the centre needs distance >= z + |x| /
+  // (kFill tan(half fov)) in each direction.
+  const CameraBasis b = camera_basis(yaw_, pitch_);
+  const double tan_v = kFill * std::tan(kHalfFov), tan_h = tan_v * double(width()) / std::max(1, height());
+  double distance = kMinDistance;
+  for (size_t c = 0; c < clips_.size(); ++c) {
+    for (const auto& frame : clips_[c].frames) {
+      for (const QVector3D& p : frame) {
+        const QVector3D rel = p + clip_offset(c) - centre;
+        const double z = QVector3D::dotProduct(rel, b.back);
+        distance = std::max({distance, z + std::abs(QVector3D::dotProduct(rel, b.right)) / tan_h,
+                             z + std::abs(QVector3D::dotProduct(rel, b.up)) / tan_v});
+      }
+    }
+  }
+  target_ = centre;
+  set_camera(yaw_, pitch_, distance);
+}
+
+void SkeletonView::reset_view() {
+  yaw_ = kDefaultYaw;
+  pitch_ = kDefaultPitch;
+  auto_frame_ = true;
+  frame_clips();
 }
 
 QVector3D SkeletonView::clip_offset(size_t clip) const {
@@ -172,14 +221,41 @@ QVector3D SkeletonView::clip_offset(size_t clip) const {
   return QVector3D(float(shift), 0, 0);
 }
 
+QVector3D SkeletonView::eye() const { return target_ + float(distance_) * camera_basis(yaw_, pitch_).back; }
+
 QMatrix4x4 SkeletonView::view_projection() const {
-  const double yaw = yaw_ * M_PI / 180, pitch = pitch_ * M_PI / 180;
-  const QVector3D eye = target_ + float(distance_) * QVector3D(float(std::cos(pitch) * std::sin(yaw)), float(std::sin(pitch)),
-                                                               float(std::cos(pitch) * std::cos(yaw)));
   QMatrix4x4 projection, view;
-  projection.perspective(40.0f, float(width()) / std::max(1, height()), 0.05f, 200.0f);
-  view.lookAt(eye, target_, QVector3D(0, 1, 0));
+  projection.perspective(float(2 * kHalfFov * 180 / M_PI), float(width()) / std::max(1, height()), 0.05f, 200.0f);
+  view.lookAt(eye(), target_, QVector3D(0, 1, 0));
   return projection * view;
+}
+
+bool SkeletonView::to_screen(const QVector3D& p, QPointF* screen) const {
+  const QVector4D c = view_projection() * QVector4D(p, 1);
+  if (c.w() <= 0.05f) return false;
+  *screen = QPointF(width() / 2.0 * (1 + c.x() / c.w()), height() / 2.0 * (1 - c.y() / c.w()));
+  return true;
+}
+
+void SkeletonView::zoom_at(const QPointF& at, double factor) {
+  factor = std::clamp(distance_ * factor, kMinDistance, kMaxDistance) / distance_;
+  // The point under the pointer on the plane through the target facing the camera stays
+  // under the pointer: eye and target move towards it by the same factor.
+  const CameraBasis b = camera_basis(yaw_, pitch_);
+  const double tan_v = std::tan(kHalfFov), tan_h = tan_v * double(width()) / std::max(1, height());
+  const double x = 2 * at.x() / std::max(1, width()) - 1, y = 1 - 2 * at.y() / std::max(1, height());
+  const QVector3D ray = -b.back + float(x * tan_h) * b.right + float(y * tan_v) * b.up;
+  const QVector3D under = eye() + float(distance_) * ray;
+  auto_frame_ = false;
+  target_ = under + (target_ - under) * float(factor);
+  set_camera(yaw_, pitch_, distance_ * factor);
+}
+
+void SkeletonView::pan_by(const QPoint& pixels) {
+  const CameraBasis b = camera_basis(yaw_, pitch_);
+  const double metres_per_pixel = 2 * distance_ * std::tan(kHalfFov) / std::max(1, height());
+  auto_frame_ = false;
+  set_target(target_ - float(pixels.x() * metres_per_pixel) * b.right + float(pixels.y() * metres_per_pixel) * b.up);
 }
 
 void SkeletonView::paint(QPainter& painter) const {
@@ -187,7 +263,7 @@ void SkeletonView::paint(QPainter& painter) const {
   painter.fillRect(rect(), QColor(28, 30, 36));
   const QMatrix4x4 mvp = view_projection();
   const double half_w = width() / 2.0, half_h = height() / 2.0;
-  const double focal = half_h / std::tan(20.0 * M_PI / 180);
+  const double focal = half_h / std::tan(kHalfFov);
   // World point -> screen point and depth (clip w); false when behind the camera.
   auto project = [&](const QVector3D& p, QPointF* screen, double* depth) {
     const QVector4D c = mvp * QVector4D(p, 1);
@@ -288,11 +364,25 @@ void SkeletonView::mousePressEvent(QMouseEvent* event) { last_mouse_ = event->po
 void SkeletonView::mouseMoveEvent(QMouseEvent* event) {
   const QPoint delta = event->position().toPoint() - last_mouse_;
   last_mouse_ = event->position().toPoint();
-  if (event->buttons() & Qt::LeftButton) set_camera(yaw_ - delta.x() * 0.4, pitch_ + delta.y() * 0.3, distance_);
+  const bool pan = (event->buttons() & (Qt::RightButton | Qt::MiddleButton)) ||
+                   ((event->buttons() & Qt::LeftButton) && (event->modifiers() & Qt::ShiftModifier));
+  if (pan)
+    pan_by(delta);
+  else if (event->buttons() & Qt::LeftButton)
+    set_camera(yaw_ - delta.x() * 0.4, pitch_ + delta.y() * 0.3, distance_);
+}
+
+void SkeletonView::resizeEvent(QResizeEvent* event) {
+  QWidget::resizeEvent(event);
+  if (auto_frame_ && !clips_.empty()) frame_clips();
+}
+
+void SkeletonView::mouseDoubleClickEvent(QMouseEvent* event) {
+  if (event->button() == Qt::LeftButton) reset_view();
 }
 
 void SkeletonView::wheelEvent(QWheelEvent* event) {
-  set_camera(yaw_, pitch_, distance_ * std::pow(0.9, event->angleDelta().y() / 120.0));
+  zoom_at(event->position(), std::pow(0.9, event->angleDelta().y() / 120.0));
   event->accept();
 }
 

@@ -8,18 +8,18 @@
 
 namespace emotune::studio {
 
-StrengthControl::StrengthControl(double min, double max, double step, int decimals, QWidget* parent)
+StrengthControl::StrengthControl(double min, double max, double step, int decimals, double key_step, QWidget* parent)
     : QWidget(parent), step_(step) {
   slider_ = new QSlider(Qt::Horizontal, this);
-  slider_->setRange(int(std::lround(min / step)), int(std::lround(max / step)));
+  slider_->setSingleStep(std::max(1, int(std::lround(key_step / step))));
   slider_->setPageStep(int(std::lround(0.5 / step)));
   slider_->setTickPosition(QSlider::TicksBelow);
   slider_->setTickInterval(int(std::lround(1.0 / step)) / 2);
-  slider_->setMinimumWidth(220);
+  slider_->setMinimumWidth(120);
   spin_ = new QDoubleSpinBox(this);
-  spin_->setRange(min, max);
-  spin_->setSingleStep(step);
+  spin_->setSingleStep(key_step);
   spin_->setDecimals(decimals);
+  set_range(min, max);
   spin_->setKeyboardTracking(false);
   auto* layout = new QHBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
@@ -55,5 +55,16 @@ void StrengthControl::set_value(double value) {
 }
 
 bool StrengthControl::dragging() const { return slider_->isSliderDown(); }
+
+std::pair<double, double> StrengthControl::set_range(double min, double max) {
+  const QSignalBlocker a(slider_), b(spin_);
+  // Inward, so that no slider position lies outside [min, max].
+  slider_->setRange(int(std::ceil(min / step_ - 1e-9)), int(std::floor(max / step_ + 1e-9)));
+  spin_->setRange(minimum(), maximum());
+  return {minimum(), maximum()};
+}
+
+double StrengthControl::minimum() const { return slider_->minimum() * step_; }
+double StrengthControl::maximum() const { return slider_->maximum() * step_; }
 
 }  // namespace emotune::studio

@@ -2,6 +2,7 @@
 // A strength slider with a spin box beside it, kept in step: the slider for dragging, the
 // spin box for typing an exact value.
 #include <QWidget>
+#include <utility>
 
 class QDoubleSpinBox;
 class QSlider;
@@ -11,13 +12,20 @@ namespace emotune::studio {
 class StrengthControl : public QWidget {
   Q_OBJECT
  public:
-  // Values from `min` to `max`; the slider moves in `step`s, the spin box shows `decimals`.
-  StrengthControl(double min, double max, double step, int decimals, QWidget* parent = nullptr);
+  // Values from `min` to `max` in `step`s (the slider's resolution while dragged); the
+  // arrow keys and the spin box's arrows move by `key_step` (a multiple of `step`), the
+  // spin box shows `decimals`.
+  StrengthControl(double min, double max, double step, int decimals, double key_step, QWidget* parent = nullptr);
 
   double value() const;
   // Sets both widgets without emitting anything.
   void set_value(double value);
   bool dragging() const;
+  // Limits both widgets to [min, max] rounded inward to whole steps; the value is clamped
+  // into it without emitting anything. Returns the limits kept.
+  std::pair<double, double> set_range(double min, double max);
+  double minimum() const;
+  double maximum() const;
   QSlider* slider() const { return slider_; }
   QDoubleSpinBox* spin_box() const { return spin_; }
 

@@ -5,7 +5,9 @@
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QFileInfo>
+#include <QSettings>
 #include <QStandardPaths>
+#include <QTemporaryDir>
 #include <QString>
 #include <QTimer>
 #include <QWidget>
@@ -35,11 +37,20 @@ inline void prepare_environment() {
     qputenv("QT_QPA_PLATFORM", "offscreen");
 }
 
-// After QApplication: settings of the test run, not the user's.
+// After QApplication, before any QSettings: settings of this test run only, in a
+// temporary folder (removed at exit), so no run sees another's or the user's.
 inline void use_test_settings() {
   QStandardPaths::setTestModeEnabled(true);
+  static QTemporaryDir settings_dir;
+  QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, settings_dir.path());
+  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings_dir.path());
   QApplication::setOrganizationName("EmotuneTests");
   QApplication::setApplicationName("Emotune Studio Tests");
+}
+
+// The widget's rectangle in `window` coordinates.
+inline QRect geometry_in(const QWidget* widget, const QWidget* window) {
+  return QRect(widget->mapTo(window, QPoint(0, 0)), widget->size());
 }
 
 // Saves a grab of `widget` to $EMOTUNE_SCREENSHOT_DIR/<name> when that variable is set

@@ -2,7 +2,12 @@
 // failure is listed with its reason; a second run cancelled after the first photo reports
 // every photo; the UI thread keeps running meanwhile (heartbeat gap measured and printed).
 #include <QElapsedTimer>
+#include <QLabel>
 #include <QProgressBar>
+#include <QPushButton>
+#include <QRegularExpression>
+#include <QSpinBox>
+#include <QLineEdit>
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -36,9 +41,13 @@ class BatchTabTest : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase();
+  void nothing_is_counted_before_a_run();
   void five_photos_one_failure();
+  void a_rerun_says_why_it_skips();
   void cancel_reports_the_rest();
+  void open_report_says_when_nothing_can_open_it();
   void bad_folders_are_refused();
+  void remembers_the_job_count();
 
  private:
   std::unique_ptr<MainWindow> window_;
@@ -68,6 +77,12 @@ void BatchTabTest::initTestCase() {
   QTRY_VERIFY_WITH_TIMEOUT(window_->photo_tab()->has_photo(), kTimeoutMs);  // start-up work done
 }
 
+void BatchTabTest::nothing_is_counted_before_a_run() {
+  qInfo("before a run the bar reads '%s'", qPrintable(tab_->progress_bar()->text()));
+  QVERIFY(tab_->progress_bar()->text().isEmpty());
+  QVERIFY(!tab_->counts_label()->text().contains(QRegularExpression("\\d")));
+}
+
 void BatchTabTest::five_photos_one_failure() {
   const QString output = dir_.filePath("out");
   tab_->set_input_folder(input_);
@@ -93,14 +108,38 @@ void BatchTabTest::five_photos_one_failure() {
   QCOMPARE(tab_->progress_bar()->value(), 5);
   QCOMPARE(tab_->failures()->rowCount(), 1);
   QCOMPARE(tab_->failures()->item(0, 0)->text(), QString("photo_5.jpg"));
-  const QString reason = tab_->failures()->item(0, 1)->text();
+  QCOMPARE(tab_->failures()->item(0, 1)->text(), QString("failed"));
+  const QString reason = tab_->failures()->item(0, 2)->text();
   qInfo("failure reason: %s", qPrintable(reason));
   QVERIFY(reason.contains("photo_5.jpg"));
   for (int i = 1; i <= 4; ++i) QVERIFY(QFileInfo::exists(QString("%1/photo_%2.png").arg(output).arg(i)));
   QVERIFY(!QFileInfo::exists(output + "/photo_5.jpg"));
   QCOMPARE(report_rows(tab_->report_file()).size(), 5);
   QCOMPARE(QFileInfo(input_ + "/photo_1.png").size(), QFileInfo(test::sample_photo()).size());  // inputs untouched
+  QCOMPARE(tab_->progress_bar()->text(), QString("5 of 5"));
+  QVERIFY(tab_->counts_label()->text().startsWith("4 edited · 1 failed"));
   test::screenshot(window_.get(), "studio-batch.png");
+}
+
+// The same folders again: the four outputs exist, so they are skipped, and the table and
+// the summary say why.
+void BatchTabTest::a_rerun_says_why_it_skips() {
+  QSignalSpy finished(tab_, &BatchTab::finished);
+  QVERIFY(tab_->start());
+  QVERIFY(test::run_until([this] { return !tab_->running(); }, kTimeoutMs));
+  QCOMPARE(finished.first()[2].toInt(), 4);  // skipped
+  const QString summary = tab_->counts_label()->text();
+  qInfo("rerun: %s", qPrintable(summary));
+  QVERIFY(summary.contains("4 skipped (output exists"));
+  QCOMPARE(tab_->failures()->rowCount(), 5);
+  int skipped = 0;
+  for (int row = 0; row < 5; ++row)
+    if (tab_->failures()->item(row, 1)->text() == "skipped") {
+      ++skipped;
+      QVERIFY(tab_->failures()->item(row, 2)->text().startsWith("output exists"));
+    }
+  QCOMPARE(skipped, 4);
+  test::screenshot(window_.get(), "studio-batch-rerun.png");
 }
 
 void BatchTabTest::cancel_reports_the_rest() {
@@ -125,22 +164,54 @@ void BatchTabTest::cancel_reports_the_rest() {
   const QStringList rows = report_rows(tab_->report_file());
   QCOMPARE(rows.size(), 5);
   QVERIFY(rows.filter("skipped").size() == skipped);
+  // The bar counts the photos worked on, not all of them, and says it was cancelled.
+  const int worked = edited + failed;
+  qInfo("after the cancel the bar reads '%s', the line '%s'", qPrintable(tab_->progress_bar()->text()),
+        qPrintable(tab_->counts_label()->text()));
+  QCOMPARE(tab_->progress_bar()->value(), worked);
+  QVERIFY(tab_->progress_bar()->text().startsWith(QString("%1 of 5").arg(worked)));
+  QVERIFY(tab_->counts_label()->text().startsWith(QString("Cancelled after %1 of 5 photos").arg(worked)));
   // Nothing half written: every file in the output is a finished photo or the report.
   for (const QFileInfo& f : QDir(output).entryInfoList(QDir::Files | QDir::Hidden))
     QVERIFY2(f.fileName() == "emotune-batch-report.csv" || f.fileName().startsWith("photo_"), qPrintable(f.fileName()));
 }
 
+// Without a desktop launcher (no xdg-open on the PATH) the buttons say where the file is.
+void BatchTabTest::open_report_says_when_nothing_can_open_it() {
+  const QByteArray path = qgetenv("PATH");
+  QTemporaryDir empty;
+  qputenv("PATH", empty.path().toUtf8());
+  QVERIFY(tab_->open_report_button()->isEnabled());
+  QTest::mouseClick(tab_->open_report_button(), Qt::LeftButton);
+  qInfo("Open Report without a launcher: %s", qPrintable(tab_->message()));
+  QVERIFY(tab_->message().contains(tab_->report_file()));
+  QTest::mouseClick(tab_->open_output_button(), Qt::LeftButton);
+  QVERIFY(tab_->message().contains("out-cancelled"));
+  qputenv("PATH", path);
+}
+
 void BatchTabTest::bad_folders_are_refused() {
   tab_->set_input_folder(dir_.filePath("missing"));
   tab_->set_output_folder(dir_.filePath("out2"));
+  const QRect input_at = test::geometry_in(tab_->input_edit(), window_.get());
   QVERIFY(!tab_->start());
   qInfo("missing input: %s", qPrintable(tab_->message()));
   QVERIFY(tab_->message().contains("missing"));
+  QCOMPARE(test::geometry_in(tab_->input_edit(), window_.get()), input_at);  // the message moved nothing
+  tab_->set_input_folder(input_);  // fixed: the message goes
+  QVERIFY(tab_->message().isEmpty());
   tab_->set_input_folder(input_);
   tab_->set_output_folder(input_);
   QVERIFY(!tab_->start());
   qInfo("output = input: %s", qPrintable(tab_->message()));
   QVERIFY(!tab_->message().isEmpty());
+}
+
+void BatchTabTest::remembers_the_job_count() {
+  tab_->set_jobs(3);
+  window_.reset();
+  window_ = std::make_unique<MainWindow>(test::sample_photo());
+  QCOMPARE(window_->batch_tab()->findChild<QSpinBox*>()->value(), 3);
 }
 
 EMOTUNE_STUDIO_TEST_MAIN(BatchTabTest)

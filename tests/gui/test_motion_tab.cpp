@@ -1,14 +1,21 @@
 // Motion tab: the shipped models load, a motion is synthesized and drawn, frames step,
 // playback advances, two strengths compare side by side, BVH and CSV export.
+#include <QCheckBox>
+#include <QComboBox>
+#include <QPushButton>
 #include <QSignalSpy>
+#include <QSlider>
 #include <QTemporaryDir>
 #include <QtTest>
 
 #include "emotune/motion/motion.h"
+#include "emotune/motion/motion_library.h"
+#include <QDoubleSpinBox>
 #include "main_window.h"
 #include "model_store.h"
 #include "motion_tab.h"
 #include "skeleton_view.h"
+#include "strength_control.h"
 #include "studio_test_support.h"
 
 using namespace emotune::studio;
@@ -33,13 +40,25 @@ class MotionTabTest : public QObject {
   void plays();
   void compares_two_strengths();
   void exports_bvh_and_csv();
-  void says_what_is_held_beyond_the_training_strengths();
+  void p_plays_and_pauses_every_time();
+  void frames_both_clips_after_each_change();
+  void zooms_to_the_pointer_pans_and_resets();
+  void strength_stays_in_the_trained_range();
+  void remembers_the_choices();
 
  private:
   std::unique_ptr<MainWindow> window_;
   MotionTab* tab_ = nullptr;
   QTemporaryDir dir_;
 };
+
+namespace {
+// Under a bare X server nothing activates a shown window; window shortcuts need it.
+bool activate(QWidget* window) {
+  window->activateWindow();
+  return QTest::qWaitForWindowActive(window);
+}
+}  // namespace
 
 void MotionTabTest::initTestCase() {
   if (!QFileInfo(test::motion_models_dir()).isDir())
@@ -99,6 +118,11 @@ void MotionTabTest::compares_two_strengths() {
   QVERIFY(difference > 0.01);
   tab_->step(-tab_->frame() + tab_->frame_count() / 2);
   test::screenshot(window_.get(), "studio-motion.png");
+  window_->resize(800, 600);
+  QApplication::processEvents();
+  test::screenshot(window_.get(), "studio-motion-800x600.png");
+  window_->resize(1200, 820);
+  QApplication::processEvents();
 }
 
 void MotionTabTest::exports_bvh_and_csv() {
@@ -115,14 +139,152 @@ void MotionTabTest::exports_bvh_and_csv() {
   QVERIFY(!QFileInfo::exists(dir_.filePath("motion.txt")));
 }
 
-// A strength past the model's training takes shows what synthesis holds there.
-void MotionTabTest::says_what_is_held_beyond_the_training_strengths() {
+void MotionTabTest::p_plays_and_pauses_every_time() {
+  QVERIFY(activate(window_.get()));
+  tab_->play(false);
+  for (int i = 0; i < 3; ++i) {
+    QTest::keyClick(window_.get(), Qt::Key_P);
+    QVERIFY2(tab_->playing(), qPrintable(QString("P number %1 should play").arg(2 * i + 1)));
+    QTest::keyClick(window_.get(), Qt::Key_P);
+    QVERIFY2(!tab_->playing(), qPrintable(QString("P number %1 should pause").arg(2 * i + 2)));
+  }
+  // After the Play button (it has the focus then), P still pauses and plays.
+  QTest::mouseClick(tab_->play_button(), Qt::LeftButton);
+  QVERIFY(tab_->playing());
+  QTest::keyClick(QApplication::focusWidget() ? QApplication::focusWidget() : window_.get(), Qt::Key_P);
+  QVERIFY(!tab_->playing());
+  QTest::mouseClick(tab_->play_button(), Qt::LeftButton);
+  QVERIFY(tab_->playing());
+  QTest::mouseClick(tab_->play_button(), Qt::LeftButton);
+  QVERIFY(!tab_->playing());
+  // With the action list focused, too.
+  tab_->action_box()->setFocus();
+  QTest::keyClick(tab_->action_box(), Qt::Key_P);
+  QVERIFY(tab_->playing());
+  tab_->play(false);
+}
+
+namespace {
+// How many joint positions of the shown clips, over all their frames, are drawn outside
+// the view (or behind the camera), and how many there are.
+std::pair<int, int> points_outside(const SkeletonView& view) {
+  int outside = 0, all = 0;
+  const QRectF area(0, 0, view.width(), view.height());
+  for (size_t c = 0; c < view.clips().size(); ++c)
+    for (const auto& frame : view.clips()[c].frames)
+      for (const QVector3D& p : frame) {
+        QPointF s;
+        ++all;
+        if (!view.to_screen(p + view.clip_offset(c), &s) || !area.contains(s)) ++outside;
+      }
+  return {outside, all};
+}
+}  // namespace
+
+// After each change of action, emotion or compare, every joint of both clips over all
+// their frames (the hand paths included) is inside the view.
+void MotionTabTest::frames_both_clips_after_each_change() {
+  const auto wait = [this] { QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy(), kTimeoutMs); };
+  tab_->set_compare(true, 0.0);
+  wait();
+  for (const char* action : {"run", "walk", "raise-up", "bow", "walk"}) {
+    if (tab_->action_box()->findText(action) < 0) continue;
+    QSignalSpy updated(tab_, &MotionTab::motions_updated);
+    tab_->set_action(action);
+    QTRY_VERIFY_WITH_TIMEOUT(updated.count() >= 1 && !tab_->synthesis_busy(), kTimeoutMs);
+    const auto [outside, all] = points_outside(*tab_->view());
+    qInfo("%s, two strengths: %d of %d joint positions outside the view", action, outside, all);
+    QCOMPARE(outside, 0);
+  }
   tab_->set_compare(false, 0.0);
-  tab_->set_strength(1.5);
-  QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("beyond the training strengths"), kTimeoutMs);
-  qInfo("at 1.5: %s", qPrintable(tab_->message()));
-  tab_->set_strength(0.5);
-  QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy() && tab_->message().isEmpty(), kTimeoutMs);
+  wait();
+  QCOMPARE(points_outside(*tab_->view()).first, 0);
+}
+
+void MotionTabTest::zooms_to_the_pointer_pans_and_resets() {
+  SkeletonView* view = tab_->view();
+  const auto& clip = view->clips().front();
+  const QVector3D hand = clip.frames.front()[clip.right_hand] + view->clip_offset(0);
+  QPointF before, after;
+  QVERIFY(view->to_screen(hand, &before));
+  const double distance = view->distance();
+  // Three wheel steps in with the pointer on the hand: the hand stays under the pointer.
+  for (int i = 0; i < 3; ++i) {
+    QWheelEvent wheel(before, view->mapToGlobal(before), QPoint(), QPoint(0, 120), Qt::NoButton, Qt::NoModifier,
+                      Qt::NoScrollPhase, false);
+    QApplication::sendEvent(view, &wheel);
+  }
+  QVERIFY(view->distance() < distance * 0.8);
+  QVERIFY(view->to_screen(hand, &after));
+  qInfo("zoom about the pointer at %.0f,%.0f: the hand moved %.2f px on screen, distance %.2f -> %.2f m", before.x(),
+        before.y(), QLineF(before, after).length(), distance, view->distance());
+  QVERIFY(QLineF(before, after).length() < 2.0);
+  // A right-drag pans: the centre the view orbits follows the pointer.
+  QVERIFY(view->to_screen(view->target(), &after));
+  const QPoint from = after.toPoint(), to = from + QPoint(60, 30);
+  const QVector3D target_before = view->target();
+  QTest::mousePress(view, Qt::RightButton, Qt::NoModifier, from);
+  QMouseEvent move(QEvent::MouseMove, QPointF(to), view->mapToGlobal(QPointF(to)), Qt::NoButton, Qt::RightButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &move);
+  QTest::mouseRelease(view, Qt::RightButton, Qt::NoModifier, to);
+  QPointF panned;
+  QVERIFY(view->to_screen(target_before, &panned));
+  qInfo("right-drag by 60,30 px moved the orbit centre by %.1f,%.1f px", panned.x() - after.x(), panned.y() - after.y());
+  QVERIFY(std::abs(panned.x() - after.x() - 60) < 3 && std::abs(panned.y() - after.y() - 30) < 3);
+  QVERIFY(!view->auto_framing());
+  QTest::mouseClick(tab_->reset_view_button(), Qt::LeftButton);
+  QVERIFY(view->auto_framing());
+  QCOMPARE(points_outside(*view).first, 0);
+  QVERIFY(std::abs(view->distance() - distance) < 1e-3);
+}
+
+// The slider offers the chosen model's training strengths only: what the label says is
+// what plays (beyond them synthesis would hold the motion at the nearest end).
+void MotionTabTest::strength_stays_in_the_trained_range() {
+  const auto library = emotune::motion::MotionLibrary::load(test::motion_models_dir().toStdString());
+  for (const QString& emotion : {QString("anger"), QString("happiness")}) {
+    tab_->set_action("walk");
+    tab_->set_emotion(emotion);
+    QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy(), kTimeoutMs);
+    const auto& model = library.model("walk", emotion.toStdString());
+    const double lo = tab_->minimum_strength(), hi = tab_->maximum_strength();
+    qInfo("walk %s: trained %.3f .. %.3f, slider %.2f .. %.2f", qPrintable(emotion), model.min_training_strength,
+          model.max_training_strength, lo, hi);
+    const double min = std::max(emotune::motion::kMinStrength, model.min_training_strength);
+    const double max = std::min(emotune::motion::kMaxStrength, model.max_training_strength);
+    QVERIFY(lo >= min - 1e-9 && lo < min + 0.05);
+    QVERIFY(hi <= max + 1e-9 && hi > max - 0.05);
+    // Typed beyond the range, the value stops at its end and the label says what plays.
+    for (double typed : {-5.0, 5.0}) {
+      tab_->strength_control()->spin_box()->setValue(typed);
+      QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy() && tab_->view()->clips().size() == 1, kTimeoutMs);
+      const double end = typed < 0 ? lo : hi;
+      QCOMPARE(tab_->strength_control()->value(), end);
+      QCOMPARE(tab_->view()->clips().front().label, QString("%1 %2").arg(emotion).arg(end, 0, 'f', 2));
+      QVERIFY(model.beyond_training_note(end).empty());
+      QVERIFY2(tab_->message().isEmpty(), qPrintable(tab_->message()));
+    }
+  }
+  tab_->set_strength(1.0);
+  QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy(), kTimeoutMs);
+}
+
+// The choices come back in the next window (QSettings, this test's own folder).
+void MotionTabTest::remembers_the_choices() {
+  tab_->set_action("walk");
+  tab_->set_emotion("anger");
+  tab_->strength_control()->slider()->setValue(14);  // 0.70, a committed step
+  tab_->set_compare(true, 0.2);
+  QTRY_VERIFY_WITH_TIMEOUT(!tab_->synthesis_busy(), kTimeoutMs);
+  window_.reset();
+  window_ = std::make_unique<MainWindow>(test::sample_photo());
+  window_->show();
+  tab_ = window_->motion_tab();
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->is_loaded() && !tab_->synthesis_busy() && tab_->view()->clips().size() == 2, kTimeoutMs);
+  QCOMPARE(tab_->action_box()->currentText(), QString("walk"));
+  QCOMPARE(tab_->view()->clips()[0].label, QString("anger 0.70"));
+  QCOMPARE(tab_->view()->clips()[1].label, QString("anger 0.20"));
+  QTRY_VERIFY_WITH_TIMEOUT(window_->models()->is_loaded(), kTimeoutMs);
 }
 
 EMOTUNE_STUDIO_TEST_MAIN(MotionTabTest)

@@ -7,14 +7,23 @@
 #include <QSlider>
 #include <QTemporaryDir>
 #include <QUndoStack>
+#include <QTableWidget>
+#include <QToolButton>
+#include <QDialog>
+#include <QPushButton>
+#include <QAbstractButton>
 #include <QtTest>
 
 #include "emotune/face/flow_warp.h"
 #include "emotune/face/photo_io.h"
 #include "image_view.h"
+#include "batch_tab.h"
 #include "main_window.h"
+#include "motion_tab.h"
 #include "model_store.h"
 #include "photo_tab.h"
+#include "message_bar.h"
+#include "reading_order.h"
 #include "strength_control.h"
 #include "studio_test_support.h"
 
@@ -55,8 +64,19 @@ class PhotoTabTest : public QObject {
   void slider_changes_only_the_face();
   void dragging_shows_the_newest_value();
   void undo_redo_and_save();
+  void arrow_keys_step_a_tenth();
+  void original_is_labelled_while_space_is_held();
+  void unsaved_edit_is_marked_in_the_title();
+  void save_as_suggests_the_pictures_folder();
   void each_face_edits_separately();
+  void reset_resets_the_selected_face();
+  void selected_face_is_outlined_without_landmarks();
+  void end_goes_to_the_slider_after_the_face_list();
+  void faces_are_numbered_in_reading_order();
   void unreadable_and_faceless_photos();
+  void messages_do_not_move_controls();
+  void fits_800_by_600();
+  void shortcuts_are_listed();
   void large_photo_stays_responsive();
   void cleanupTestCase() { window_.reset(); }
 
@@ -73,6 +93,9 @@ void PhotoTabTest::initTestCase() {
   window_ = std::make_unique<MainWindow>(test::sample_photo());
   window_->resize(1200, 820);
   window_->show();
+  // Under a bare X server nothing activates a shown window; keys and shortcuts need it.
+  window_->activateWindow();
+  QVERIFY(QTest::qWaitForWindowActive(window_.get()));
   tab_ = window_->photo_tab();
   QTRY_VERIFY_WITH_TIMEOUT(window_->models()->is_loaded(), kTimeoutMs);
   QVERIFY2(window_->models()->face_model(), qPrintable(window_->models()->face_error()));
@@ -167,6 +190,72 @@ void PhotoTabTest::undo_redo_and_save() {
   tab_->undo_stack()->setClean();  // so opening the next photo does not ask
 }
 
+void PhotoTabTest::arrow_keys_step_a_tenth() {
+  QSlider* slider = tab_->strength_control()->slider();
+  slider->setFocus();
+  const double before = tab_->deltas().front();
+  QTest::keyClick(slider, Qt::Key_Right);
+  QCOMPARE(tab_->deltas().front(), before + 0.1);
+  QTest::keyClick(slider, Qt::Key_Left);
+  QTest::keyClick(slider, Qt::Key_Left);
+  QCOMPARE(tab_->deltas().front(), before - 0.1);
+  wait_idle();
+  tab_->undo_stack()->undo();
+  tab_->undo_stack()->undo();
+  tab_->undo_stack()->undo();
+  wait_idle();
+  QCOMPARE(tab_->deltas().front(), before);
+}
+
+// Space held shows the original with a caption saying so; the edit is all zero here, so
+// the caption is the only difference between the two grabs.
+void PhotoTabTest::original_is_labelled_while_space_is_held() {
+  tab_->reset();
+  wait_idle();
+  QSlider* slider = tab_->strength_control()->slider();
+  slider->setFocus();
+  const QImage plain = tab_->view()->viewport()->grab().toImage();
+  QTest::keyPress(slider, Qt::Key_Space);
+  QVERIFY(tab_->view()->showing_original());
+  const QImage held = tab_->view()->viewport()->grab().toImage();
+  QTest::keyRelease(slider, Qt::Key_Space);
+  QVERIFY(!tab_->view()->showing_original());
+  QCOMPARE(held.size(), plain.size());
+  int differing = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 120; ++x) differing += held.pixel(x, y) != plain.pixel(x, y);
+  qInfo("Space held: %d pixels of the top-left corner differ (the caption)", differing);
+  QVERIFY2(differing > 50, "holding Space should caption the view 'Original'");
+  tab_->undo_stack()->undo();  // the reset
+  wait_idle();
+}
+
+void PhotoTabTest::unsaved_edit_is_marked_in_the_title() {
+  QVERIFY(window_->windowTitle().contains("[*]"));
+  tab_->set_delta(0, 0.7);
+  wait_idle();
+  QVERIFY(tab_->has_unsaved_edit());
+  QVERIFY(window_->isWindowModified());
+  QVERIFY2(tab_->save_to(dir_.filePath("marked.png")), qPrintable(tab_->message()));
+  QVERIFY(!window_->isWindowModified());
+  tab_->undo_stack()->undo();
+  QVERIFY(window_->isWindowModified());
+  tab_->undo_stack()->redo();
+  QVERIFY(!window_->isWindowModified());
+}
+
+void PhotoTabTest::save_as_suggests_the_pictures_folder() {
+  QSettings().remove("photo/save_folder");
+  const QString pictures = QStandardPaths::writableLocation(QStandardPaths::PicturesLocation);
+  const QString expected = QFileInfo(pictures).isDir() ? pictures : QDir::homePath();
+  const QFileInfo suggestion(tab_->suggested_save_path());
+  qInfo("first Save As suggests %s", qPrintable(suggestion.filePath()));
+  QCOMPARE(suggestion.absolutePath(), QDir(expected).absolutePath());
+  QCOMPARE(suggestion.fileName(), QString("astronaut_edited.png"));
+  QSettings().setValue("photo/save_folder", dir_.path());  // as Save As leaves it
+  QCOMPARE(QFileInfo(tab_->suggested_save_path()).absolutePath(), QDir(dir_.path()).absolutePath());
+}
+
 void PhotoTabTest::each_face_edits_separately() {
   // The sample twice, side by side: two faces.
   const QImage sample(test::sample_photo());
@@ -199,6 +288,105 @@ void PhotoTabTest::each_face_edits_separately() {
   tab_->undo_stack()->setClean();
 }
 
+void PhotoTabTest::reset_resets_the_selected_face() {
+  tab_->set_delta(0, -1.0);
+  tab_->set_delta(1, 1.0);
+  tab_->select_face(0);
+  QVERIFY(tab_->reset_all_button()->isVisible());
+  QTest::mouseClick(tab_->reset_face_button(), Qt::LeftButton);
+  QCOMPARE(tab_->deltas()[0], 0.0);
+  QCOMPARE(tab_->deltas()[1], 1.0);  // the other face keeps its edit
+  tab_->set_delta(0, -1.0);
+  QTest::mouseClick(tab_->reset_all_button(), Qt::LeftButton);
+  QCOMPARE(tab_->deltas()[0], 0.0);
+  QCOMPARE(tab_->deltas()[1], 0.0);
+  wait_idle();
+  tab_->undo_stack()->setClean();
+}
+
+// With the landmarks off, the face the slider edits is still outlined (in yellow).
+void PhotoTabTest::selected_face_is_outlined_without_landmarks() {
+  tab_->view()->set_overlay_visible(false);
+  tab_->view()->zoom_fit();
+  for (int face : {0, 1}) {
+    tab_->select_face(face);
+    const QImage grab = tab_->view()->viewport()->grab().toImage();
+    const QRect box = tab_->view()->mapFromScene(tab_->view()->faces()[face].box).boundingRect();
+    int yellow_on_box = 0, yellow_elsewhere = 0;
+    for (int y = 0; y < grab.height(); ++y)
+      for (int x = 0; x < grab.width(); ++x) {
+        const QColor c = grab.pixelColor(x, y);
+        if (c.red() > 230 && c.green() > 170 && c.green() < 225 && c.blue() < 90)
+          (box.adjusted(-3, -3, 3, 3).contains(x, y) && !box.adjusted(3, 3, -3, -3).contains(x, y) ? yellow_on_box : yellow_elsewhere)++;
+      }
+    qInfo("face %d selected: %d outline pixels on its box, %d yellow elsewhere", face, yellow_on_box, yellow_elsewhere);
+    QVERIFY2(yellow_on_box > box.width(), "the selected face should be outlined");
+  }
+}
+
+void PhotoTabTest::end_goes_to_the_slider_after_the_face_list() {
+  QComboBox* picker = tab_->face_picker();
+  tab_->select_face(0);
+  picker->setFocus();
+  QTest::keyClick(picker, Qt::Key_Down);  // choose the second face from the list by keyboard
+  QCOMPARE(tab_->selected_face(), 1);
+  QTest::keyClick(picker, Qt::Key_End);
+  QCOMPARE(tab_->selected_face(), 1);  // the list stays
+  QCOMPARE(tab_->deltas()[1], PhotoTab::kMaxDelta);  // and End moved the slider
+  QTest::keyClick(picker, Qt::Key_Home);
+  QCOMPARE(tab_->deltas()[1], -PhotoTab::kMaxDelta);
+  wait_idle();
+  tab_->reset();
+  wait_idle();
+  tab_->undo_stack()->setClean();
+}
+
+// Three faces: top left, a larger one top right, one below; the picker numbers them as
+// people read, whatever order the detector found them in.
+void PhotoTabTest::faces_are_numbered_in_reading_order() {
+  const std::vector<int> order = reading_order({QRectF(600, 40, 300, 300), QRectF(500, 600, 300, 300),
+                                                QRectF(40, 80, 200, 200), QRectF(60, 640, 220, 220)});
+  QCOMPARE(order, (std::vector<int>{2, 0, 3, 1}));
+  // The sample's upper part: its face without the suit's patches (a detector sees a
+  // face in one when scaled up).
+  const QImage head = QImage(test::sample_photo()).copy(0, 0, 512, 330);
+  QImage group(1200, 830, QImage::Format_RGB888);
+  group.fill(QColor(200, 200, 200));
+  {
+    QPainter painter(&group);
+    painter.drawImage(QRect(0, 0, 512, 330), head);
+    painter.drawImage(QRect(560, 0, 640, 412), head);
+    painter.drawImage(QRect(0, 500, 512, 330), head);
+  }
+  const QString file = dir_.filePath("group.png");
+  QVERIFY(group.save(file));
+  window_->open_photo(file);
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->file().endsWith("group.png"), kTimeoutMs);
+  const QVector<FaceOverlay> faces = tab_->view()->faces();
+  QCOMPARE(faces.size(), 3);
+  for (int i = 0; i < 3; ++i) qInfo("face %d: centre %.0f,%.0f, %.0f px wide", i + 1, faces[i].box.center().x(), faces[i].box.center().y(), faces[i].box.width());
+  QVERIFY(faces[0].box.center().x() < 512 && faces[0].box.center().y() < 330);   // top left
+  QVERIFY(faces[1].box.center().x() > 560 && faces[1].box.center().y() < 412);   // top right
+  QVERIFY(faces[2].box.center().y() > 500);                                      // below
+  QComboBox* picker = tab_->face_picker();
+  QCOMPARE(picker->count(), 3);
+  for (int i = 0; i < 3; ++i) QVERIFY(!picker->itemIcon(i).isNull());  // thumbnails
+  QCOMPARE(picker->itemText(0), QString("Face 1 of 3"));
+  // The edit goes to the face picked: the top-left one changes, the others do not.
+  tab_->set_delta(0, 1.5);
+  wait_idle();
+  const QImage before = tab_->view()->original().convertToFormat(QImage::Format_RGB888);
+  const QImage after = tab_->view()->edited().convertToFormat(QImage::Format_RGB888);
+  int top_left = 0, elsewhere = 0;
+  for (int y = 0; y < before.height(); ++y)
+    for (int x = 0; x < before.width(); ++x)
+      if (before.pixel(x, y) != after.pixel(x, y)) (x < 512 && y < 330 ? top_left : elsewhere)++;
+  QVERIFY(top_left > 100);
+  QCOMPARE(elsewhere, 0);
+  test::screenshot(window_.get(), "studio-photo-faces.png");
+  tab_->undo_stack()->setClean();
+}
+
 void PhotoTabTest::unreadable_and_faceless_photos() {
   const QString broken = dir_.filePath("broken.jpg");
   {
@@ -206,10 +394,11 @@ void PhotoTabTest::unreadable_and_faceless_photos() {
     QVERIFY(f.open(QIODevice::WriteOnly));
     f.write("this is not a JPEG");
   }
+  const QString open_before = tab_->file();
   window_->open_photo(broken);
   QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("broken.jpg") && !tab_->message().contains("Opening"), kTimeoutMs);
   qInfo("unreadable: %s", qPrintable(tab_->message()));
-  QVERIFY(tab_->file().endsWith("two.png"));  // the open photo stays
+  QCOMPARE(tab_->file(), open_before);  // the open photo stays
 
   const QString blank = dir_.filePath("blank.png");
   QImage grey(320, 240, QImage::Format_RGB888);
@@ -221,6 +410,73 @@ void PhotoTabTest::unreadable_and_faceless_photos() {
   QVERIFY(tab_->message().contains("No face found in blank.png"));
   QVERIFY(!tab_->has_faces());
   QVERIFY(!tab_->strength_control()->isEnabled());
+}
+
+// A message floats over the photo: the view and the controls stay where they were; the
+// close button hides it; opening a photo with a face clears it.
+void PhotoTabTest::messages_do_not_move_controls() {
+  QVERIFY(!tab_->message().isEmpty());  // "No face found" from the last test
+  const QRect view_with = test::geometry_in(tab_->view(), window_.get());
+  const QRect slider_with = test::geometry_in(tab_->strength_control(), window_.get());
+  QTest::mouseClick(tab_->message_bar()->close_button(), Qt::LeftButton);
+  QVERIFY(tab_->message().isEmpty());
+  QCOMPARE(test::geometry_in(tab_->view(), window_.get()), view_with);
+  QCOMPARE(test::geometry_in(tab_->strength_control(), window_.get()), slider_with);
+  window_->open_photo(dir_.filePath("broken.jpg"));
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("broken.jpg") && !tab_->message().contains("Opening"), kTimeoutMs);
+  QCOMPARE(test::geometry_in(tab_->view(), window_.get()), view_with);
+  window_->open_photo(test::sample_photo());
+  QTRY_VERIFY_WITH_TIMEOUT(tab_->file().endsWith("astronaut.png") && tab_->message().isEmpty(), kTimeoutMs);
+}
+
+// At 800 x 600 every tab's controls are on screen, none squeezed below its size hint.
+void PhotoTabTest::fits_800_by_600() {
+  const QSize minimum = window_->minimumSizeHint();
+  qInfo("window minimum size %dx%d", minimum.width(), minimum.height());
+  QVERIFY(minimum.width() <= 800 && minimum.height() <= 600);
+  window_->resize(800, 600);
+  QTRY_COMPARE(window_->size(), QSize(800, 600));
+  for (QWidget* page : {static_cast<QWidget*>(tab_), static_cast<QWidget*>(window_->batch_tab()),
+                        static_cast<QWidget*>(window_->motion_tab())}) {
+    window_->tabs()->setCurrentWidget(page);
+    QApplication::processEvents();
+    for (QWidget* w : page->findChildren<QWidget*>()) {
+      if (!w->isVisible() || (w->parentWidget() != page && !qobject_cast<QAbstractButton*>(w) && !qobject_cast<QSlider*>(w))) continue;
+      const QRect r = test::geometry_in(w, window_.get());
+      QVERIFY2(window_->rect().contains(r), qPrintable(QString("%1 at %2,%3 %4x%5").arg(w->metaObject()->className())
+                                                          .arg(r.x()).arg(r.y()).arg(r.width()).arg(r.height())));
+      if (qobject_cast<QAbstractButton*>(w) && w->minimumWidth() != w->maximumWidth())  // not the fixed ◀ ▶
+        QVERIFY2(w->width() >= w->minimumSizeHint().width(), qPrintable(qobject_cast<QAbstractButton*>(w)->text()));
+    }
+  }
+  const int scrubber = window_->motion_tab()->scrubber()->width();
+  qInfo("at 800x600 the frame scrubber is %d px wide", scrubber);
+  QVERIFY(scrubber >= 200);
+  window_->tabs()->setCurrentWidget(tab_);
+  test::screenshot(window_.get(), "studio-photo-800x600.png");
+  window_->resize(1200, 820);
+}
+
+void PhotoTabTest::shortcuts_are_listed() {
+  const auto list = window_->shortcuts();
+  QStringList keys;
+  for (const auto& [k, what] : list) keys << k + " = " + what;
+  const QString all = keys.join('\n');
+  qInfo("%s", qPrintable(all));
+  for (const char* expected : {"Space", "P = Motion: play / pause", "Ctrl+R = Edit › Reset Face",
+                               "Ctrl+Shift+R = Edit › Reset All Faces", "Ctrl+Z", "B = View › Before/After Split",
+                               "F1 = Help › Keyboard Shortcuts", "Home / End"})
+    QVERIFY2(all.contains(QString::fromUtf8(expected)), expected);
+  // The dialog opens from the Help menu with F1 and lists the same rows.
+  int rows = -1;
+  QTimer::singleShot(0, this, [this, &rows] {
+    if (!window_->shortcuts_dialog()) return;
+    if (auto* table = window_->shortcuts_dialog()->findChild<QTableWidget*>()) rows = table->rowCount();
+    window_->shortcuts_dialog()->reject();
+  });
+  QTest::keyClick(window_.get(), Qt::Key_F1);  // returns when the dialog has closed
+  QCOMPARE(rows, int(window_->shortcuts().size()));
+  QVERIFY(!window_->shortcuts_dialog());
 }
 
 
