@@ -93,6 +93,11 @@ double PhotoDocument::strength(int face) const {
   return impl_->editor->has_model() ? impl_->editor->faces().at(size_t(impl_->editor_face.at(size_t(face)))).score.strength : 0.0;
 }
 
+std::optional<double> PhotoDocument::reached_strength(int face, double delta) const {
+  if (!can_edit()) return std::nullopt;
+  return impl_->editor->reached_strength(impl_->editor_face.at(size_t(face)), delta);
+}
+
 QImage PhotoDocument::thumbnail(int face, int size) const {
   const QRectF box = faces().at(face).box;
   const double margin = box.width() / 5;

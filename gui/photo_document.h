@@ -5,6 +5,7 @@
 #include <QString>
 #include <QVector>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "image_view.h"
@@ -40,6 +41,12 @@ class PhotoDocument {
   QRect editable_region() const;
   // The happiness each face shows now (z-score over its pose cluster's training faces).
   double strength(int face) const;
+  // The happiness face `face` shows once changed by `delta`, as the detector and the model
+  // see it in the edited photo (FaceEditor::reached_strength): what a saved file scores,
+  // which falls short of strength + delta where the face cannot follow. nullopt when it
+  // cannot be measured. Slow on a first visit (calibration): call off the UI thread;
+  // thread safe, also beside render().
+  std::optional<double> reached_strength(int face, double delta) const;
 
   // The photo with face i's happiness changed by deltas[i] (deltas.size() == face_count()).
   // Reuses the previous render's buffers and converts only the face regions, so a slider

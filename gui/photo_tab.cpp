@@ -57,6 +57,7 @@ PhotoTab::PhotoTab(ModelStore* models, QWidget* parent) : QWidget(parent), model
   view_ = new ImageView(this);
   undo_ = new QUndoStack(this);
   renderer_ = new LatestOnlyRunner(this);
+  reach_ = new LatestOnlyRunner(this);
 
   message_ = new MessageBar(view_);
 
@@ -131,6 +132,8 @@ bool PhotoTab::has_faces() const { return document_ && document_->face_count() >
 QString PhotoTab::file() const { return document_ ? document_->file() : QString(); }
 QString PhotoTab::message() const { return message_->shown_text(); }
 bool PhotoTab::preview_busy() const { return renderer_->busy(); }
+bool PhotoTab::reach_busy() const { return reach_->busy(); }
+QString PhotoTab::strength_text() const { return strength_label_->text(); }
 
 void PhotoTab::open(const QString& file) {
   if (!confirm_discard()) return;
@@ -165,6 +168,8 @@ void PhotoTab::start_open(const QString& file) {
 
 void PhotoTab::show_document(std::shared_ptr<PhotoDocument> document) {
   renderer_->drop_pending();
+  reach_->drop_pending();
+  reached_.reset();
   document_ = std::move(document);
   deltas_.assign(document_->face_count(), 0.0);
   committed_ = deltas_;
@@ -230,8 +235,51 @@ void PhotoTab::on_strength_changed(double delta) {
 }
 
 void PhotoTab::show_strength() {
-  const double detected = document_->strength(face_);
-  strength_label_->setText(tr("happiness %1 → %2").arg(detected, 0, 'f', 2).arg(detected + deltas_[face_], 0, 'f', 2));
+  const double detected = document_->strength(face_), delta = deltas_[size_t(face_)], asked = detected + delta;
+  // A change counts as reached within a tenth of it (and 0.1): the closed loop's tolerance.
+  const double tolerance = std::max(0.1, 0.1 * std::abs(delta));
+  shown_reached_.reset();
+  QString text;
+  if (delta == 0) {
+    text = tr("happiness %1").arg(detected, 0, 'f', 2);
+  } else if (reached_ && reached_->face == face_ && reached_->delta == delta) {
+    if (!reached_->measured) {
+      text = tr("happiness %1 → %2 asked (not measurable on this face)").arg(detected, 0, 'f', 2).arg(asked, 0, 'f', 2);
+    } else {
+      shown_reached_ = reached_->strength;
+      const bool short_of_it = delta > 0 ? reached_->strength < asked - tolerance : reached_->strength > asked + tolerance;
+      text = short_of_it ? tr("happiness %1 → %2 · asked %3: this face cannot get there")
+                               .arg(detected, 0, 'f', 2).arg(reached_->strength, 0, 'f', 2).arg(asked, 0, 'f', 2)
+                         : tr("happiness %1 → %2").arg(detected, 0, 'f', 2).arg(reached_->strength, 0, 'f', 2);
+    }
+  } else {
+    text = tr("happiness %1 → %2 asked, measuring…").arg(detected, 0, 'f', 2).arg(asked, 0, 'f', 2);
+    measure_reach();
+  }
+  strength_label_->setText(text);
+}
+
+void PhotoTab::measure_reach() {
+  if (!document_ || !document_->can_edit()) return;
+  std::shared_ptr<const PhotoDocument> document = document_;
+  const int face = face_;
+  const double delta = deltas_[size_t(face)];
+  reach_->request([this, document, face, delta]() -> std::function<void()> {
+    std::optional<double> strength;
+    try {
+      strength = document->reached_strength(face, delta);
+    } catch (const std::exception&) {
+      // Not measurable: said so in the label.
+    }
+    return [this, document, face, delta, strength] {
+      if (document != document_) return;
+      reached_ = Reached{face, delta, strength.value_or(0.0), strength.has_value()};
+      if (face == face_ && face_ < int(deltas_.size()) && deltas_[size_t(face)] == delta) {
+        show_strength();
+        emit reach_shown();
+      }
+    };
+  });
 }
 
 void PhotoTab::preview(const std::vector<double>& deltas) {

@@ -5,6 +5,7 @@
 #include <QString>
 #include <QWidget>
 #include <memory>
+#include <optional>
 #include <vector>
 
 class QComboBox;
@@ -56,6 +57,13 @@ class PhotoTab : public QWidget {
   QUndoStack* undo_stack() const { return undo_; }
   ImageView* view() const { return view_; }
   StrengthControl* strength_control() const { return strength_; }
+  // "happiness <now> → <reached>", and when the face falls short of the request, what was
+  // asked and that this face cannot get there. The reached value follows the slider
+  // shortly after each step (measured on a worker thread).
+  QString strength_text() const;
+  // The reached happiness the label shows, once measured for the selected face's change.
+  std::optional<double> shown_reached() const { return shown_reached_; }
+  bool reach_busy() const;
   QComboBox* face_picker() const { return face_picker_; }
   QPushButton* reset_face_button() const { return reset_button_; }
   QPushButton* reset_all_button() const { return reset_all_button_; }
@@ -75,6 +83,7 @@ class PhotoTab : public QWidget {
   void photo_changed();  // opened, edited (each undo step), saved, failed
   void preview_updated();  // a new render is on screen
   void preview_idle();     // and no render is pending
+  void reach_shown();      // the label shows a newly measured reached happiness
   void status_message(const QString& text);
 
  protected:
@@ -84,6 +93,7 @@ class PhotoTab : public QWidget {
   void start_open(const QString& file);
   void show_document(std::shared_ptr<PhotoDocument> document);
   void preview(const std::vector<double>& deltas);
+  void measure_reach();  // the selected face's reached happiness, then show_strength()
   void on_strength_changed(double delta);
   void show_strength();
   void commit();
@@ -99,6 +109,14 @@ class PhotoTab : public QWidget {
   QPushButton *reset_button_, *reset_all_button_;
   QUndoStack* undo_;
   LatestOnlyRunner* renderer_;
+  LatestOnlyRunner* reach_;  // measures reached happiness beside the renders
+  std::optional<double> shown_reached_;
+  struct Reached {
+    int face;
+    double delta, strength;
+    bool measured;
+  };
+  std::optional<Reached> reached_;  // the last measurement
   struct Opened;
   QFutureWatcher<std::shared_ptr<Opened>> opener_;
   QString opening_, waiting_for_models_, save_target_;

@@ -14,6 +14,7 @@
 #include <QAbstractButton>
 #include <QtTest>
 
+#include "emotune/face/face_editor.h"
 #include "emotune/face/flow_warp.h"
 #include "emotune/face/photo_io.h"
 #include "image_view.h"
@@ -64,6 +65,7 @@ class PhotoTabTest : public QObject {
   void slider_changes_only_the_face();
   void dragging_shows_the_newest_value();
   void undo_redo_and_save();
+  void label_shows_the_happiness_reached();
   void arrow_keys_step_a_tenth();
   void original_is_labelled_while_space_is_held();
   void unsaved_edit_is_marked_in_the_title();
@@ -188,6 +190,37 @@ void PhotoTabTest::undo_redo_and_save() {
   tab_->undo_stack()->undo();  // the reset is one undoable step
   QCOMPARE(tab_->deltas().front(), 1.5);
   tab_->undo_stack()->setClean();  // so opening the next photo does not ask
+}
+
+// The label shows what the edit reaches (what the saved file scores), not the request,
+// and says so when the face cannot get there.
+void PhotoTabTest::label_shows_the_happiness_reached() {
+  QCOMPARE(tab_->deltas().front(), 1.5);
+  QTRY_VERIFY_WITH_TIMEOUT(!tab_->reach_busy() && tab_->shown_reached(), kTimeoutMs);
+  const double reached = *tab_->shown_reached();
+  const QString label = tab_->strength_text();
+  qInfo("+1.5 on the sample: '%s'", qPrintable(label));
+  // The file saved at +1.5, opened and scored from scratch as `emotune score` does.
+  emotune::LandmarkDetector detector = *window_->models()->landmark_detector();
+  const emotune::FaceEditor saved = emotune::FaceEditor::open(dir_.filePath("astronaut_happier.png").toStdString(),
+                                                              window_->models()->face_model(), detector);
+  QCOMPARE(saved.face_count(), 1);
+  const double scored = saved.faces().front().score.strength;
+  qInfo("label reaches %.2f, the saved file scores %.2f", reached, scored);
+  QVERIFY(std::abs(reached - scored) < 0.15);
+  QVERIFY(label.contains(QString::number(reached, 'f', 2)));
+  const double requested = label.section(' ', 1, 1).toDouble() + 1.5;  // "happiness <now> → ..."
+
+  if (reached < requested - 0.15)
+    QVERIFY(label.contains("cannot get there") && label.contains(QString::number(requested, 'f', 2)));
+  else
+    QVERIFY(!label.contains("cannot"));
+  // At no change the label shows the happiness the face has.
+  tab_->set_delta(0, 0.0);
+  QVERIFY(!tab_->strength_text().contains("→"));
+  tab_->undo_stack()->undo();
+  wait_idle();
+  tab_->undo_stack()->setClean();
 }
 
 void PhotoTabTest::arrow_keys_step_a_tenth() {
