@@ -449,14 +449,17 @@ void PhotoTabTest::unreadable_and_faceless_photos() {
 // close button hides it; opening a photo with a face clears it.
 void PhotoTabTest::messages_do_not_move_controls() {
   QVERIFY(!tab_->message().isEmpty());  // "No face found" from the last test
+  QTest::qWait(50);  // the layout settled after that photo (its controls hidden)
   const QRect view_with = test::geometry_in(tab_->view(), window_.get());
   const QRect slider_with = test::geometry_in(tab_->strength_control(), window_.get());
   QTest::mouseClick(tab_->message_bar()->close_button(), Qt::LeftButton);
   QVERIFY(tab_->message().isEmpty());
+  QTest::qWait(50);
   QCOMPARE(test::geometry_in(tab_->view(), window_.get()), view_with);
   QCOMPARE(test::geometry_in(tab_->strength_control(), window_.get()), slider_with);
   window_->open_photo(dir_.filePath("broken.jpg"));
   QTRY_VERIFY_WITH_TIMEOUT(tab_->message().contains("broken.jpg") && !tab_->message().contains("Opening"), kTimeoutMs);
+  QTest::qWait(50);
   QCOMPARE(test::geometry_in(tab_->view(), window_.get()), view_with);
   window_->open_photo(test::sample_photo());
   QTRY_VERIFY_WITH_TIMEOUT(tab_->file().endsWith("astronaut.png") && tab_->message().isEmpty(), kTimeoutMs);
