@@ -75,10 +75,17 @@ QString write_report(const QString& file, const BatchReport& report) {
   return out.commit() ? QString() : out.errorString();
 }
 
-// Why a photo was not edited, as Studio says it: the engine's skip reason names the
+// The engine's reasons for skipping a photo (batch_editor.cpp): its output exists, or a
+// cancel came before it started.
+bool output_existed(const BatchItem& item) {
+  return item.status == BatchStatus::kSkipped && QString::fromStdString(item.reason).startsWith("output exists");
+}
+bool cancelled_before_start(const BatchItem& item) { return item.status == BatchStatus::kSkipped && item.reason == "cancelled"; }
+
+// Why a photo was not edited, as Studio says it: the engine's "output exists" names the
 // command line's --overwrite, which is the Replace existing outputs box here.
 QString skip_reason(const BatchItem& item) {
-  if (item.status == BatchStatus::kSkipped && item.reason != "cancelled")
+  if (output_existed(item))
     return QObject::tr("output exists: %1 (Replace existing outputs is off)").arg(QString::fromStdString(item.output.string()));
   return QString::fromStdString(item.reason);
 }
@@ -88,6 +95,7 @@ struct BatchCounts {
   int total = 0, done = 0, failed = 0;
   int existing = 0;     // skipped: the output exists
   int not_started = 0;  // skipped: cancelled before they started
+  int other_skipped = 0;
 };
 BatchCounts batch_counts(const BatchReport& report) {
   BatchCounts n;
@@ -95,8 +103,9 @@ BatchCounts batch_counts(const BatchReport& report) {
   for (const BatchItem& item : report.items) {
     if (item.status == BatchStatus::kDone) ++n.done;
     else if (item.status == BatchStatus::kFailed) ++n.failed;
-    else if (item.reason == "cancelled") ++n.not_started;
-    else ++n.existing;
+    else if (cancelled_before_start(item)) ++n.not_started;
+    else if (output_existed(item)) ++n.existing;
+    else ++n.other_skipped;
   }
   return n;
 }
@@ -353,6 +362,7 @@ void BatchTab::on_finished(std::shared_ptr<Run> run) {
   progress_->setFormat(report.cancelled ? tr("%v of %m · cancelled") : tr("%v of %m"));
   QString summary = tr("%1 edited · %2 failed").arg(n.done).arg(n.failed);
   if (n.existing > 0) summary += tr(" · %1 skipped (output exists; turn on Replace existing outputs to redo them)").arg(n.existing);
+  if (n.other_skipped > 0) summary += tr(" · %1 skipped (why: in the table)").arg(n.other_skipped);
   if (n.not_started > 0) summary += tr(" · %1 not started (cancelled)").arg(n.not_started);
   summary += tr(" · %1").arg(format_duration(clock_.elapsed() / 1000.0));
   counts_->setText(report.cancelled ? tr("Cancelled after %1 of %2 photos: %3").arg(n.total - n.not_started).arg(n.total).arg(summary)
@@ -367,7 +377,7 @@ void BatchTab::on_finished(std::shared_ptr<Run> run) {
   }
   open_output_->setEnabled(true);
   if (report.items.empty()) message_->show_info(tr("No photos found in %1.").arg(input_->text()));
-  emit finished(n.done, n.failed, n.existing + n.not_started, report.cancelled);
+  emit finished(n.done, n.failed, n.existing + n.other_skipped + n.not_started, report.cancelled);
 }
 
 }  // namespace emotune::studio
