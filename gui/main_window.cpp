@@ -17,6 +17,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -57,7 +58,12 @@ MainWindow::MainWindow(const QString& photo, QWidget* parent) : QMainWindow(pare
   build_menus();
 
   QSettings settings;
-  if (!restoreGeometry(settings.value("window/geometry").toByteArray())) resize(1280, 860);
+  if (!restoreGeometry(settings.value("window/geometry").toByteArray())) {
+    // 1280 x 860, or less on a smaller screen (an 800 x 600 one included, with room for
+    // the window's frame): the layouts fit 607 x 421.
+    const QSize room = screen()->availableGeometry().size() * 0.95;
+    resize(std::min(1280, room.width()), std::min(860, room.height()));
+  }
   restoreState(settings.value("window/state").toByteArray());
   tabs_->setCurrentIndex(settings.value("window/tab", 0).toInt());
 

@@ -2,6 +2,7 @@
 // only; dragging drops stale previews; undo; save; clear messages for bad input.
 #include <QComboBox>
 #include <QPainter>
+#include <QScreen>
 #include <QSignalSpy>
 #include <cstring>
 #include <QSlider>
@@ -467,6 +468,14 @@ void PhotoTabTest::messages_do_not_move_controls() {
 
 // At 800 x 600 every tab's controls are on screen, none squeezed below its size hint.
 void PhotoTabTest::fits_800_by_600() {
+  {
+    // A first start (no saved geometry) opens within the screen, whatever its size.
+    QSettings().remove("window/geometry");
+    MainWindow fresh;
+    const QRect screen = fresh.screen()->availableGeometry();
+    qInfo("first start on a %dx%d screen: %dx%d", screen.width(), screen.height(), fresh.width(), fresh.height());
+    QVERIFY(fresh.width() <= screen.width() && fresh.height() <= screen.height());
+  }
   const QSize minimum = window_->minimumSizeHint();
   qInfo("window minimum size %dx%d", minimum.width(), minimum.height());
   QVERIFY(minimum.width() <= 800 && minimum.height() <= 600);
