@@ -5,6 +5,7 @@ add_library(emotune_core
   src/strength_regressor.cpp
   src/metrics.cpp
   src/model_io.cpp
+  src/model_text_check.cpp
   src/parallel.cpp
   src/errors.cpp
 )

@@ -13,7 +13,7 @@ set(EMOTUNE_DATA_TESTS "*FullData*:LfwSample.*:LfwGoals.*:EvalEditCommand.EditsM
 string(JOIN ":" EMOTUNE_SLOW_TESTS
   "MotionModel.SynthesisFollowsTheTempo*" "MotionModel.SavesLoadsAndRefusesBrokenFiles"
   "MotionModel.TrainsOrderedStrengthsAndSynthesizes" "MotionModel.RegisteredKeyframesTrainSaveAndLoad"
-  "MotionModel.PerActionZScore*" "MotionEvaluation.ProtocolsRunOnSyntheticTakes"
+  "MotionModel.PerActionZScore*" "MotionModel.ParsesFromMemory*" "MotionEvaluation.ProtocolsRunOnSyntheticTakes"
   "CliMotion.EvalMotionReportsEveryFigure" "CliMotion.TrainListSynthesizeAndStats"
   "EditCommand.RefusesBadInputsAndOutputsNamingTheFile" "EditCommand.BatchReportsEveryFileAndRerunsSkip"
   "FlowWarp.VeryLargePhotosChangeOnlyTheFace")
@@ -51,14 +51,17 @@ function(emotune_add_test name)
 endfunction()
 
 add_subdirectory(core)
-if(NOT EMOTUNE_CORE_ONLY)
-  add_subdirectory(face)
-  add_subdirectory(motion)
+add_subdirectory(face)
+add_subdirectory(motion)
+if(EMOTUNE_BUILD_CLI)
   add_subdirectory(cli)
-  if(EMOTUNE_BUILD_GUI)
-    add_subdirectory(gui)
-  endif()
+endif()
+if(EMOTUNE_BUILD_GUI)
+  add_subdirectory(gui)
 endif()
 if(EMOTUNE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(EMOTUNE_FUZZ)
+  add_subdirectory(fuzz)
 endif()
