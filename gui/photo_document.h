@@ -5,6 +5,7 @@
 #include <QString>
 #include <QVector>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "image_view.h"
@@ -31,11 +32,21 @@ class PhotoDocument {
   const QImage& original() const;
   int face_count() const;
   bool can_edit() const;  // a face model is loaded and there is at least one face
+  // The faces in reading order (reading_order.h): face i of every member below is the
+  // i-th in that order, whatever order the detector found them in.
   QVector<FaceOverlay> faces() const;
+  // Face `face` cut from the photo with a margin, at most `size` pixels wide and high.
+  QImage thumbnail(int face, int size) const;
   // The part of the photo an edit may change: the faces' warp regions, with a margin.
   QRect editable_region() const;
   // The happiness each face shows now (z-score over its pose cluster's training faces).
   double strength(int face) const;
+  // The happiness face `face` shows once changed by `delta`, as the detector and the model
+  // see it in the edited photo (FaceEditor::reached_strength): what a saved file scores,
+  // which falls short of strength + delta where the face cannot follow. nullopt when it
+  // cannot be measured. Slow on a first visit (calibration): call off the UI thread;
+  // thread safe, also beside render().
+  std::optional<double> reached_strength(int face, double delta) const;
 
   // The photo with face i's happiness changed by deltas[i] (deltas.size() == face_count()).
   // Reuses the previous render's buffers and converts only the face regions, so a slider
