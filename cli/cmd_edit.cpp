@@ -11,7 +11,6 @@
 #include <set>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
@@ -51,15 +50,22 @@ double rounded(double v, int decimals) {
 
 // --- edit ----------------------------------------------------------------------------
 
+constexpr const char* kJpegQualityHelp =
+    "encode JPEG outputs in full at quality Q (1-100); by default a JPEG input keeps its own coding and only "
+    "the blocks the edit changed are encoded again (other inputs: quality 95)";
+
 struct EditOptions {
   std::string input, output, model, landmarks;
   double happiness = 1.0;
   int face = -1;
+  int jpeg_quality = 0;  // 0: a JPEG keeps its coding (PhotoWriteSettings::jpeg_quality)
   bool json = false, overwrite = false;
 };
 
 int run_edit(const EditOptions& o) {
-  nlohmann::json result = {{"file", o.input}, {"output", o.output}, {"faces", nlohmann::json::array()}, {"error", nullptr}};
+  nlohmann::json result = {{"file", o.input},   {"output", o.output},
+                           {"faces", nlohmann::json::array()}, {"warnings", nlohmann::json::array()},
+                           {"error", nullptr}};
   std::string error;
   try {
     std::error_code ec;
@@ -67,12 +73,13 @@ int run_edit(const EditOptions& o) {
         (fs::exists(o.output, ec) && fs::equivalent(o.input, o.output, ec)))
       throw std::runtime_error("'" + o.output + "': output is the input file; inputs are never modified");
     if (!is_photo_extension(o.output))
-      throw std::runtime_error("'" + o.output + "': unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
+      throw std::runtime_error("'" + o.output + "': unsupported output format (use .jpg, .png, .tif or .webp)");
     if (!o.overwrite && fs::exists(o.output, ec))
       throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
     const auto model = load_model(o.model);
     LandmarkDetector detector = make_detector(o.landmarks);
     const FaceEditor editor = FaceEditor::open(o.input, model, detector);
+    result["warnings"] = editor.photo().warnings;
     if (editor.face_count() == 0) throw std::runtime_error("'" + o.input + "': no face found");
     if (o.face >= editor.face_count())
       throw std::runtime_error("'" + o.input + "': --face " + std::to_string(o.face) + " but only " +
@@ -82,6 +89,7 @@ int run_edit(const EditOptions& o) {
       for (int i = 0; i < editor.face_count(); ++i) deltas[i] = i == o.face ? o.happiness : 0.0;
     PhotoWriteSettings write;
     write.overwrite = o.overwrite;
+    write.jpeg_quality = o.jpeg_quality;
     write_photo(o.output, editor.edited_photo(deltas), write);
     for (int i = 0; i < editor.face_count(); ++i) {
       const EditorFace& face = editor.faces()[i];
@@ -96,6 +104,9 @@ int run_edit(const EditOptions& o) {
     result["error"] = error;
   }
   if (o.json) std::cout << result.dump() << "\n";
+  if (!o.json)
+    for (const auto& warning : result["warnings"])
+      std::cerr << "emotune edit: warning: '" << o.input << "': " << warning.get<std::string>() << "\n";
   if (!error.empty()) {
     if (!o.json) std::cerr << "emotune edit: " << error << "\n";
     return kExitSomeFailed;
@@ -115,6 +126,7 @@ struct BatchOptions {
   double happiness = 1.0;
   bool recursive = false, overwrite = false;
   int jobs = 1;
+  int jpeg_quality = 0;  // as EditOptions
 };
 
 void parse_shard(const std::string& text, BatchSettings& settings) {
@@ -139,6 +151,7 @@ int run_batch_command(const BatchOptions& o) {
   settings.recursive = o.recursive;
   settings.jobs = o.jobs;
   settings.overwrite = o.overwrite;
+  settings.write.jpeg_quality = o.jpeg_quality;
   parse_shard(o.shard, settings);
   check_batch(o.input_dir, o.output_dir, settings);
   const auto model = load_model(o.model);
@@ -151,8 +164,11 @@ int run_batch_command(const BatchOptions& o) {
   bar.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  for (const BatchItem& item : report.items)
+  for (const BatchItem& item : report.items) {
     if (item.status == BatchStatus::kFailed) std::fprintf(stderr, "emotune batch: failed: %s\n", item.reason.c_str());
+    for (const std::string& warning : item.warnings)
+      std::fprintf(stderr, "emotune batch: warning: '%s': %s\n", item.input.c_str(), warning.c_str());
+  }
   std::fprintf(stderr, "%zu photos: %zu done, %zu skipped, %zu failed in %.1f s (%.1f photos/s)\n",
                report.items.size(), report.count(BatchStatus::kDone), report.count(BatchStatus::kSkipped),
                report.count(BatchStatus::kFailed), seconds, seconds > 0 ? report.items.size() / seconds : 0.0);
@@ -163,6 +179,7 @@ int run_batch_command(const BatchOptions& o) {
                        {"output", item.output.string()},
                        {"status", to_string(item.status)},
                        {"faces", item.faces},
+                       {"warnings", item.warnings},
                        {"reason", item.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(item.reason)}});
     const nlohmann::json doc = {{"input_dir", o.input_dir}, {"output_dir", o.output_dir},
                                 {"happiness", o.happiness},  {"shard", o.shard},
@@ -426,7 +443,9 @@ int run_eval_edit(const EvalEditOptions& o) {
         sheet_cell(editor.render({deltas[j]}), record.box, cell).copyTo(sheet(cv::Rect(x, y, cell, cell)));
       }
     }
-    write_photo(o.sheet, Photo{sheet, {}, 1}, PhotoWriteSettings{95, 95, 9, true});
+    Photo sheet_photo;
+    sheet_photo.pixels = sheet;
+    write_photo(o.sheet, sheet_photo, PhotoWriteSettings{95, 95, 9, true});
     std::fprintf(stderr, "wrote %s (each triple: D = -2, 0, +2)\n", o.sheet.c_str());
   }
   return kExitOk;
@@ -476,7 +495,7 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
 void add_edit_commands(CLI::App& app, int& exit_code) {
   auto edit_options = std::make_shared<EditOptions>();
   CLI::App* edit = app.add_subcommand("edit", "Change how happy the faces in one photo look");
-  edit->add_option("input", edit_options->input, "photo to edit (JPEG, PNG, TIFF, BMP, WebP)")->required();
+  edit->add_option("input", edit_options->input, "photo to edit (JPEG, PNG, TIFF, WebP)")->required();
   edit->add_option("-o,--output", edit_options->output, "edited photo to write (format from its extension)")
       ->required();
   edit->add_option("--happiness", edit_options->happiness,
@@ -488,6 +507,7 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   edit->add_option("--landmarks", edit_options->landmarks, "dlib 68-point landmark model");
   edit->add_flag("--json", edit_options->json, "print the result as one JSON object");
   edit->add_flag("--overwrite", edit_options->overwrite, "replace an existing output");
+  edit->add_option("--jpeg-quality", edit_options->jpeg_quality, kJpegQualityHelp)->check(CLI::Range(1, 100));
   edit->callback([edit_options, &exit_code] { exit_code = run_edit(*edit_options); });
 
   auto batch_options = std::make_shared<BatchOptions>();
@@ -507,6 +527,7 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   batch->add_option("--model", batch_options->model, "face model (default: the shipped happiness model)");
   batch->add_option("--landmarks", batch_options->landmarks, "dlib 68-point landmark model");
   batch->add_flag("--overwrite", batch_options->overwrite, "replace existing outputs (default: skip them)");
+  batch->add_option("--jpeg-quality", batch_options->jpeg_quality, kJpegQualityHelp)->check(CLI::Range(1, 100));
   batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
 
   add_eval_edit_command(app, exit_code);

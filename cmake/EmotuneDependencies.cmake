@@ -15,7 +15,7 @@ find_package(OpenCV 4 QUIET COMPONENTS core)
 emotune_require(OpenCV_FOUND "OpenCV 4 (core)" libopencv-dev)
 
 if(NOT EMOTUNE_CORE_ONLY)
-  find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect optflow ximgproc shape calib3d)
+  find_package(OpenCV 4 QUIET COMPONENTS core imgproc objdetect optflow ximgproc shape calib3d)
   emotune_require(OpenCV_FOUND "OpenCV 4 with contrib modules optflow, ximgproc" "libopencv-dev libopencv-contrib-dev")
 
   find_package(dlib QUIET)
@@ -32,6 +32,15 @@ if(NOT EMOTUNE_CORE_ONLY)
   pkg_check_modules(EXIV2 QUIET IMPORTED_TARGET exiv2)
   emotune_require(EXIV2_FOUND "exiv2" libexiv2-dev)
 
+  # The photo codecs (face/src/*_codec.cpp).
+  pkg_check_modules(LIBJPEG QUIET IMPORTED_TARGET libjpeg)
+  emotune_require(LIBJPEG_FOUND "libjpeg-turbo" libjpeg62-turbo-dev)
+  pkg_check_modules(LIBPNG QUIET IMPORTED_TARGET libpng)
+  emotune_require(LIBPNG_FOUND "libpng" libpng-dev)
+  pkg_check_modules(LIBTIFF QUIET IMPORTED_TARGET libtiff-4>=4.5)
+  emotune_require(LIBTIFF_FOUND "libtiff 4.5" libtiff-dev)
+  pkg_check_modules(LIBWEBP QUIET IMPORTED_TARGET libwebp)
+  emotune_require(LIBWEBP_FOUND "libwebp" libwebp-dev)
 
 
   if(EMOTUNE_BUILD_GUI)

@@ -12,14 +12,20 @@ add_library(emotune_face
   src/landmark_cache.cpp
   src/face_training.cpp
   src/photo_io.cpp
+  src/jpeg_codec.cpp
+  src/jpeg_block_rewrite.cpp
+  src/png_codec.cpp
+  src/tiff_codec.cpp
+  src/webp_codec.cpp
   src/flow_warp.cpp
   src/face_editor.cpp
   src/batch_editor.cpp
 )
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_face
-  PUBLIC emotune_core opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE dlib::dlib opencv_objdetect opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2)
+  PUBLIC emotune_core opencv_core opencv_imgproc
+  PRIVATE dlib::dlib opencv_objdetect opencv_ximgproc opencv_optflow opencv_shape PkgConfig::EXIV2
+          PkgConfig::LIBJPEG PkgConfig::LIBPNG PkgConfig::LIBTIFF PkgConfig::LIBWEBP)
 # FaceModel's last place to look for the shipped model: the source tree (out-of-tree builds).
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 emotune_target_warnings(emotune_face)

@@ -29,7 +29,7 @@ namespace {
 constexpr int kMaxRecent = 10;
 const char* kRecentKey = "photo/recent";
 const char* kPhotoFilter =
-    QT_TRANSLATE_NOOP("MainWindow", "Photos (*.jpg *.jpeg *.png *.tif *.tiff *.bmp *.webp);;All files (*)");
+    QT_TRANSLATE_NOOP("MainWindow", "Photos (*.jpg *.jpeg *.png *.tif *.tiff *.webp);;All files (*)");
 }  // namespace
 
 MainWindow::MainWindow(const QString& photo, QWidget* parent) : QMainWindow(parent) {

@@ -271,7 +271,7 @@ bool PhotoTab::save_as() {
   const QString folder = settings.value("photo/save_folder", input.absolutePath()).toString();
   const QString suggestion = folder + "/" + input.completeBaseName() + "_edited." + input.suffix();
   const QString chosen = QFileDialog::getSaveFileName(this, tr("Save edited photo"), suggestion,
-                                                      tr("Photos (*.jpg *.jpeg *.png *.tif *.tiff *.bmp *.webp)"));
+                                                      tr("Photos (*.jpg *.jpeg *.png *.tif *.tiff *.webp)"));
   if (chosen.isEmpty()) return false;
   settings.setValue("photo/save_folder", QFileInfo(chosen).absolutePath());
   return save_to(chosen);

@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev
   libdlib-dev libdlib-data libblas-dev liblapack-dev
   libcli11-dev nlohmann-json3-dev libexiv2-dev
+  libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   qt6-base-dev libqt6opengl6-dev libgl-dev libglu1-mesa-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth imagemagick

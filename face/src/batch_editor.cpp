@@ -43,6 +43,7 @@ void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_
   try {
     DetectorPool::Lease lease(pool);
     FaceEditor editor = FaceEditor::open(item.input, model, lease.detector(), settings.read);
+    item.warnings = editor.photo().warnings;
     if (editor.face_count() == 0) {
       item.status = BatchStatus::kFailed;
       item.reason = "'" + item.input.string() + "': no face found";

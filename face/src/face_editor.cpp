@@ -518,9 +518,8 @@ void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output)
 }
 
 Photo FaceEditor::edited_photo(const std::vector<double>& deltas) const {
-  Photo edited;
+  Photo edited = photo_;  // metadata, orientation and JPEG source: a JPEG keeps its coding
   edited.pixels = render(deltas);
-  edited.metadata = photo_.metadata;
   return edited;
 }
 

@@ -13,10 +13,10 @@
 #include <sstream>
 
 #include <dlib/base64.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/core/model_io.h"
 #include "emotune/face/mouth_appearance.h"
+#include "emotune/face/photo_io.h"
 
 namespace emotune {
 namespace fs = std::filesystem;
@@ -29,9 +29,20 @@ constexpr int kCacheVersion = 1;
 // Per record row: found, faces_detected, box x y w h, then 68 x (x, y).
 constexpr int kRecordWidth = 6 + 2 * kLandmarkCount;
 
+// The photo in grey as the detector reads it; empty when unreadable (counted as a miss).
+cv::Mat grey_photo(const std::string& path) {
+  PhotoReadSettings grey;
+  grey.grey = true;
+  try {
+    return read_photo(path, grey).pixels;
+  } catch (const PhotoError&) {
+    return {};
+  }
+}
+
 LandmarkRecord detect_centre_face(LandmarkDetector& detector, const std::string& path) {
   LandmarkRecord record;
-  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  const cv::Mat image = grey_photo(path);
   if (image.empty()) return record;
   const std::vector<DetectedFace> faces = detector.detect(image);
   record.faces_detected = static_cast<int>(faces.size());
@@ -58,7 +69,7 @@ LandmarkRecord detect_centre_face(LandmarkDetector& detector, const std::string&
 
 // Crops the mouth of a face found before (older caches), from the image read again.
 void add_mouth_patch(LandmarkRecord& record, const std::string& path) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  const cv::Mat image = grey_photo(path);
   try {
     if (!image.empty()) record.mouth_patch = mouth_patch(image, record.landmarks);
   } catch (const InvalidArgument&) {

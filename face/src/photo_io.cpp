@@ -9,9 +9,11 @@
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <optional>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "photo_codecs.h"
 
 // exiv2 0.27's headers use std::auto_ptr, deprecated in C++17 but still present.
 #pragma GCC diagnostic push
@@ -49,18 +51,10 @@ void init_exiv2() {
 
 bool is_supported_type(int type) {
   return type == Exiv2::ImageType::jpeg || type == Exiv2::ImageType::png ||
-         type == Exiv2::ImageType::tiff || type == Exiv2::ImageType::bmp ||
-         type == Exiv2::ImageType::webp;
+         type == Exiv2::ImageType::tiff || type == Exiv2::ImageType::webp;
 }
 
-// libjpeg decodes a truncated file "successfully", filling the rest with grey: a complete
-// JPEG has its end-of-image marker (FF D9) at the end, allowing a little trailing padding.
-bool jpeg_has_end_marker(const std::vector<unsigned char>& bytes) {
-  const std::size_t tail = std::min<std::size_t>(bytes.size(), 4096);
-  for (std::size_t i = bytes.size() - 1; i + tail >= bytes.size() && i >= 1; --i)
-    if (bytes[i - 1] == 0xFF && bytes[i] == 0xD9) return true;
-  return false;
-}
+bool is_jpeg_extension(const std::string& ext) { return ext == ".jpg" || ext == ".jpeg"; }
 
 // Turns stored pixels upright for EXIF orientation 1-8 (as in the TIFF/EXIF standard).
 cv::Mat apply_orientation(const cv::Mat& stored, int orientation) {
@@ -76,6 +70,12 @@ cv::Mat apply_orientation(const cv::Mat& stored, int orientation) {
     default: upright = stored; break;
   }
   return upright;
+}
+
+// The inverse of apply_orientation: upright pixels back to how orientation `orientation`
+// stores them (6 and 8 are each other's inverse; the others are their own).
+cv::Mat stored_orientation(const cv::Mat& upright, int orientation) {
+  return apply_orientation(upright, orientation == 6 ? 8 : orientation == 8 ? 6 : orientation);
 }
 
 // Tags that describe the stored pixels of the source file rather than the picture; a
@@ -130,10 +130,10 @@ int exif_orientation(Exiv2::Image& image) {
 
 // The pixels as the target format can hold them (see the header for the rules).
 cv::Mat pixels_for_format(const cv::Mat& pixels, const std::string& ext) {
-  const bool eight_bit_only = ext == ".jpg" || ext == ".jpeg" || ext == ".webp" || ext == ".bmp";
+  const bool eight_bit_only = is_jpeg_extension(ext) || ext == ".webp";
   cv::Mat out = pixels;
   if (eight_bit_only && out.depth() == CV_16U) out.convertTo(out, CV_8U, 1.0 / 257.0);
-  if ((ext == ".jpg" || ext == ".jpeg") && out.channels() == 4) {
+  if (is_jpeg_extension(ext) && out.channels() == 4) {
     // Composite on white: JPEG has no alpha, and black behind transparency looks broken.
     cv::Mat bgr, alpha, blended, white(out.size(), CV_8UC3, cv::Scalar::all(255));
     cv::cvtColor(out, bgr, cv::COLOR_BGRA2BGR);
@@ -196,23 +196,37 @@ void fix_exiv2_png_icc(std::vector<unsigned char>& png) {
   }
 }
 
+// Embeds `metadata` in `encoded`, whose stored pixels are `size` and shown by EXIF
+// orientation `orientation` (1 unless a JPEG keeps its source's coding).
 void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& metadata,
-                    cv::Size size, const std::string& name) {
+                    cv::Size size, const std::string& name, int orientation) {
   init_exiv2();
   try {
     auto image = Exiv2::ImageFactory::open(encoded.data(), static_cast<long>(encoded.size()));
     image->readMetadata();
-    if (!metadata.exif.empty()) {
+    if (!metadata.exif.empty() || orientation != 1) {
       Exiv2::ExifData exif;
-      Exiv2::ExifParser::decode(exif, metadata.exif.data(),
-                                static_cast<uint32_t>(metadata.exif.size()));
+      if (!metadata.exif.empty())
+        Exiv2::ExifParser::decode(exif, metadata.exif.data(), static_cast<uint32_t>(metadata.exif.size()));
       if (exif.findKey(Exiv2::ExifKey("Exif.Photo.PixelXDimension")) != exif.end()) {
         exif["Exif.Photo.PixelXDimension"] = static_cast<uint32_t>(size.width);
         exif["Exif.Photo.PixelYDimension"] = static_cast<uint32_t>(size.height);
       }
+      if (orientation != 1) exif["Exif.Image.Orientation"] = static_cast<uint16_t>(orientation);
       image->setExifData(exif);
     }
-    if (!metadata.xmp.empty()) image->setXmpPacket(metadata.xmp);
+    if (!metadata.xmp.empty() && orientation != 1) {
+      Exiv2::XmpData xmp;
+      if (Exiv2::XmpParser::decode(xmp, metadata.xmp) == 0 &&
+          xmp.findKey(Exiv2::XmpKey("Xmp.tiff.Orientation")) != xmp.end()) {
+        xmp["Xmp.tiff.Orientation"] = std::to_string(orientation);
+        image->setXmpData(xmp);
+      } else {
+        image->setXmpPacket(metadata.xmp);
+      }
+    } else if (!metadata.xmp.empty()) {
+      image->setXmpPacket(metadata.xmp);
+    }
     if (!metadata.icc.empty()) {
       Exiv2::DataBuf icc(metadata.icc.data(), static_cast<long>(metadata.icc.size()));
       image->setIccProfile(icc, false);
@@ -230,14 +244,34 @@ void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& me
   }
 }
 
+// `pixels` (photo's, as JPEG holds them) as photo.jpeg_source with only the changed MCUs
+// encoded again, in the source's stored orientation; nullopt when there is no source or
+// it does not fit (another size or channel count, a colour space libjpeg cannot encode).
+std::optional<std::vector<unsigned char>> with_jpeg_source_coding(const Photo& photo, const cv::Mat& pixels) {
+  if (!photo.jpeg_source) return std::nullopt;
+  const cv::Mat edited = stored_orientation(pixels, photo.original_orientation);
+  std::vector<std::string> known;  // the source's warnings were reported when it was read
+  const cv::Mat original = codec::decode_jpeg(*photo.jpeg_source, {INT64_MAX, false, &known});
+  if (original.size() != edited.size() || original.type() != edited.type()) return std::nullopt;
+  return codec::rewrite_changed_jpeg_blocks(*photo.jpeg_source, original, edited);
+}
+
 std::atomic<unsigned> temp_counter{0};
 
 }  // namespace
 
+namespace codec {
+void check_pixel_limit(std::int64_t width, std::int64_t height, std::int64_t max_pixels, const char* format) {
+  if (width * height > max_pixels)
+    throw CodecError((*format ? std::string(format) + " " : std::string()) + "image of " + std::to_string(width) + "x" + std::to_string(height) +
+                     " pixels is larger than the limit of " + std::to_string(max_pixels) +
+                     " pixels; refused before decoding");
+}
+}  // namespace codec
+
 bool is_photo_extension(const fs::path& file) {
   const std::string ext = lower_extension(file);
-  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".tif" || ext == ".tiff" ||
-         ext == ".bmp" || ext == ".webp";
+  return is_jpeg_extension(ext) || ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".webp";
 }
 
 Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& name,
@@ -248,43 +282,41 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
   try {
     image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
   } catch (const Exiv2::AnyError&) {
-    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, BMP, WebP)");
+    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, WebP)");
   }
   if (!image.get() || !is_supported_type(image->imageType()))
-    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, BMP, WebP)");
+    fail(name, "not an image in a supported format (JPEG, PNG, TIFF, WebP)");
   bool metadata_ok = true;
   try {
     image->readMetadata();
   } catch (const Exiv2::AnyError&) {
     metadata_ok = false;  // unreadable metadata: the pixels may still decode
   }
-  // Set from the header even when later metadata fails to parse (0 when unknown; then
-  // OpenCV's own limit, CV_IO_MAX_IMAGE_PIXELS, guards the allocation).
-  const std::int64_t width = image->pixelWidth(), height = image->pixelHeight();
-  if (width * height > settings.max_pixels)
-    fail(name, "image of " + std::to_string(width) + "x" + std::to_string(height) +
-                   " pixels is larger than the limit of " + std::to_string(settings.max_pixels) +
-                   " pixels; refused before decoding");
-  if (image->imageType() == Exiv2::ImageType::jpeg && !jpeg_has_end_marker(bytes))
-    fail(name, "truncated JPEG (no end-of-image marker)");
-
-  cv::Mat stored;
+  // exiv2 knows the size even when later metadata fails to parse (0 when unknown; each
+  // decoder checks its own header too).
   try {
-    stored = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    fail(name, std::string("corrupt image data (") + e.err + ")");
+    codec::check_pixel_limit(image->pixelWidth(), image->pixelHeight(), settings.max_pixels, "");
+  } catch (const codec::CodecError& e) {
+    fail(name, e.what());
   }
-  if (stored.empty()) fail(name, "corrupt or truncated image data");
-  if (stored.depth() != CV_8U && stored.depth() != CV_16U)
-    fail(name, "unsupported sample format (only 8- and 16-bit integer images)");
-  if (stored.channels() == 2) fail(name, "unsupported layout of 2 channels");
 
   Photo photo;
+  const codec::DecodeRequest request{settings.max_pixels, settings.grey, &photo.warnings};
+  cv::Mat stored;
+  try {
+    switch (image->imageType()) {
+      case Exiv2::ImageType::jpeg: stored = codec::decode_jpeg(bytes, request); break;
+      case Exiv2::ImageType::png: stored = codec::decode_png(bytes, request); break;
+      case Exiv2::ImageType::tiff: stored = codec::decode_tiff(bytes, request); break;
+      default: stored = codec::decode_webp(bytes, request); break;
+    }
+  } catch (const codec::CodecError& e) {
+    fail(name, e.what());
+  }
   photo.original_orientation = metadata_ok ? exif_orientation(*image) : 1;
-  // OpenCV's TIFF decoder applies the orientation itself, even with IMREAD_UNCHANGED.
-  photo.pixels = image->imageType() == Exiv2::ImageType::tiff
-                     ? stored
-                     : apply_orientation(stored, photo.original_orientation);
+  photo.pixels = apply_orientation(stored, photo.original_orientation);
+  if (image->imageType() == Exiv2::ImageType::jpeg && !settings.grey)
+    photo.jpeg_source = std::make_shared<const std::vector<unsigned char>>(bytes);
   if (metadata_ok) {
     try {
       photo.metadata = carried_metadata(*image);
@@ -314,23 +346,33 @@ std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& e
                                         const PhotoWriteSettings& settings) {
   const std::string ext = lower_extension(fs::path("x" + extension));
   if (!is_photo_extension("x" + ext))
-    throw PhotoError("unsupported output format '" + extension +
-                     "' (use .jpg, .png, .tif, .bmp or .webp)");
+    throw PhotoError("unsupported output format '" + extension + "' (use .jpg, .png, .tif or .webp)");
   if (photo.pixels.empty()) throw PhotoError("cannot encode an empty image");
-  std::vector<int> params;
-  if (ext == ".jpg" || ext == ".jpeg") params = {cv::IMWRITE_JPEG_QUALITY, settings.jpeg_quality};
-  if (ext == ".webp") params = {cv::IMWRITE_WEBP_QUALITY, settings.webp_quality};
-  if (ext == ".png") params = {cv::IMWRITE_PNG_COMPRESSION, settings.png_compression};
   const cv::Mat pixels = pixels_for_format(photo.pixels, ext);
   std::vector<unsigned char> encoded;
+  cv::Size stored_size = pixels.size();
+  int orientation = 1;
   try {
-    if (!cv::imencode(ext, pixels, encoded, params) || encoded.empty())
-      throw PhotoError("cannot encode the image as " + ext);
-  } catch (const cv::Exception& e) {
-    throw PhotoError("cannot encode the image as " + ext + ": " + e.err);
+    std::optional<std::vector<unsigned char>> kept;
+    if (is_jpeg_extension(ext) && settings.jpeg_quality == 0) kept = with_jpeg_source_coding(photo, pixels);
+    if (kept) {
+      encoded = std::move(*kept);
+      orientation = photo.original_orientation;
+      if (orientation >= 5) stored_size = cv::Size(pixels.rows, pixels.cols);
+    } else if (is_jpeg_extension(ext)) {
+      encoded = codec::encode_jpeg(pixels, settings.jpeg_quality == 0 ? 95 : settings.jpeg_quality);
+    } else if (ext == ".png") {
+      encoded = codec::encode_png(pixels, settings.png_compression);
+    } else if (ext == ".webp") {
+      encoded = codec::encode_webp(pixels, settings.webp_quality);
+    } else {
+      encoded = codec::encode_tiff(pixels);
+    }
+  } catch (const codec::CodecError& e) {
+    throw PhotoError(e.what());
   }
-  if (ext != ".bmp" && !photo.metadata.empty())
-    embed_metadata(encoded, photo.metadata, pixels.size(), "encoded " + ext);
+  if (!photo.metadata.empty() || orientation != 1)
+    embed_metadata(encoded, photo.metadata, stored_size, "encoded " + ext, orientation);
   return encoded;
 }
 
@@ -376,7 +418,7 @@ void write_file_atomically(const fs::path& file, const std::vector<unsigned char
 
 void write_photo(const fs::path& file, const Photo& photo, const PhotoWriteSettings& settings) {
   if (!is_photo_extension(file))
-    fail(file.string(), "unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
+    fail(file.string(), "unsupported output format (use .jpg, .png, .tif or .webp)");
   std::vector<unsigned char> bytes;
   try {
     bytes = encode_photo(photo, file.extension().string(), settings);

@@ -4,10 +4,10 @@
 
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
+#include "photo_support.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -17,7 +17,7 @@ const std::string kModel = std::string(EMOTUNE_SOURCE_DIR) + "/resources/face/ha
 const std::string kLfw = std::string(EMOTUNE_SOURCE_DIR) + "/../shared/data/lfw";
 
 cv::Mat lfw_photo() {
-  return cv::imread(std::string(EMOTUNE_TEST_DATA_DIR) + "/face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg");
+  return emotune::test::read_bgr(std::string(EMOTUNE_TEST_DATA_DIR) + "/face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg");
 }
 
 // The landmarks of the fixture photo (needs the dlib model).

@@ -10,7 +10,6 @@
 #include <iterator>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "../face/face_edit_support.h"
 #include "cli_runner.h"
@@ -65,7 +64,7 @@ TEST_F(EditCommand, EditsAndPrintsJson) {
   EXPECT_TRUE(face["cluster"].is_number_integer());
   EXPECT_NEAR(face["happiness_requested"].get<double>() - face["happiness_before"].get<double>(), 1.0, 2e-3);  // each rounded to 3 places
   EXPECT_EQ(face["moved_landmarks"].size(), 68u);
-  const cv::Mat before = cv::imread(sample.string()), after = cv::imread(out.string());
+  const cv::Mat before = emotune::test::read_bgr(sample), after = emotune::test::read_bgr(out);
   ASSERT_EQ(after.size(), before.size());
   EXPECT_GT(cv::norm(after, before, cv::NORM_INF), 0);
   // Corners far from the face are untouched.
@@ -76,7 +75,7 @@ TEST_F(EditCommand, ZeroChangeWritesTheInputPixels) {
   const fs::path out = dir / "same.png";
   const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + " --happiness 0" + with_model());
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(cv::norm(cv::imread(out.string()), cv::imread(sample.string()), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(emotune::test::read_bgr(out), emotune::test::read_bgr(sample), cv::NORM_INF), 0);
 }
 
 TEST_F(EditCommand, RefusesBadInputsAndOutputsNamingTheFile) {

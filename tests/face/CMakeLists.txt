@@ -4,10 +4,12 @@
 emotune_add_test(emotune_face_edit_tests
   SOURCES
     test_photo_io.cpp
+    test_jpeg_coding.cpp
     test_flow_warp.cpp
     test_face_editor.cpp
     test_batch_editor.cpp
-  LIBS emotune_face opencv_shape)  # opencv_shape: the reference spline of test_flow_warp
+  # opencv_shape: the reference spline of test_flow_warp; libjpeg: the JPEG fixtures
+  LIBS emotune_face opencv_shape PkgConfig::LIBJPEG)
 
 # Face model: landmarks, features, pose clusters, FaceModel, LFW data and training (helper "face-model").
 emotune_add_test(emotune_face_model_tests

@@ -6,17 +6,17 @@
 #include <sstream>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/face/face_features.h"
 #include "emotune/face/face_training.h"
 #include "emotune/face/landmark_detector.h"
+#include "../photo_support.h"
 #include "../test_support.h"
 
 namespace emotune::test {
 
 inline cv::Mat astronaut_image() {
-  return cv::imread(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png", cv::IMREAD_UNCHANGED);
+  return read_pixels(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png");
 }
 
 // dlib's 68 landmarks of astronaut.png, stored in tests/data/face_edit.

@@ -9,7 +9,6 @@
 #include <iterator>
 #include <map>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/face/batch_editor.h"
 #include "face_edit_support.h"
@@ -32,8 +31,8 @@ fs::path make_input_folder(const std::string& name) {
   fs::remove_all(root);
   fs::create_directories(root / "in" / "sub");
   const cv::Mat face = emotune::test::astronaut_image();
-  cv::imwrite((root / "in" / "a.png").string(), face);
-  cv::imwrite((root / "in" / "sub" / "b.jpg").string(), face);
+  emotune::test::write_pixels(root / "in" / "a.png", face);
+  emotune::test::write_pixels(root / "in" / "sub" / "b.jpg", face);
   fs::copy_file(fixture("face_edit/truncated.jpg"), root / "in" / "broken.jpg");
   fs::copy_file(fixture("face_edit/pattern.png"), root / "in" / "noface.png");
   fs::copy_file(fixture("face_edit/pattern.png"), root / "in" / ".hidden.png");
@@ -94,7 +93,7 @@ TEST_F(BatchEditor, MirrorsFoldersAndReportsEveryPhoto) {
   for (const auto& [name, bytes] : snapshot(root / "out")) EXPECT_NE(name[0], '.') << "temporary left: " << name;
   EXPECT_EQ(snapshot(root / "in"), inputs_before) << "an input changed";
   // Edited, not copied.
-  EXPECT_GT(cv::norm(cv::imread((root / "out" / "a.png").string()), cv::imread((root / "in" / "a.png").string()),
+  EXPECT_GT(cv::norm(emotune::test::read_bgr(root / "out" / "a.png"), emotune::test::read_bgr(root / "in" / "a.png"),
                      cv::NORM_INF), 0);
   fs::remove_all(root);
 }

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/frontal_detector.h"
+#include "../photo_support.h"
 #include "../test_support.h"
 
 namespace emotune {
@@ -20,9 +20,9 @@ std::vector<cv::Mat> grey_photos() {
   std::vector<cv::Mat> photos;
   for (const auto& person : fs::directory_iterator(test::fixture("face/lfw/images")))
     for (const auto& file : fs::directory_iterator(person.path()))
-      photos.push_back(cv::imread(file.path().string(), cv::IMREAD_GRAYSCALE));
-  photos.push_back(cv::imread(test::fixture("face/grey_face.jpg").string(), cv::IMREAD_GRAYSCALE));
-  photos.push_back(cv::imread(test::fixture("face/no_face.png").string(), cv::IMREAD_GRAYSCALE));
+      photos.push_back(test::read_grey(file.path()));
+  photos.push_back(test::read_grey(test::fixture("face/grey_face.jpg")));
+  photos.push_back(test::read_grey(test::fixture("face/no_face.png")));
   for (const double scale : {0.7, 1.9, 3.1}) {
     cv::Mat resized;
     cv::resize(photos.front(), resized, cv::Size(), scale, scale, cv::INTER_LINEAR);
@@ -124,12 +124,11 @@ TEST(FrontalDetector, FindsTheFixtureFaceAndNothingInNoFace) {
   FrontalDetector detector;
   EXPECT_EQ(detector.uses_avx2(), cpu_supports_avx2());
   const std::vector<FrontalDetection> face =
-      detector(cv::imread(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg").string(),
-                          cv::IMREAD_GRAYSCALE));
+      detector(test::read_grey(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg")));
   ASSERT_EQ(face.size(), 1u);
   EXPECT_TRUE((face[0].box & cv::Rect(0, 0, 250, 250)).area() > 0.8 * face[0].box.area());
   EXPECT_GT(face[0].confidence, 0.0);
-  EXPECT_TRUE(detector(cv::imread(test::fixture("face/no_face.png").string(), cv::IMREAD_GRAYSCALE)).empty());
+  EXPECT_TRUE(detector(test::read_grey(test::fixture("face/no_face.png"))).empty());
 }
 
 TEST(FrontalDetector, CopiesDetectAloneAndWrongTypesThrow) {

@@ -7,17 +7,17 @@
 
 #include <dlib/image_processing.h>
 #include <dlib/opencv/cv_image.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/landmark_detector.h"
+#include "../photo_support.h"
 #include "../test_support.h"
 
 namespace emotune {
 namespace {
 namespace fs = std::filesystem;
 
-cv::Mat lfw_face() { return cv::imread(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg").string()); }
+cv::Mat lfw_face() { return test::read_bgr(test::fixture("face/lfw/images/Pete_Sampras/Pete_Sampras_0005.jpg")); }
 
 TEST(LandmarkDetector, OverlappingFaceIsTheBestMatchAboveAThird) {
   std::vector<DetectedFace> faces(3);
@@ -122,7 +122,7 @@ TEST_F(Detector, GreyBgraAndLargeCopiesAgree) {
 // (the sample photo enlarged 5.5 times on a 4000 x 3000 canvas: searched at the working size).
 TEST_F(Detector, DetectNearbyFindsTheSameFaces) {
   cv::Mat large(3000, 4000, CV_8UC3, cv::Scalar(90, 120, 150)), sample;
-  cv::resize(cv::imread(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png"), sample,
+  cv::resize(test::read_bgr(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png"), sample,
              cv::Size(2816, 2816), 0, 0, cv::INTER_CUBIC);
   sample.copyTo(large(cv::Rect(700, 100, 2816, 2816)));
   for (const cv::Mat& image : {lfw_face(), large}) {
@@ -185,7 +185,7 @@ TEST_F(Detector, SubPixelLandmarksRoundToDlibsOwn) {
 }
 
 TEST_F(Detector, NoFaceAndWrongTypes) {
-  EXPECT_TRUE(detector_->detect(cv::imread(test::fixture("face/no_face.png").string())).empty());
+  EXPECT_TRUE(detector_->detect(test::read_bgr(test::fixture("face/no_face.png"))).empty());
   EXPECT_THROW(detector_->detect(cv::Mat()), std::invalid_argument);
   EXPECT_THROW(detector_->detect(cv::Mat(50, 50, CV_16UC3, cv::Scalar::all(0))), std::invalid_argument);
 }

@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/core/model_io.h"
 #include "emotune/face/landmark_cache.h"
 #include "emotune/face/lfw_dataset.h"
 #include "face_model_support.h"
+#include "../photo_support.h"
 
 namespace emotune {
 namespace {
@@ -155,7 +155,7 @@ TEST_F(LfwFiles, AnOldCacheGetsItsMouthCropsAdded) {
   std::vector<cv::Mat> crops;
   for (std::size_t i = 0; i < cache.files.size(); ++i) {
     fs::create_directories((root / cache.files[i]).parent_path());
-    cv::imwrite((root / cache.files[i]).string(), test::synthetic_face_image(cache.records[i].landmarks, teeth[i]));
+    test::write_pixels(root / cache.files[i], test::synthetic_face_image(cache.records[i].landmarks, teeth[i]));
     crops.push_back(cache.records[i].mouth_patch);
     cache.records[i].mouth_patch = cv::Mat();
   }

@@ -74,7 +74,6 @@ int main(int argc, char** argv) {
   cv::cvtColor(pattern, bgra, cv::COLOR_BGR2BGRA);
   bgra(cv::Rect(12, 0, 12, 16)).forEach<cv::Vec4b>([](cv::Vec4b& p, const int*) { p[3] = 100; });
   cv::imwrite(dir + "/alpha.webp", bgra, {cv::IMWRITE_WEBP_QUALITY, 101});
-  cv::imwrite(dir + "/pattern.bmp", pattern);
 
   std::vector<unsigned char> jpeg;
   cv::imencode(".jpg", cv::Mat(64, 64, CV_8UC3, cv::Scalar(30, 90, 200)), jpeg);

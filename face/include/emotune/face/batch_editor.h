@@ -44,6 +44,7 @@ struct BatchItem {
   BatchStatus status = BatchStatus::kFailed;
   std::string reason;  // why skipped or failed; empty when done
   int faces = 0;       // faces edited (done items)
+  std::vector<std::string> warnings;  // the decoder's non-fatal warnings (Photo::warnings)
 };
 
 struct BatchReport {

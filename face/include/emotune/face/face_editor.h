@@ -178,7 +178,8 @@ class FaceEditor {
   // still hold the photo's pixels (as a previous render_into left it). Otherwise `output`
   // becomes a copy of the photo first. The fast path for a live slider on large photos.
   void render_into(const std::vector<double>& deltas, cv::Mat& output) const;
-  // render(deltas) with the photo's metadata, ready for write_photo.
+  // render(deltas) with the rest of photo() (metadata, orientation, JPEG source), ready for
+  // write_photo.
   Photo edited_photo(const std::vector<double>& deltas) const;
 
   const FlowWarpSettings& warp_settings() const { return warp_settings_; }

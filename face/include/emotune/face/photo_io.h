@@ -1,16 +1,26 @@
 #pragma once
-// Reading and writing photos: JPEG, PNG, TIFF, BMP and WebP, with the pixels upright
-// (EXIF orientation applied) and the EXIF, XMP and ICC metadata carried to the output.
+// Reading and writing photos: JPEG (libjpeg-turbo), PNG (libpng), TIFF (libtiff) and WebP
+// (libwebp), with the pixels upright (EXIF orientation applied) and the EXIF, XMP and ICC
+// metadata carried to the output (exiv2).
 //
 // Pixels keep their depth and channels: 8- or 16-bit, grey (1 channel), BGR (3) or
 // BGRA (4), in OpenCV's channel order. Formats that cannot hold what the pixels are get
-// the nearest they can: JPEG, WebP and BMP store 8 bits (16-bit values are scaled by
-// 1/257), JPEG drops alpha (composited on white). PNG and TIFF keep everything.
+// the nearest they can: JPEG and WebP store 8 bits (16-bit values are scaled by 1/257),
+// JPEG drops alpha (composited on white). PNG and TIFF keep everything.
+//
+// A photo read from a JPEG and written to a JPEG keeps the input's coding: only the MCUs
+// (8x8 to 16x16 pixel blocks) whose pixels changed are encoded again, every other block's
+// DCT coefficients are copied, and the EXIF orientation tag is kept (docs/editing.md
+// "JPEG outputs"). A JPEG quality asks for a full encode instead.
+//
+// Nothing is printed: damaged data is a PhotoError, and the decoders' other warnings are
+// returned in Photo::warnings.
 //
 // Thread safety: every function here may be called from several threads at once.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,28 +49,40 @@ struct Photo {
   cv::Mat pixels;  // upright; CV_8U or CV_16U; 1, 3 or 4 channels
   PhotoMetadata metadata;
   int original_orientation = 1;  // the EXIF orientation (1-8) that was applied on reading
+  // The decoder's non-fatal warnings, each "FORMAT: message" (without the file name).
+  std::vector<std::string> warnings;
+  // The JPEG file the pixels were decoded from (null for other formats): encode_photo to
+  // JPEG re-encodes only the blocks where `pixels` differ from its decoding.
+  std::shared_ptr<const std::vector<unsigned char>> jpeg_source;
 };
 
 struct PhotoReadSettings {
   // Photos with more pixels than this are refused from their header, before any pixel
   // buffer is allocated (default 200 megapixels, about 0.6 GB as 8-bit BGR).
   std::int64_t max_pixels = 200'000'000;
+  // Decode to 8-bit grey, as the landmark detector reads photos: a JPEG's own luma, a
+  // PNG's through libpng (0.299 R + 0.587 G + 0.114 B), others through cv::cvtColor.
+  bool grey = false;
 };
 
 struct PhotoWriteSettings {
-  int jpeg_quality = 95;  // 1-100
+  // 1-100: a full JPEG encode at that quality (4:2:0 chroma). 0: a photo read from a JPEG
+  // keeps that JPEG's coding (only changed blocks re-encoded); any other photo is encoded
+  // at quality 95.
+  int jpeg_quality = 0;
   int webp_quality = 95;  // 1-100; above 100 means lossless
   int png_compression = 3;  // 0-9: zlib level (3 is much faster than 9 and rarely larger by >5%)
   bool overwrite = false;  // replace an existing file; otherwise an existing file is an error
 };
 
-// True for the extensions read_photo/write_photo handle (.jpg .jpeg .png .tif .tiff .bmp
-// .webp, any letter case).
+// True for the extensions read_photo/write_photo handle (.jpg .jpeg .png .tif .tiff .webp,
+// any letter case).
 bool is_photo_extension(const std::filesystem::path& file);
 
 // Reads and decodes `file`, applies its EXIF orientation and keeps its metadata.
 // Throws PhotoError naming the file for: missing or empty file, unknown format, a header
-// claiming more than settings.max_pixels, corrupt or truncated data.
+// claiming more than settings.max_pixels, corrupt or truncated data ("'x.jpg': corrupt
+// JPEG data (<the decoder's message>)"), including what libjpeg only warns about.
 Photo read_photo(const std::filesystem::path& file, const PhotoReadSettings& settings = {});
 
 // As read_photo, from the bytes of a file; `name` is used in error messages only.
@@ -68,7 +90,10 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
                    const PhotoReadSettings& settings = {});
 
 // Encodes `photo` in the format its extension `extension` (".png", ".jpg", ...) names,
-// embedding its metadata where the format allows (not BMP). Throws PhotoError.
+// embedding its metadata. To JPEG with settings.jpeg_quality 0 and a photo.jpeg_source of
+// the pixels' size and channels: the source's coding with only the changed MCUs encoded
+// again, stored in the source's orientation with its orientation tag (the upright pixels
+// are flipped/transposed back exactly). Throws PhotoError.
 std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& extension,
                                         const PhotoWriteSettings& settings = {});
 
