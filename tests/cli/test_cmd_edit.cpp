@@ -153,3 +153,52 @@ TEST_F(EditCommand, BatchRefusesItsInputFolderAsOutputAndBadShards) {
   EXPECT_NE(under_file.exit_code, 0);
   EXPECT_NE(under_file.output.find("not a folder"), std::string::npos) << under_file.output;
 }
+
+TEST_F(EditCommand, DamagedJpegIsRefusedWarningsAreReportedAndBatchGoesOn) {
+  fs::create_directories(dir / "in");
+  emotune::test::write_pixels(dir / "in" / "good.jpg", emotune::test::read_bgr(sample));
+  std::string jpeg = bytes_of(dir / "in" / "good.jpg");
+  std::string flipped = jpeg;
+  for (std::size_t i = flipped.size() / 2; i < flipped.size() / 2 + 16; ++i) flipped[i] = static_cast<char>(~flipped[i]);
+  std::ofstream(dir / "in" / "flipped.jpg", std::ios::binary) << flipped;
+  ASSERT_EQ(jpeg.substr(6, 4), "JFIF");
+  jpeg[11] = 2;  // an unknown JFIF major version: libjpeg warns, the pixels are fine
+  std::ofstream(dir / "in" / "jfif2.jpg", std::ios::binary) << jpeg;
+
+  const fs::path flipped_in = dir / "in" / "flipped.jpg";
+  const CliRun edit = run_emotune("edit " + quoted(flipped_in) + " -o " + quoted(dir / "o.jpg") + with_model());
+  EXPECT_EQ(edit.exit_code, 1) << edit.output;
+  EXPECT_NE(edit.output.find("emotune edit: '" + flipped_in.string() + "': corrupt JPEG data ("), std::string::npos)
+      << edit.output;
+  EXPECT_EQ(edit.output.find("\nCorrupt JPEG"), std::string::npos) << "libjpeg printed: " << edit.output;
+  EXPECT_EQ(edit.output.rfind("Corrupt JPEG", 0), std::string::npos) << "libjpeg printed: " << edit.output;
+  EXPECT_FALSE(fs::exists(dir / "o.jpg"));
+
+  const CliRun warned = run_emotune("edit " + quoted(dir / "in" / "jfif2.jpg") + " -o " + quoted(dir / "o.jpg") +
+                                    " --json" + with_model());
+  ASSERT_EQ(warned.exit_code, 0) << warned.output;
+  EXPECT_EQ(warned.output.find('{'), 0u) << "something printed besides the JSON: " << warned.output;
+  const nlohmann::json result = nlohmann::json::parse(warned.output.substr(warned.output.find('{')));
+  ASSERT_EQ(result["warnings"].size(), 1u) << result.dump();
+  EXPECT_NE(result["warnings"][0].get<std::string>().find("unknown JFIF revision"), std::string::npos);
+
+  const fs::path report = dir / "report.json";
+  const CliRun batch =
+      run_emotune("batch " + quoted(dir / "in") + " " + quoted(dir / "out") + " --report " + quoted(report) + with_model());
+  EXPECT_EQ(batch.exit_code, 1) << batch.output;
+  const nlohmann::json doc = nlohmann::json::parse(bytes_of(report));
+  EXPECT_EQ(doc["done"], 2);
+  EXPECT_EQ(doc["failed"], 1);
+  for (const auto& f : doc["files"]) {
+    const std::string input = f["input"];
+    if (input.find("flipped") != std::string::npos) {
+      EXPECT_EQ(f["status"], "failed");
+      EXPECT_NE(f["reason"].get<std::string>().find("corrupt JPEG data ("), std::string::npos) << f.dump();
+    } else {
+      EXPECT_EQ(f["status"], "done") << f.dump();
+      EXPECT_EQ(f["warnings"].size(), input.find("jfif2") != std::string::npos ? 1u : 0u) << f.dump();
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "flipped.jpg"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "good.jpg"));
+}
