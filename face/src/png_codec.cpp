@@ -67,6 +67,9 @@ cv::Mat decode_png(const Bytes& bytes, const DecodeRequest& request) {
   }
   if (!info) png_error(png, "out of memory");
   png_set_read_fn(png, &c, read_bytes);
+  // The ICC profile is carried by exiv2, never applied here: libpng's check of it only warns
+  // about profiles many cameras and editors embed (the sample photo's among them).
+  png_set_option(png, PNG_SKIP_sRGB_CHECK_PROFILE, PNG_OPTION_ON);
   png_read_info(png, info);
   int bit_depth = 0, colour_type = 0;
   png_get_IHDR(png, info, &width, &height, &bit_depth, &colour_type, nullptr, nullptr, nullptr);
