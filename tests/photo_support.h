@@ -1,7 +1,10 @@
 #pragma once
 // Helpers for tests that read or write photos as plain pixels, through photo_io (the
 // product's own codecs).
+#include <gtest/gtest.h>
+
 #include <filesystem>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -35,6 +38,19 @@ inline void write_pixels(const std::filesystem::path& file, const cv::Mat& pixel
   PhotoWriteSettings settings;
   settings.overwrite = true;
   write_photo(file, photo, settings);
+}
+
+// Expects read_photo(file) to throw a PhotoError whose message names `file` and contains
+// `problem`.
+inline void expect_read_refused(const std::filesystem::path& file, const std::string& problem) {
+  try {
+    read_photo(file);
+    ADD_FAILURE() << "read " << file << " without error";
+  } catch (const PhotoError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find(problem), std::string::npos) << message;
+  }
 }
 
 }  // namespace emotune::test

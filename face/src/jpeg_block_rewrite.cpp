@@ -62,13 +62,16 @@ std::optional<Bytes> rewrite_changed_jpeg_blocks(const Bytes& source, const cv::
   jpeg_create_decompress(&box_in);
   jpeg_create_compress(&box_out);
   jpeg_create_compress(&dst);
-  if (setjmp(messages.jump)) {
+  const auto release = [&] {
     jpeg_destroy_compress(&dst);
     jpeg_destroy_compress(&box_out);
     jpeg_destroy_decompress(&box_in);
     jpeg_destroy_decompress(&src);
     std::free(box_bytes);
     std::free(out_bytes);
+  };
+  if (setjmp(messages.jump)) {
+    release();
     throw CodecError("cannot rewrite the JPEG: " + messages.problem);
   }
   jpeg_mem_src(&src, source.data(), static_cast<unsigned long>(source.size()));
@@ -132,12 +135,7 @@ std::optional<Bytes> rewrite_changed_jpeg_blocks(const Bytes& source, const cv::
     jpeg_finish_compress(&dst);
     result = Bytes(out_bytes, out_bytes + out_size);
   }
-  jpeg_destroy_compress(&dst);
-  jpeg_destroy_compress(&box_out);
-  jpeg_destroy_decompress(&box_in);
-  jpeg_destroy_decompress(&src);
-  std::free(box_bytes);
-  std::free(out_bytes);
+  release();
   return result;
 }
 

@@ -13,7 +13,6 @@
 
 namespace fs = std::filesystem;
 using emotune::Photo;
-using emotune::PhotoError;
 using emotune::test::JpegCoding;
 
 namespace {
@@ -170,17 +169,6 @@ TEST(JpegCoding, QualityAsksForAFullEncode) {
 
 namespace {
 
-// Expects reading `file` to fail with a message naming it and containing `problem`.
-void expect_refused(const fs::path& file, const std::string& problem) {
-  try {
-    emotune::read_photo(file);
-    ADD_FAILURE() << "read " << file << " without error";
-  } catch (const PhotoError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind("'" + file.string() + "': " + problem, 0), 0u) << message;
-  }
-}
-
 std::vector<unsigned char> flipped_mid_file(std::vector<unsigned char> bytes) {
   for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 16; ++i) bytes[i] ^= 0xFF;
   return bytes;
@@ -192,16 +180,16 @@ TEST(JpegCoding, DamagedDataIsRefusedNamingTheFile) {
   const fs::path dir = fresh_dir("damaged");
   const std::vector<unsigned char> jpeg = emotune::test::make_jpeg(sample_pixels(), {90, 2, 2, false, 0, 1});
   emotune::test::write_bytes(dir / "flipped.jpg", flipped_mid_file(jpeg));
-  expect_refused(dir / "flipped.jpg", "corrupt JPEG data (");
+  emotune::test::expect_read_refused(dir / "flipped.jpg", "'" + (dir / "flipped.jpg").string() + "': corrupt JPEG data (");
   emotune::test::write_bytes(dir / "cut.jpg", std::vector<unsigned char>(jpeg.begin(), jpeg.begin() + jpeg.size() / 2));
-  expect_refused(dir / "cut.jpg", "truncated JPEG data (");
+  emotune::test::expect_read_refused(dir / "cut.jpg", "'" + (dir / "cut.jpg").string() + "': truncated JPEG data (");
 
   emotune::test::write_pixels(dir / "good.png", sample_pixels());
   const std::vector<unsigned char> png = emotune::test::read_bytes(dir / "good.png");
   emotune::test::write_bytes(dir / "flipped.png", flipped_mid_file(png));
-  expect_refused(dir / "flipped.png", "corrupt PNG data (");
+  emotune::test::expect_read_refused(dir / "flipped.png", "'" + (dir / "flipped.png").string() + "': corrupt PNG data (");
   emotune::test::write_bytes(dir / "cut.png", std::vector<unsigned char>(png.begin(), png.begin() + png.size() / 2));
-  expect_refused(dir / "cut.png", "corrupt PNG data (");
+  emotune::test::expect_read_refused(dir / "cut.png", "'" + (dir / "cut.png").string() + "': corrupt PNG data (");
   fs::remove_all(dir);
 }
 

@@ -34,17 +34,6 @@ double max_difference(const cv::Mat& a, const cv::Mat& b) {
   return cv::norm(a, b, cv::NORM_INF);
 }
 
-// Expects a PhotoError whose message names `file` and contains `problem`.
-void expect_refused(const fs::path& file, const std::string& problem) {
-  try {
-    emotune::read_photo(file);
-    FAIL() << "read " << file << " without error";
-  } catch (const PhotoError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
-    EXPECT_NE(message.find(problem), std::string::npos) << message;
-  }
-}
 
 }  // namespace
 
@@ -116,13 +105,13 @@ TEST(PhotoIo, CarriesMetadataWithOrientationReset) {
 }
 
 TEST(PhotoIo, RefusesBadFilesNamingThem) {
-  expect_refused(edit_fixture("empty.jpg"), "empty file");
-  expect_refused(edit_fixture("not_an_image.jpg"), "not an image");
-  expect_refused(edit_fixture("truncated.jpg"), "truncated");
-  expect_refused(edit_fixture("corrupt.png"), "corrupt");
-  expect_refused(edit_fixture("huge.png"), "100000x100000");
-  expect_refused(edit_fixture("no_such_file.png"), "no such file");
-  expect_refused(fixture("face_edit"), "folder");
+  emotune::test::expect_read_refused(edit_fixture("empty.jpg"), "empty file");
+  emotune::test::expect_read_refused(edit_fixture("not_an_image.jpg"), "not an image");
+  emotune::test::expect_read_refused(edit_fixture("truncated.jpg"), "truncated");
+  emotune::test::expect_read_refused(edit_fixture("corrupt.png"), "corrupt");
+  emotune::test::expect_read_refused(edit_fixture("huge.png"), "100000x100000");
+  emotune::test::expect_read_refused(edit_fixture("no_such_file.png"), "no such file");
+  emotune::test::expect_read_refused(fixture("face_edit"), "folder");
 }
 
 TEST(PhotoIo, RefusesOverLimitBeforeDecoding) {
