@@ -24,22 +24,21 @@ void copy_coding(const jpeg_decompress_struct& from, jpeg_compress_struct& to) {
   if (from.progressive_mode) jpeg_simple_progression(&to);
 }
 
-// Which MCUs (units of unit_w x unit_h pixels, row-major) hold a changed pixel.
+// Which MCUs (units of unit_w x unit_h pixels, row-major) hold a changed pixel; row by
+// row, without a difference image (a 12 MP photo would need 36 MB for it).
 std::vector<bool> changed_units(const cv::Mat& original, const cv::Mat& edited, int unit_w, int unit_h,
                                 int columns, int rows) {
-  cv::Mat differs;
-  cv::compare(original.reshape(1), edited.reshape(1), differs, cv::CMP_NE);
-  const int channels = original.channels();
+  const std::size_t pixel = original.elemSize();
   std::vector<bool> changed(static_cast<std::size_t>(columns) * rows, false);
   for (int y = 0; y < original.rows; ++y) {
-    const unsigned char* row = differs.ptr(y);
-    const unsigned char* hit = std::find(row, row + differs.cols, 255);
-    while (hit != row + differs.cols) {
-      const int unit_x = static_cast<int>(hit - row) / channels / unit_w;
-      changed[static_cast<std::size_t>(y / unit_h) * columns + unit_x] = true;
-      // Skip to the next unit: this one is known.
-      const int next = std::min(differs.cols, (unit_x + 1) * unit_w * channels);
-      hit = std::find(row + next, row + differs.cols, 255);
+    const unsigned char* a = original.ptr(y);
+    const unsigned char* b = edited.ptr(y);
+    for (int ux = 0; ux < columns; ++ux) {
+      const std::size_t index = static_cast<std::size_t>(y / unit_h) * columns + ux;
+      if (changed[index]) continue;
+      const std::size_t from = static_cast<std::size_t>(ux) * unit_w * pixel;
+      const std::size_t length = static_cast<std::size_t>(std::min(unit_w, original.cols - ux * unit_w)) * pixel;
+      changed[index] = std::memcmp(a + from, b + from, length) != 0;
     }
   }
   return changed;

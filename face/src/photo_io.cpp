@@ -250,10 +250,9 @@ void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& me
 std::optional<std::vector<unsigned char>> with_jpeg_source_coding(const Photo& photo, const cv::Mat& pixels) {
   if (!photo.jpeg_source) return std::nullopt;
   const cv::Mat edited = stored_orientation(pixels, photo.original_orientation);
-  std::vector<std::string> known;  // the source's warnings were reported when it was read
-  const cv::Mat original = codec::decode_jpeg(*photo.jpeg_source, {INT64_MAX, false, &known});
+  const cv::Mat& original = photo.jpeg_source->stored_pixels;
   if (original.size() != edited.size() || original.type() != edited.type()) return std::nullopt;
-  return codec::rewrite_changed_jpeg_blocks(*photo.jpeg_source, original, edited);
+  return codec::rewrite_changed_jpeg_blocks(photo.jpeg_source->bytes, original, edited);
 }
 
 std::atomic<unsigned> temp_counter{0};
@@ -315,8 +314,10 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
   }
   photo.original_orientation = metadata_ok ? exif_orientation(*image) : 1;
   photo.pixels = apply_orientation(stored, photo.original_orientation);
+  // A copy, not a view of `pixels`: a caller editing the pixels in place must not change
+  // what the edit is compared with (a copy costs far less than decoding again).
   if (image->imageType() == Exiv2::ImageType::jpeg && !settings.grey)
-    photo.jpeg_source = std::make_shared<const std::vector<unsigned char>>(bytes);
+    photo.jpeg_source = std::make_shared<const JpegSource>(JpegSource{bytes, stored.clone()});
   if (metadata_ok) {
     try {
       photo.metadata = carried_metadata(*image);

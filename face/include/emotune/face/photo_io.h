@@ -45,6 +45,8 @@ struct PhotoMetadata {
   bool empty() const { return exif.empty() && xmp.empty() && icc.empty(); }
 };
 
+struct JpegSource;
+
 struct Photo {
   cv::Mat pixels;  // upright; CV_8U or CV_16U; 1, 3 or 4 channels
   PhotoMetadata metadata;
@@ -53,7 +55,14 @@ struct Photo {
   std::vector<std::string> warnings;
   // The JPEG file the pixels were decoded from (null for other formats): encode_photo to
   // JPEG re-encodes only the blocks where `pixels` differ from its decoding.
-  std::shared_ptr<const std::vector<unsigned char>> jpeg_source;
+  std::shared_ptr<const JpegSource> jpeg_source;
+};
+
+// A JPEG file and its pixels as decoded and stored (before the EXIF orientation), in a
+// buffer of their own: what a JPEG output's changed blocks are found against.
+struct JpegSource {
+  std::vector<unsigned char> bytes;
+  cv::Mat stored_pixels;
 };
 
 struct PhotoReadSettings {
