@@ -14,7 +14,7 @@ emotune_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)
 find_package(OpenCV 4 QUIET COMPONENTS core)
 emotune_require(OpenCV_FOUND "OpenCV 4 (core)" libopencv-dev)
 
-find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs objdetect ximgproc shape)
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc objdetect ximgproc shape)
 emotune_require(OpenCV_FOUND "OpenCV 4 with the contrib modules ximgproc and shape" "libopencv-dev libopencv-contrib-dev")
 
 find_package(ZLIB QUIET)
@@ -33,6 +33,16 @@ find_package(PkgConfig QUIET)
 emotune_require(PkgConfig_FOUND "pkg-config" pkg-config)
 pkg_check_modules(EXIV2 QUIET IMPORTED_TARGET exiv2)
 emotune_require(EXIV2_FOUND "exiv2" libexiv2-dev)
+
+# The photo codecs (face/src/*_codec.cpp).
+pkg_check_modules(LIBJPEG QUIET IMPORTED_TARGET libjpeg)
+emotune_require(LIBJPEG_FOUND "libjpeg-turbo" libjpeg62-turbo-dev)
+pkg_check_modules(LIBPNG QUIET IMPORTED_TARGET libpng)
+emotune_require(LIBPNG_FOUND "libpng" libpng-dev)
+pkg_check_modules(LIBTIFF QUIET IMPORTED_TARGET libtiff-4>=4.5)
+emotune_require(LIBTIFF_FOUND "libtiff 4.5" libtiff-dev)
+pkg_check_modules(LIBWEBP QUIET IMPORTED_TARGET libwebp)
+emotune_require(LIBWEBP_FOUND "libwebp" libwebp-dev)
 
 if(EMOTUNE_BUILD_GUI)
   find_package(Qt6 6.2 QUIET COMPONENTS Widgets OpenGLWidgets Concurrent Test)

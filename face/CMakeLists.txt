@@ -14,6 +14,11 @@ add_library(emotune_face
   src/landmark_cache.cpp
   src/face_training.cpp
   src/photo_io.cpp
+  src/jpeg_codec.cpp
+  src/jpeg_block_rewrite.cpp
+  src/png_codec.cpp
+  src/tiff_codec.cpp
+  src/webp_codec.cpp
   src/flow_warp.cpp
   src/edit_obstacle.cpp
   src/detection_evaluation.cpp
@@ -25,8 +30,9 @@ target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 # opencv_ximgproc (the edge-aware interpolator) is opened by flow_warp.cpp on first use, as
 # it loads opencv_imgcodecs and GDAL with it; its headers are opencv_core's.
 target_link_libraries(emotune_face
-  PUBLIC emotune_core opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE dlib::dlib opencv_objdetect opencv_shape PkgConfig::EXIV2 ZLIB::ZLIB ${CMAKE_DL_LIBS})
+  PUBLIC emotune_core opencv_core opencv_imgproc
+  PRIVATE dlib::dlib opencv_objdetect opencv_shape PkgConfig::EXIV2 ZLIB::ZLIB ${CMAKE_DL_LIBS}
+          PkgConfig::LIBJPEG PkgConfig::LIBPNG PkgConfig::LIBTIFF PkgConfig::LIBWEBP)
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_XIMGPROC_LIBRARY="$<TARGET_FILE:opencv_ximgproc>")
 # FaceModel's last place to look for the shipped model: the source tree (out-of-tree builds).
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")

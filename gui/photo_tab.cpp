@@ -360,7 +360,7 @@ bool PhotoTab::save_as() {
   if (!document_) return false;
   QSettings settings;
   const QString chosen = QFileDialog::getSaveFileName(this, tr("Save edited photo"), suggested_save_path(),
-                                                      tr("Photos (*.jpg *.jpeg *.png *.tif *.tiff *.bmp *.webp)"));
+                                                      tr("Photos (*.jpg *.jpeg *.png *.tif *.tiff *.webp)"));
   if (chosen.isEmpty()) return false;
   settings.setValue("photo/save_folder", QFileInfo(chosen).absolutePath());
   return save_to(chosen);

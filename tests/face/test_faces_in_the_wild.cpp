@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/detection_evaluation.h"
@@ -22,7 +21,7 @@ const char* const kFaces[] = {"Jennifer_Lopez/Jennifer_Lopez_0001.jpg", "Amelie_
                               "Hans_Blix/Hans_Blix_0020.jpg", "Gloria_Macapagal_Arroyo/Gloria_Macapagal_Arroyo_0038.jpg",
                               "Pete_Sampras/Pete_Sampras_0005.jpg", "Andre_Agassi/Andre_Agassi_0002.jpg"};
 
-cv::Mat lfw_photo(int i) { return cv::imread(test::fixture(std::string("face/lfw/images/") + kFaces[i]).string()); }
+cv::Mat lfw_photo(int i) { return test::read_bgr(test::fixture(std::string("face/lfw/images/") + kFaces[i])); }
 
 // A plain first pass, as the detector was before the extra passes.
 LandmarkDetector first_pass_only() {

@@ -9,10 +9,10 @@
 #include <fstream>
 #include <functional>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "emotune/face/landmark_detector.h"
 #include "emotune/face/model_cache.h"
+#include "../photo_support.h"
 #include "../test_support.h"
 
 namespace emotune {
@@ -63,7 +63,7 @@ const std::vector<FixtureFace>& fixture_faces() {
     LandmarkDetector d(o);
     for (const auto& e : fs::recursive_directory_iterator(test::fixture("face/lfw/images"))) {
       if (e.path().extension() != ".jpg") continue;
-      const cv::Mat image = cv::imread(e.path().string());
+      const cv::Mat image = test::read_bgr(e.path());
       for (const DetectedFace& f : d.detect(image)) out.push_back({image, f.box});
     }
     return out;

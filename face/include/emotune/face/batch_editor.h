@@ -57,6 +57,7 @@ struct BatchItem {
   std::string reason;  // why skipped or failed; empty when done
   int faces = 0;       // faces found (done items), skipped ones included
   std::vector<BatchFace> face_results;  // per face, in the editor's order (done items)
+  std::vector<std::string> warnings;  // the decoder's non-fatal warnings (Photo::warnings)
 };
 
 struct BatchReport {
