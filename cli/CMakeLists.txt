@@ -2,6 +2,7 @@
 add_executable(emotune
   main.cpp
   progress_bar.cpp
+  numeric_options.cpp
   cmd_face.cpp
   face_json.cpp
   cmd_edit.cpp

@@ -21,6 +21,7 @@
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
 #include "face_json.h"
+#include "numeric_options.h"
 #include "progress_bar.h"
 
 namespace emotune::cli {
@@ -62,14 +63,11 @@ int run_edit(const EditOptions& o) {
   nlohmann::json result = {{"file", o.input}, {"output", o.output}, {"faces", nlohmann::json::array()}, {"error", nullptr}};
   std::string error;
   try {
-    std::error_code ec;
-    if (fs::absolute(o.input).lexically_normal() == fs::absolute(o.output).lexically_normal() ||
-        (fs::exists(o.output, ec) && fs::equivalent(o.input, o.output, ec)))
-      throw std::runtime_error("'" + o.output + "': output is the input file; inputs are never modified");
+    // Before any model loads: a pipe given as the photo is refused at once, not waited on.
+    check_input_file(o.input);
+    check_output_file(o.output, o.overwrite, {o.input});
     if (!is_photo_extension(o.output))
       throw std::runtime_error("'" + o.output + "': unsupported output format (use .jpg, .png, .tif, .bmp or .webp)");
-    if (!o.overwrite && fs::exists(o.output, ec))
-      throw std::runtime_error("'" + o.output + "': already exists (use --overwrite to replace)");
     const auto model = load_model(o.model);
     LandmarkDetector detector = make_detector(o.landmarks);
     const FaceEditor editor = FaceEditor::open(o.input, model, detector);
@@ -133,6 +131,23 @@ void parse_shard(const std::string& text, BatchSettings& settings) {
   }
 }
 
+// The report follows the rule of every output, checked before any photo is edited: it
+// replaces an existing file only with --overwrite, and never a photo of the batch (input
+// or output). A usage error: nothing has been done yet.
+void check_report_file(const BatchOptions& o) {
+  std::vector<fs::path> batch_files;
+  for (const fs::path& input : list_batch_inputs(o.input_dir, o.output_dir, o.recursive)) {
+    batch_files.push_back(input);
+    batch_files.push_back(batch_output_path(input, o.input_dir, o.output_dir));
+  }
+  try {
+    check_output_file(o.report, o.overwrite, batch_files);
+    check_output_file(o.report, true, {o.input_dir, o.output_dir});  // nor one of the folders
+  } catch (const FileError& e) {
+    throw CLI::ValidationError("--report", e.what());
+  }
+}
+
 int run_batch_command(const BatchOptions& o) {
   BatchSettings settings;
   settings.delta = o.happiness;
@@ -141,6 +156,7 @@ int run_batch_command(const BatchOptions& o) {
   settings.overwrite = o.overwrite;
   parse_shard(o.shard, settings);
   check_batch(o.input_dir, o.output_dir, settings);
+  if (!o.report.empty()) check_report_file(o);
   const auto model = load_model(o.model);
   const LandmarkDetector detector = make_detector(o.landmarks);
 
@@ -171,7 +187,7 @@ int run_batch_command(const BatchOptions& o) {
                                 {"failed", report.count(BatchStatus::kFailed)},
                                 {"seconds", rounded(seconds, 3)}, {"files", files}};
     const std::string text = doc.dump(2) + "\n";
-    write_file_atomically(o.report, std::vector<unsigned char>(text.begin(), text.end()), true);
+    write_file_atomically(o.report, text, o.overwrite);
   }
   return report.count(BatchStatus::kFailed) ? kExitSomeFailed : kExitOk;
 }
@@ -188,7 +204,7 @@ struct EvalEditOptions {
   double redetect_from_less_happy = EditCalibration{}.redetect_from_less_happy;
   int limit = 400, jobs = 0, appearance_components = FaceModelTrainer{}.appearance_components;
   std::uint64_t seed = 1;
-  bool json = false;
+  bool json = false, overwrite = false;
 };
 
 double median(std::vector<double> v) {
@@ -331,6 +347,13 @@ int run_eval_edit(const EvalEditOptions& o) {
   const std::vector<std::string> files = list_lfw_images(o.lfw);
   const auto smiling = read_kumar_attribute((fs::path(o.lfw) / "kumar_attributes_subset.tsv").string(), "Smiling");
   const auto expressions = read_expressions((fs::path(o.lfw) / "expressions.csv").string());
+  // Outputs checked before the work (the run takes minutes): new files, or --overwrite.
+  if (!o.save_model.empty()) check_output_file(o.save_model, o.overwrite, {o.model});
+  if (!o.sheet.empty()) {
+    check_output_file(o.sheet, o.overwrite, {o.model, o.save_model});
+    if (!is_photo_extension(o.sheet))
+      throw std::runtime_error("'" + o.sheet + "': unsupported format for --sheet (use .png or .jpg)");
+  }
   const LandmarkDetector detector = make_detector(o.landmarks);
   ProgressBar landmark_bar("landmarks");
   const LandmarkCache cache =
@@ -426,7 +449,7 @@ int run_eval_edit(const EvalEditOptions& o) {
         sheet_cell(editor.render({deltas[j]}), record.box, cell).copyTo(sheet(cv::Rect(x, y, cell, cell)));
       }
     }
-    write_photo(o.sheet, Photo{sheet, {}, 1}, PhotoWriteSettings{95, 95, 9, true});
+    write_photo(o.sheet, Photo{sheet, {}, 1}, PhotoWriteSettings{95, 95, 9, o.overwrite});
     std::fprintf(stderr, "wrote %s (each triple: D = -2, 0, +2)\n", o.sheet.c_str());
   }
   return kExitOk;
@@ -438,36 +461,48 @@ void add_eval_edit_command(CLI::App& app, int& exit_code) {
       "eval-edit", "Measure edit fidelity on LFW: train on half of the people, edit the other half's faces "
                    "by D = -2, -1, +1, +2, re-detect and re-score them");
   cmd->add_option("--lfw", o->lfw, "LFW folder (images/, kumar_attributes_subset.tsv, expressions.csv)")->required();
-  cmd->add_option("--limit", o->limit, "test faces to edit (evenly spaced over the test half)")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of the identity split")->capture_default_str();
+  cmd->add_option("--limit", o->limit, "test faces to edit (evenly spaced over the test half)")
+      ->check(integer_in(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the identity split")->check(unsigned_integer())->capture_default_str();
   cmd->add_option("--cache", o->cache, "landmark cache file (default: as train-face)");
   cmd->add_option("--landmarks", o->landmarks, "dlib 68-point landmark model");
-  cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "threads (0: all cores)")->check(integer_in(0, kMaxJobs))->capture_default_str();
   cmd->add_option("--model", o->model, "use this model (trained on the same training half) instead of training");
   cmd->add_option("--save-model", o->save_model, "save the model trained on the training half");
   cmd->add_option("--max-gain", o->max_gain, "the editor's largest calibration gain for D > 0 (EditCalibration)")
+      ->check(number_in(0, 100))
       ->capture_default_str();
   cmd->add_option("--max-gain-less-happy", o->max_gain_less_happy,
                   "the editor's largest calibration gain for D < 0 (EditCalibration)")
+      ->check(number_in(0, 100))
       ->capture_default_str();
   cmd->add_option("--max-steps", o->max_steps, "the editor's re-fits per calibrated change (EditCalibration)")
+      ->check(integer_in(0, 100))
       ->capture_default_str();
   cmd->add_option("--redetect-from", o->redetect_from,
                   "nodes |n| >= this get the HOG detector's final check, D > 0 (EditCalibration; 0: none)")
+      ->check(number_in(0, 100))
       ->capture_default_str();
   cmd->add_option("--redetect-from-less-happy", o->redetect_from_less_happy,
                   "the same for D < 0 (EditCalibration; 0: none)")
+      ->check(number_in(0, 100))
       ->capture_default_str();
-  cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)");
+  cmd->add_option("--max-shift", o->max_shift, "the editor's shift bound in eye distances (default: the editor's)")
+      ->check(number_in(0.001, 100));
   cmd->add_option("--texture-weight", o->texture_weight,
-                  "the editor's weight on the model's mouth texture change (default: the editor's; 0: geometry only)");
+                  "the editor's weight on the model's mouth texture change (default: the editor's; 0: geometry only)")
+      ->check(number_in(0, 100));
   cmd->add_option("--spline-regularization", o->regularization,
-                  "the warp's thin-plate spline smoothing (default: FlowWarpSettings')");
+                  "the warp's thin-plate spline smoothing (default: FlowWarpSettings')")
+      ->check(number_in(0, 1e9));
   cmd->add_option("--appearance-components", o->appearance_components,
                   "mouth-appearance components of the trained model (0: landmarks only)")
+      ->check(integer_in(0, 200))
       ->capture_default_str();
   cmd->add_option("--sheet", o->sheet, "also write a before/after sheet of 20 test faces (PNG)");
   cmd->add_flag("--json", o->json, "machine-readable results");
+  cmd->add_flag("--overwrite", o->overwrite, "replace an existing --sheet or --save-model file");
   cmd->callback([o, &exit_code] { exit_code = run_eval_edit(*o); });
 }
 
@@ -480,10 +515,11 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   edit->add_option("-o,--output", edit_options->output, "edited photo to write (format from its extension)")
       ->required();
   edit->add_option("--happiness", edit_options->happiness,
-                   "change of strength in cluster standard deviations (+1 = one step happier)")
+                   "change of strength in cluster standard deviations, from -3 to +3 (+1 = one step happier)")
+      ->check(number_in(-kMaxHappinessChange, kMaxHappinessChange))
       ->capture_default_str();
   edit->add_option("--face", edit_options->face, "edit only face N (0 = first in the JSON 'faces' list)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, 100000));
   edit->add_option("--model", edit_options->model, "face model (default: the shipped happiness model)");
   edit->add_option("--landmarks", edit_options->landmarks, "dlib 68-point landmark model");
   edit->add_flag("--json", edit_options->json, "print the result as one JSON object");
@@ -495,18 +531,23 @@ void add_edit_commands(CLI::App& app, int& exit_code) {
   batch->add_option("input_dir", batch_options->input_dir, "folder of photos")->required();
   batch->add_option("output_dir", batch_options->output_dir, "folder for the edited photos (same structure)")
       ->required();
-  batch->add_option("--happiness", batch_options->happiness, "change of strength for every face")
+  batch->add_option("--happiness", batch_options->happiness, "change of strength for every face, from -3 to +3")
+      ->check(number_in(-kMaxHappinessChange, kMaxHappinessChange))
       ->capture_default_str();
   batch->add_flag("--recursive", batch_options->recursive, "include subfolders (mirrored in OUT_DIR)");
-  batch->add_option("--jobs", batch_options->jobs, "photos edited at once (0: one per core)")->capture_default_str();
+  batch->add_option("--jobs", batch_options->jobs, "photos edited at once (0: one per core)")
+      ->check(integer_in(0, kMaxJobs))
+      ->capture_default_str();
   batch->add_option("--shard", batch_options->shard,
                     "edit only part I of N (0 <= I < N) of the sorted photo list, for spreading a batch "
                     "over machines")
       ->capture_default_str();
-  batch->add_option("--report", batch_options->report, "write a JSON report of every photo to FILE");
+  batch->add_option("--report", batch_options->report,
+                    "write a JSON report of every photo to FILE (a new file; an existing one only with --overwrite)");
   batch->add_option("--model", batch_options->model, "face model (default: the shipped happiness model)");
   batch->add_option("--landmarks", batch_options->landmarks, "dlib 68-point landmark model");
-  batch->add_flag("--overwrite", batch_options->overwrite, "replace existing outputs (default: skip them)");
+  batch->add_flag("--overwrite", batch_options->overwrite,
+                  "replace existing outputs and report (default: skip existing outputs); inputs are never replaced");
   batch->callback([batch_options, &exit_code] { exit_code = run_batch_command(*batch_options); });
 
   add_eval_edit_command(app, exit_code);

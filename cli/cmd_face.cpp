@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -13,8 +14,10 @@
 #include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
+#include "emotune/core/safe_file.h"
 #include "emotune/face/photo_io.h"
 #include "face_json.h"
+#include "numeric_options.h"
 #include "progress_bar.h"
 
 namespace emotune::cli {
@@ -109,19 +112,24 @@ struct DataOptions {
     cmd.add_option("--cluster-prior", cluster_prior,
                    "faces' worth of weight on the all-faces ranker in each cluster's ranker (0: clusters alone, "
                    "as the paper; inf: one shared ranker)")
+        ->check(number_in(0, std::numeric_limits<double>::infinity(), true))
         ->capture_default_str();
-    cmd.add_option("--ranker-c", ranker_c, "RankSVM C")->check(CLI::PositiveNumber)->capture_default_str();
+    cmd.add_option("--ranker-c", ranker_c, "RankSVM C")->check(number_in(1e-9, 1e9))->capture_default_str();
     cmd.add_option("--zscores", zscores, "strength statistics over the cluster's training faces or all of them")
         ->check(CLI::IsMember({"cluster", "all"}))
         ->capture_default_str();
-    cmd.add_option("--max-pairs", max_pairs, "cap on training pairs per kind and source")->capture_default_str();
+    cmd.add_option("--max-pairs", max_pairs, "cap on training pairs per kind and source")
+        ->check(integer_in(1, std::int64_t{1} << 40))
+        ->capture_default_str();
     cmd.add_option("--appearance-components", appearance_components,
                    "principal components of the mouth's appearance the rankers read (0: landmarks only)")
         ->check(CLI::Range(0, 200))
         ->capture_default_str();
     cmd.add_option("--cache", cache, "landmark cache file (default: $XDG_CACHE_HOME/emotune/landmarks-<hash>.yml)");
     cmd.add_option("--landmarks", landmarks, "dlib 68-point model (default: $EMOTUNE_LANDMARKS or libdlib-data's)");
-    cmd.add_option("--jobs", jobs, "threads for landmark extraction and training (0: all cores)")->capture_default_str();
+    cmd.add_option("--jobs", jobs, "threads for landmark extraction and training (0: all cores)")
+        ->check(integer_in(0, kMaxJobs))
+        ->capture_default_str();
   }
 
   bool uses_expressions() const { return sources != "attribute" && attribute == "Smiling"; }
@@ -173,7 +181,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-int run_train(const DataOptions& o, const std::string& output) {
+int run_train(const DataOptions& o, const std::string& output, bool overwrite) {
+  // Before the work (minutes of landmarks and training): a new file, or --overwrite.
+  check_output_file(output, overwrite, {o.attributes, o.expressions, o.cache});
   const auto t0 = std::chrono::steady_clock::now();
   const FaceDataset data = o.load();
   const auto t1 = std::chrono::steady_clock::now();
@@ -284,8 +294,12 @@ void add_face_commands(CLI::App& app, int& exit_code) {
   auto output = std::make_shared<std::string>();
   CLI::App* train = app.add_subcommand("train-face", "Train a face attribute model on LFW");
   train_options->add_to(*train);
+  auto overwrite = std::make_shared<bool>(false);
   train->add_option("-o,--output", *output, "model file to write (.yml)")->required();
-  train->callback([train_options, output, &exit_code] { exit_code = run_train(*train_options, *output); });
+  train->add_flag("--overwrite", *overwrite, "replace an existing model file");
+  train->callback([train_options, output, overwrite, &exit_code] {
+    exit_code = run_train(*train_options, *output, *overwrite);
+  });
 
   auto eval_options = std::make_shared<DataOptions>();
   auto settings = std::make_shared<FaceEvaluationSettings>();
@@ -297,7 +311,7 @@ void add_face_commands(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   eval->add_option("--fractions", settings->fractions, "shares of the training pairs used")
-      ->check(CLI::Range(1e-6, 1.0))
+      ->check(number_in(1e-6, 1.0))
       ->capture_default_str();
   eval->add_flag("--json", *json, "machine-readable results");
   eval->callback([eval_options, settings, json, &exit_code] { exit_code = run_eval(*eval_options, *settings, *json); });

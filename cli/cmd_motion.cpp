@@ -12,12 +12,14 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "emotune/core/safe_file.h"
 #include "emotune/core/parallel.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_features.h"
 #include "emotune/motion/motion_library.h"
 #include "emotune/motion/motion_training.h"
 #include "emotune/motion/normalization.h"
+#include "numeric_options.h"
 #include "progress_bar.h"
 
 namespace emotune::cli {
@@ -53,11 +55,28 @@ struct TrainOptions {
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
 };
 
+// Why the model file `path` may not be written ("" when it may): the rule of every output.
+std::string output_refusal(const std::string& path, bool overwrite, const std::vector<Take>& takes) {
+  std::vector<fs::path> inputs;
+  for (const Take& take : takes) inputs.push_back(take.path);
+  try {
+    check_output_file(path, overwrite, inputs);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return {};
+}
+
 int run_train(const TrainOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   MotionModelTrainer trainer;
   trainer.pca_components = o.pca;
   trainer.keyframe_choice = o.keyframes;
+  {
+    std::error_code ec;
+    if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
+      throw CLI::ValidationError("-o", "'" + o.out + "' is not a folder: -o names the folder for the model files");
+  }
   fs::create_directories(o.out);
   json report = {{"models", json::array()}, {"scopes", json::array()}, {"skipped", json::array()},
                  {"failures", json::array()}};
@@ -98,8 +117,8 @@ int run_train(const TrainOptions& o) {
                     {"error", nullptr}};
       if (written.count(path)) {
         entry["error"] = path + ": trained from two data folders; keeping the first";
-      } else if (fs::exists(path) && !o.overwrite) {
-        entry["error"] = path + ": exists (use --overwrite to replace it)";
+      } else if (const std::string refused = output_refusal(path, o.overwrite, takes); !refused.empty()) {
+        entry["error"] = refused;
       } else {
         save_motion_model(path, m);
         written.insert(path);
@@ -301,6 +320,13 @@ std::string executable_path() {
 }
 
 int run_synth(const SynthOptions& o, CLI::App& command) {
+  if (!o.list) {  // before the models load
+    if (o.action.empty() || o.emotion.empty() || o.out.empty() || command.count("--strength") == 0)
+      throw CLI::RequiredError("synth needs --action, --emotion, --strength and -o (or --list)");
+    const std::string ext = fs::path(o.out).extension().string();
+    if (ext != ".bvh" && ext != ".csv") throw CLI::ValidationError("-o", "must end in .bvh or .csv: " + o.out);
+    check_output_file(o.out, o.overwrite);
+  }
   const std::string dir = o.models.empty() ? MotionLibrary::default_directory(executable_path()) : o.models;
   const MotionLibrary library = MotionLibrary::load(dir);
   if (o.list) {
@@ -320,12 +346,6 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
     }
     return kExitOk;
   }
-  if (o.action.empty() || o.emotion.empty() || o.out.empty() || command.count("--strength") == 0)
-    throw CLI::RequiredError("synth needs --action, --emotion, --strength and -o (or --list)");
-  const std::string ext = fs::path(o.out).extension().string();
-  if (ext != ".bvh" && ext != ".csv") throw CLI::ValidationError("-o", "must end in .bvh or .csv: " + o.out);
-  if (fs::exists(o.out) && !o.overwrite)
-    throw std::runtime_error(o.out + ": exists (use --overwrite to replace it)");
   const MotionModel& model = library.model(o.action, o.emotion);
   const auto start = std::chrono::steady_clock::now();
   const Motion motion = model.synthesize(o.strength);
@@ -453,7 +473,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
       ->check(CLI::ExistingDirectory);
   t->add_option("-o,--output", train->out, "Output folder for the model files (<emotion>_<action>.yml)")->required();
   t->add_option("--pca", train->pca, "PCA components per keyframe feature (0: no PCA)")->check(CLI::Range(0, 10000));
-  t->add_option("--jobs", train->jobs, "Threads for reading (0: all cores)");
+  t->add_option("--jobs", train->jobs, "Threads for reading (0: all cores)")->check(integer_in(0, kMaxJobs));
   t->add_flag("--json", train->json, "Machine-readable report on stdout");
   t->add_flag("--overwrite", train->overwrite, "Replace existing model files");
   add_keyframes_option(t, train->keyframes);
@@ -463,7 +483,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   CLI::App* e = app.add_subcommand("eval-motion", "Evaluate ranking, reconstruction and synthesis on a data folder");
   e->add_option("--data", eval->data, "Folder of BVH/PTD takes")->required()->check(CLI::ExistingDirectory);
   e->add_option("--repeats", eval->repeats, "Random half splits per setting")->check(CLI::Range(1, 100));
-  e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)");
+  e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)")->check(integer_in(0, kMaxJobs));
   e->add_flag("--json", eval->json, "Machine-readable report on stdout");
   add_keyframes_option(e, eval->keyframes);
   e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
@@ -472,20 +492,8 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   CLI::App* s = app.add_subcommand("synth", "Synthesize a motion at an emotion strength, as BVH or CSV");
   s->add_option("--action", synth->action, "Action, e.g. walk (see --list)");
   s->add_option("--emotion", synth->emotion, "Emotion model")->check(CLI::IsMember({"anger", "happiness", "energy"}));
-  s->add_option("--strength", synth->strength, "Strength: 0 = neutral, 1 = mean of the strongest class")
-      ->check(CLI::Validator(
-          [](std::string& text) -> std::string {
-            double v = 0.0;
-            try {
-              v = std::stod(text);
-            } catch (const std::exception&) {
-              return "strength '" + text + "' is not a number";
-            }
-            if (v >= kMinStrength && v <= kMaxStrength) return {};
-            return "strength " + text + " is outside [-0.5, 1.5], the range the models are valid for "
-                   "(0 = neutral, 1 = the mean of the strongest class)";
-          },
-          "in [-0.5, 1.5]"));
+  s->add_option("--strength", synth->strength, "Strength, from -0.5 to 1.5 (the range the models are valid for): 0 = neutral, 1 = mean of the strongest class")
+      ->check(number_in(kMinStrength, kMaxStrength));
   s->add_option("-o,--output", synth->out, "Output file, .bvh (source skeleton) or .csv (joint positions)");
   s->add_option("--models", synth->models, "Models folder (default: the shipped resources/motion)");
   s->add_flag("--list", synth->list, "List the actions and emotion models");

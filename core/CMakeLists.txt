@@ -6,6 +6,7 @@ add_library(emotune_core
   src/metrics.cpp
   src/model_io.cpp
   src/parallel.cpp
+  src/safe_file.cpp
 )
 target_include_directories(emotune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(emotune_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)

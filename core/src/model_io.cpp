@@ -1,8 +1,7 @@
 #include "emotune/core/model_io.h"
 
-#include <unistd.h>
+#include "emotune/core/safe_file.h"
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -50,11 +49,6 @@ int storage_format(const std::string& path) {
   if (ext == ".json") return cv::FileStorage::FORMAT_JSON;
   if (ext == ".xml") return cv::FileStorage::FORMAT_XML;
   return cv::FileStorage::FORMAT_YAML;
-}
-
-std::string temporary_name(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
 }
 
 }  // namespace
@@ -266,32 +260,14 @@ void save_model_file(const std::string& path, const std::string& format, int ver
   fs << kEndMarker << 1;
   const std::string text = fs.releaseAndGetString();
 
-  const std::string temporary = temporary_name(path);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw std::runtime_error(path + ": writing failed");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw std::runtime_error(path + ": cannot replace (" + error.message() + ")");
-  }
+  write_file_atomically(path, text, true);  // whether a file may be replaced is the caller's rule
 }
 
 int load_model_file(const std::string& path, const std::string& format, int max_version,
                     const std::function<void(const ModelReader& root, int version)>& body) {
+  const std::string problem = input_file_problem(path);  // no pipe or device is ever opened
+  if (!problem.empty()) throw ModelFormatError(path, "", problem);
   std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
-  if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
   if (std::filesystem::file_size(path, error) == 0) throw ModelFormatError(path, "", "empty file");
   if (!std::ifstream(path, std::ios::binary))
     throw ModelFormatError(path, "", std::string("cannot open (") + std::strerror(errno) + ")");

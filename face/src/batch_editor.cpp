@@ -4,6 +4,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "emotune/core/safe_file.h"
 #include "emotune/face/detector_pool.h"
 #include "emotune/face/face_editor.h"
 
@@ -21,41 +22,52 @@ fs::path canonical_or_absolute(const fs::path& p) {
 
 bool is_hidden(const fs::path& p) { return !p.filename().empty() && p.filename().string()[0] == '.'; }
 
-void edit_one(BatchItem& item, const BatchSettings& settings, const std::shared_ptr<const FaceModel>& model,
-              DetectorPool& pool) {
+void finish(BatchItem& item, BatchStatus status, std::string reason) {
+  item.status = status;
+  item.reason = std::move(reason);
+}
+
+// True when `file` was written after `start` (by a run working beside this one).
+bool written_since(const fs::path& file, fs::file_time_type start) {
   std::error_code ec;
-  if (fs::exists(item.output, ec) && fs::equivalent(item.input, item.output, ec)) {
-    item.status = BatchStatus::kFailed;
-    item.reason = "output '" + item.output.string() + "' is the input file";
-    return;
-  }
-  if (!settings.overwrite && fs::exists(item.output, ec)) {
-    item.status = BatchStatus::kSkipped;
-    item.reason = "output exists (use --overwrite to replace)";
-    return;
-  }
-  fs::create_directories(item.output.parent_path(), ec);
-  if (ec) {
-    item.status = BatchStatus::kFailed;
-    item.reason = "cannot create folder '" + item.output.parent_path().string() + "': " + ec.message();
-    return;
-  }
+  const fs::file_time_type written = fs::last_write_time(file, ec);
+  return !ec && written >= start;
+}
+
+void edit_one(BatchItem& item, const fs::path& output_dir, const BatchSettings& settings,
+              const std::shared_ptr<const FaceModel>& model, DetectorPool& pool, fs::file_time_type start) {
+  if (same_file(item.input, item.output))
+    return finish(item, BatchStatus::kFailed, "output '" + item.output.string() + "' is the input file");
   try {
+    check_output_inside(item.output, output_dir);
+  } catch (const FileError& e) {
+    return finish(item, BatchStatus::kFailed, e.what());
+  }
+  if (!settings.overwrite && output_exists(item.output))
+    return finish(item, BatchStatus::kSkipped, "output exists (use --overwrite to replace)");
+  std::error_code ec;
+  fs::create_directories(item.output.parent_path(), ec);
+  if (ec)
+    return finish(item, BatchStatus::kFailed,
+                  "cannot create folder '" + item.output.parent_path().string() + "': " + ec.message());
+  try {
+    // One run edits each photo: a run beside this one (same OUT_DIR) skips what it holds or finished.
+    const OutputClaim claim = OutputClaim::try_claim(item.output);
+    if (!claim.claimed())
+      return finish(item, BatchStatus::kSkipped, "being edited by another run into the same folder");
+    if (output_exists(item.output) && (!settings.overwrite || written_since(item.output, start)))
+      return finish(item, BatchStatus::kSkipped, "output written by another run into the same folder");
     DetectorPool::Lease lease(pool);
     FaceEditor editor = FaceEditor::open(item.input, model, lease.detector(), settings.read);
-    if (editor.face_count() == 0) {
-      item.status = BatchStatus::kFailed;
-      item.reason = "'" + item.input.string() + "': no face found";
-      return;
-    }
+    if (editor.face_count() == 0)
+      return finish(item, BatchStatus::kFailed, "'" + item.input.string() + "': no face found");
     PhotoWriteSettings write = settings.write;
     write.overwrite = settings.overwrite;
     write_photo(item.output, editor.edited_photo(std::vector<double>(editor.face_count(), settings.delta)), write);
     item.status = BatchStatus::kDone;
     item.faces = editor.face_count();
   } catch (const std::exception& e) {
-    item.status = BatchStatus::kFailed;
-    item.reason = e.what();
+    finish(item, BatchStatus::kFailed, e.what());
   }
 }
 
@@ -81,8 +93,10 @@ std::vector<fs::path> list_batch_inputs(const fs::path& input_dir, const fs::pat
     throw std::runtime_error("'" + input_dir.string() + "' is not a folder");
   const fs::path output = canonical_or_absolute(output_dir);
   std::vector<fs::path> inputs;
+  // Not only regular files: a dangling link or a pipe named like a photo is listed, so the
+  // batch reports it as failed instead of leaving it out unseen.
   auto consider = [&](const fs::directory_entry& entry) {
-    if (!is_hidden(entry.path()) && entry.is_regular_file(ec) && is_photo_extension(entry.path()))
+    if (!is_hidden(entry.path()) && !entry.is_directory(ec) && is_photo_extension(entry.path()))
       inputs.push_back(entry.path());
   };
   if (recursive) {
@@ -107,6 +121,13 @@ std::vector<fs::path> list_batch_inputs(const fs::path& input_dir, const fs::pat
   }
   std::sort(inputs.begin(), inputs.end());
   return inputs;
+}
+
+fs::path batch_output_path(const fs::path& input, const fs::path& input_dir, const fs::path& output_dir) {
+  // Lexically: a link's target never decides where its edit goes.
+  fs::path base = input_dir.lexically_normal();
+  if (!base.has_filename() && base.has_relative_path()) base = base.parent_path();
+  return output_dir / input.lexically_normal().lexically_relative(base);
 }
 
 void check_batch(const fs::path& input_dir, const fs::path& output_dir, const BatchSettings& settings) {
@@ -140,7 +161,7 @@ BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, con
     if (static_cast<int>(i % static_cast<std::size_t>(settings.shard_count)) != settings.shard_index) continue;
     BatchItem item;
     item.input = inputs[i];
-    item.output = output_dir / fs::relative(inputs[i], input_dir);
+    item.output = batch_output_path(inputs[i], input_dir, output_dir);
     item.reason = "cancelled";
     item.status = BatchStatus::kSkipped;
     report.items.push_back(std::move(item));
@@ -148,12 +169,13 @@ BatchReport run_batch(const fs::path& input_dir, const fs::path& output_dir, con
   const int jobs = std::max(1, std::min<int>(resolve_jobs(settings.jobs), static_cast<int>(report.items.size())));
   DetectorPool pool(detector, jobs);
   std::mutex finished_mutex;  // `finished` is never called concurrently
+  const fs::file_time_type start = fs::file_time_type::clock::now();
   parallel_for(
       report.items.size(), jobs,
       [&](std::size_t i) {
         BatchItem& item = report.items[i];
         item.reason.clear();
-        edit_one(item, settings, model, pool);
+        edit_one(item, output_dir, settings, model, pool, start);
         if (finished) {
           const std::lock_guard<std::mutex> lock(finished_mutex);
           finished(item);

@@ -13,6 +13,7 @@
 #include <dlib/opencv/cv_image.h>
 #include <opencv2/imgproc.hpp>
 
+#include "emotune/core/safe_file.h"
 #include "emotune/face/frontal_detector.h"
 
 namespace emotune {
@@ -134,9 +135,9 @@ ShapePredictor::Level pack_level(const std::vector<dlib::impl::regression_tree>&
 }
 
 std::shared_ptr<const ShapePredictor> load_predictor(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw LandmarkModelError("landmark model '" + path + "' not found: " + kHowToGet);
+  const std::string problem = input_file_problem(path);  // a folder or pipe is named, never opened
+  if (problem == "no such file") throw LandmarkModelError("landmark model '" + path + "' not found: " + kHowToGet);
+  if (!problem.empty()) throw LandmarkModelError("landmark model '" + path + "' " + problem);
   auto predictor = std::make_shared<ShapePredictor>();
   try {
     int version = 0;  // the layout of dlib's deserialize(shape_predictor&)

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "emotune/core/safe_file.h"
+
 namespace emotune {
 namespace fs = std::filesystem;
 
@@ -24,6 +26,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }
 
 std::ifstream open_or_throw(const std::string& path) {
+  check_input_file(path);  // a folder or pipe is named, never opened
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   return in;

@@ -1,13 +1,7 @@
 #include "emotune/face/photo_io.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 
 #include <opencv2/imgcodecs.hpp>
@@ -230,8 +224,6 @@ void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& me
   }
 }
 
-std::atomic<unsigned> temp_counter{0};
-
 }  // namespace
 
 bool is_photo_extension(const fs::path& file) {
@@ -296,18 +288,13 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
 }
 
 Photo read_photo(const fs::path& file, const PhotoReadSettings& settings) {
-  const std::string name = file.string();
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(name, "no such file");
-  if (fs::is_directory(file, ec)) fail(name, "is a folder, not a photo");
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) fail(name, std::string("cannot open: ") + std::strerror(errno));
-  const std::streamoff size = in.tellg();
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(std::max<std::streamoff>(size, 0)));
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    fail(name, "read error");
-  return decode_photo(bytes, name, settings);
+  std::vector<unsigned char> bytes;
+  try {
+    bytes = read_input_file(file);  // refuses folders, pipes and devices before opening
+  } catch (const FileError& e) {
+    throw PhotoError(e.what());
+  }
+  return decode_photo(bytes, file.string(), settings);
 }
 
 std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& extension,
@@ -332,46 +319,6 @@ std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& e
   if (ext != ".bmp" && !photo.metadata.empty())
     embed_metadata(encoded, photo.metadata, pixels.size(), "encoded " + ext);
   return encoded;
-}
-
-void write_file_atomically(const fs::path& file, const std::vector<unsigned char>& bytes,
-                           bool overwrite) {
-  const std::string name = file.string();
-  const fs::path parent = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::exists(parent, ec)) fail(name, "output folder '" + parent.string() + "' does not exist");
-  if (!fs::is_directory(parent, ec))
-    fail(name, "output folder '" + parent.string() + "' is not a folder");
-  if (!overwrite && fs::exists(file, ec)) fail(name, "already exists (use --overwrite to replace)");
-
-  const fs::path temp = parent / ("." + file.filename().string() + ".tmp-" +
-                                  std::to_string(::getpid()) + "-" +
-                                  std::to_string(temp_counter.fetch_add(1)));
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) fail(name, std::string("cannot create the file: ") + std::strerror(errno));
-  std::size_t written = 0;
-  int error = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error = n < 0 ? errno : ENOSPC;
-      break;
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::close(fd) != 0 && error == 0) error = errno;
-  if (error == 0) {
-    if (overwrite) {
-      if (::rename(temp.c_str(), file.c_str()) != 0) error = errno;
-    } else if (::link(temp.c_str(), file.c_str()) != 0) {
-      // link() refuses to replace a file that appeared meanwhile: no-overwrite stays true.
-      error = errno;
-    }
-  }
-  ::unlink(temp.c_str());  // after rename it is gone already; after link, the name stays
-  if (error == EEXIST) fail(name, "already exists (use --overwrite to replace)");
-  if (error != 0) fail(name, std::string("write failed: ") + std::strerror(error));
 }
 
 void write_photo(const fs::path& file, const Photo& photo, const PhotoWriteSettings& settings) {

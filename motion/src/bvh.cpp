@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "emotune/core/safe_file.h"
 #include "emotune/motion/motion_error.h"
 #include "text_numbers.h"
 
@@ -183,6 +184,8 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
 }
 
 BvhFile read_bvh(const std::string& path) {
+  const std::string problem = input_file_problem(path);  // a folder, pipe or device is never opened
+  if (!problem.empty()) throw MotionFormatError(path, 0, problem);
   std::string text;
   try {
     text = detail::read_text_file(path);

@@ -83,7 +83,8 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
     for (const auto& entry : fs::directory_iterator(dir)) {
       std::string ext = entry.path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-      if (entry.is_regular_file() && (ext == ".bvh" || ext == ".ptd")) here.push_back(entry.path().string());
+      // Not only regular files: a dangling link or a pipe named like a take fails with its reason.
+      if (!entry.is_directory() && (ext == ".bvh" || ext == ".ptd")) here.push_back(entry.path().string());
     }
     std::sort(here.begin(), here.end());
     paths.insert(paths.end(), here.begin(), here.end());

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "emotune/core/safe_file.h"
 #include "emotune/motion/motion_error.h"
 #include "text_numbers.h"
 
@@ -17,6 +18,8 @@ constexpr int kPtdPoints = 15;
 }  // namespace
 
 Motion read_ptd(const std::string& path) {
+  const std::string problem = input_file_problem(path);  // a folder, pipe or device is never opened
+  if (!problem.empty()) throw MotionFormatError(path, 0, problem);
   std::string text;
   try {
     text = detail::read_text_file(path);

@@ -2,7 +2,7 @@
 
 # `emotune edit` / `emotune batch` end to end (helper "face-edit"); runs the built binary.
 emotune_add_test(emotune_cli_edit_tests
-  SOURCES test_cmd_edit.cpp
+  SOURCES test_cmd_edit.cpp test_users_files.cpp
   LIBS emotune_face nlohmann_json::nlohmann_json)
 add_dependencies(emotune_cli_edit_tests emotune)
 

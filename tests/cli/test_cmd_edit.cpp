@@ -119,9 +119,9 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
   fs::copy_file(sample, dir / "in" / "sub" / "b.png");
   fs::copy_file(emotune::test::fixture("face_edit/corrupt.png"), dir / "in" / "corrupt.png");
   const fs::path report = dir / "report.json";
-  const std::string command = "batch " + quoted(dir / "in") + " " + quoted(dir / "out") +
-                              " --recursive --jobs 2 --report " + quoted(report) + with_model();
-  const CliRun run = run_emotune(command);
+  const std::string batch = "batch " + quoted(dir / "in") + " " + quoted(dir / "out") + " --recursive --jobs 2" +
+                            with_model() + " --report ";
+  const CliRun run = run_emotune(batch + quoted(report));
   EXPECT_EQ(run.exit_code, 1) << run.output;  // one photo failed
   EXPECT_NE(run.output.find("corrupt.png"), std::string::npos) << run.output;
   nlohmann::json doc = nlohmann::json::parse(bytes_of(report));
@@ -137,8 +137,9 @@ TEST_F(EditCommand, BatchReportsEveryFileAndRerunsSkip) {
     }
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "sub" / "b.png"));
-  const CliRun again = run_emotune(command);
-  doc = nlohmann::json::parse(bytes_of(report));
+  // The rerun resumes into a new report (the first one is kept: no --overwrite).
+  const CliRun again = run_emotune(batch + quoted(dir / "report2.json"));
+  doc = nlohmann::json::parse(bytes_of(dir / "report2.json"));
   EXPECT_EQ(doc["skipped"], 2) << again.output;
 }
 

@@ -7,6 +7,7 @@ emotune_add_test(emotune_core_tests
     test_metrics.cpp
     test_model_io.cpp
     test_parallel.cpp
+    test_safe_file.cpp
   LIBS emotune_core)
 
 # Cross-check against dlib (not part of the core-only sanitizer build).

@@ -270,7 +270,7 @@ TEST_F(ModelIo, MissingFieldsAreRefused) {
   edit(path("p.yml"), "total_variance", "total");
   expect_refused(load_pca, path("p.yml"), "pca.total_variance", "missing");
   expect_refused(load_ranker, path("no_such_file.yml"), "", "no such file");
-  expect_refused(load_ranker, dir_.string(), "", "not a regular file");
+  expect_refused(load_ranker, dir_.string(), "", "is a folder");
 }
 
 TEST_F(ModelIo, NonFiniteAndMistypedValuesAreRefused) {

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <thread>
+
+#include <sys/stat.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -205,5 +208,99 @@ TEST_F(BatchEditor, CancelStopsNewPhotosAndAWriteErrorFailsOnlyItsPhoto) {
   EXPECT_EQ(items.at("sub/b.jpg")->status, BatchStatus::kFailed);
   EXPECT_NE(items.at("sub/b.jpg")->reason.find("sub"), std::string::npos);
   EXPECT_EQ(items.at("a.png")->status, BatchStatus::kDone);
+  fs::remove_all(root);
+}
+
+// --- users' files: links, pipes, long names, two runs into one folder ----------------
+
+TEST_F(BatchEditor, ALinkedInputIsEditedIntoTheOutputFolderAndItsTargetKept) {
+  const fs::path root = fs::temp_directory_path() / ("emotune_batch_link_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "src");
+  fs::create_directories(root / "in");
+  cv::imwrite((root / "src" / "a.png").string(), emotune::test::astronaut_image());
+  fs::create_symlink(root / "src" / "a.png", root / "in" / "a.png");
+  const std::string original = bytes_of(root / "src" / "a.png");
+  BatchSettings settings;
+  settings.overwrite = true;  // even so: the link's target is an input, never an output
+  const BatchReport report = run_batch(root / "in", root / "out", settings, model, *detector);
+  ASSERT_EQ(report.items.size(), 1u);
+  EXPECT_EQ(report.items[0].status, BatchStatus::kDone) << report.items[0].reason;
+  EXPECT_EQ(report.items[0].output, root / "out" / "a.png");
+  EXPECT_TRUE(fs::is_regular_file(root / "out" / "a.png"));
+  EXPECT_EQ(bytes_of(root / "src" / "a.png"), original);
+  EXPECT_EQ(snapshot(root / "src").size(), 1u);
+  fs::remove_all(root);
+}
+
+TEST_F(BatchEditor, NoOutputIsWrittenThroughALinkInsideTheOutputFolder) {
+  const fs::path root = make_input_folder("outlink");
+  fs::create_directories(root / "elsewhere");
+  fs::create_directories(root / "out");
+  fs::create_directory_symlink(root / "elsewhere", root / "out" / "sub");
+  BatchSettings settings;
+  settings.recursive = true;
+  settings.overwrite = true;
+  const BatchReport report = run_batch(root / "in", root / "out", settings, model, *detector);
+  const auto items = by_input(report, root / "in");
+  EXPECT_EQ(items.at("sub/b.jpg")->status, BatchStatus::kFailed);
+  EXPECT_NE(items.at("sub/b.jpg")->reason.find("symbolic link"), std::string::npos) << items.at("sub/b.jpg")->reason;
+  EXPECT_TRUE(fs::is_empty(root / "elsewhere"));
+  EXPECT_EQ(items.at("a.png")->status, BatchStatus::kDone);
+  fs::remove_all(root);
+}
+
+TEST_F(BatchEditor, DanglingLinksAndPipesAreReportedAsFailed) {
+  const fs::path root = make_input_folder("special");
+  fs::create_symlink(root / "gone.png", root / "in" / "dangling.png");
+  ASSERT_EQ(::mkfifo((root / "in" / "fifo.jpg").c_str(), 0600), 0);
+  const BatchReport report = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector);
+  const auto items = by_input(report, root / "in");
+  ASSERT_TRUE(items.count("dangling.png"));
+  EXPECT_EQ(items.at("dangling.png")->status, BatchStatus::kFailed);
+  EXPECT_NE(items.at("dangling.png")->reason.find("dangling"), std::string::npos) << items.at("dangling.png")->reason;
+  ASSERT_TRUE(items.count("fifo.jpg"));
+  EXPECT_EQ(items.at("fifo.jpg")->status, BatchStatus::kFailed);
+  EXPECT_NE(items.at("fifo.jpg")->reason.find("named pipe"), std::string::npos) << items.at("fifo.jpg")->reason;
+  EXPECT_EQ(items.at("a.png")->status, BatchStatus::kDone);
+  EXPECT_FALSE(fs::exists(root / "out" / "fifo.jpg"));
+  fs::remove_all(root);
+}
+
+TEST_F(BatchEditor, OutputNamesUpToNameMaxAreWritten) {
+  const fs::path root = fs::temp_directory_path() / ("emotune_batch_long_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "in");
+  const std::string name = std::string(240 - 4, 'n') + ".png";  // 240 bytes: the temporary used to pass 255
+  const std::string longest = std::string(255 - 4, 'm') + ".png";
+  cv::imwrite((root / "in" / name).string(), emotune::test::astronaut_image());
+  fs::copy_file(root / "in" / name, root / "in" / longest);
+  const BatchReport report = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector);
+  ASSERT_EQ(report.items.size(), 2u);
+  for (const BatchItem& item : report.items) EXPECT_EQ(item.status, BatchStatus::kDone) << item.reason;
+  EXPECT_TRUE(fs::is_regular_file(root / "out" / name));
+  EXPECT_TRUE(fs::is_regular_file(root / "out" / longest));
+  fs::remove_all(root);
+}
+
+TEST_F(BatchEditor, TwoRunsIntoOneFolderEditEachPhotoOnce) {
+  const fs::path root = fs::temp_directory_path() / ("emotune_batch_two_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "in");
+  const cv::Mat face = emotune::test::astronaut_image();
+  const int photos = 6;
+  for (int i = 0; i < photos; ++i) cv::imwrite((root / "in" / ("p" + std::to_string(i) + ".png")).string(), face);
+  BatchReport first, second;
+  std::thread other([&] { first = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector); });
+  second = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector);
+  other.join();
+  ASSERT_EQ(first.items.size(), static_cast<std::size_t>(photos));
+  ASSERT_EQ(second.items.size(), static_cast<std::size_t>(photos));
+  EXPECT_EQ(first.count(BatchStatus::kFailed) + second.count(BatchStatus::kFailed), 0u);
+  // Each photo done by exactly one of the runs; the other run reports it skipped.
+  EXPECT_EQ(first.count(BatchStatus::kDone) + second.count(BatchStatus::kDone), static_cast<std::size_t>(photos));
+  for (int i = 0; i < photos; ++i)
+    EXPECT_NE(first.items[i].status, second.items[i].status) << first.items[i].input;
+  EXPECT_EQ(snapshot(root / "out").size(), static_cast<std::size_t>(photos));  // and no claim left behind
   fs::remove_all(root);
 }

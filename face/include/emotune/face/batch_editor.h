@@ -3,11 +3,15 @@
 // folder (optionally its subfolders) edited by the same strength change, written to a
 // mirrored folder structure.
 //
-// Guarantees: inputs are never modified; each output is written to a temporary name and
-// renamed (an interrupted batch leaves no half-written photo); an existing output is
-// skipped unless `overwrite`, so a rerun continues where the last run stopped; an output
-// folder inside the input folder is never read as input; a failing photo is reported with
-// its reason and the batch goes on.
+// Guarantees: inputs are never modified nor replaced (also not with `overwrite`, nor
+// through links); outputs land inside the output folder (batch_output_path; never through
+// a link inside it); each output is written to a temporary name and renamed (an
+// interrupted batch leaves no half-written photo); an existing output is skipped unless
+// `overwrite`, so a rerun continues where the last run stopped; several runs into one
+// output folder (--shard jobs, two terminals) claim each photo (OutputClaim), so each photo
+// is edited once and the others report it skipped; an output folder inside the input
+// folder is never read as input; a failing photo (also a dangling link or a pipe named
+// like a photo) is reported with its reason and the batch goes on.
 //
 // Thread safety: run_batch may run on any thread (a GUI worker); it calls `progress` and
 // `finished` from its worker threads, never concurrently with themselves. The model is
@@ -52,13 +56,20 @@ struct BatchReport {
   std::size_t count(BatchStatus status) const;
 };
 
-// The photos a batch reads: files with a photo extension (is_photo_extension) directly in
+// The photos a batch reads: entries that are not folders (regular files, and links or
+// pipes that then fail with their reason) with a photo extension (is_photo_extension) directly in
 // `input_dir`, or anywhere below it with `recursive`, sorted; hidden files (temporaries)
 // and everything under `output_dir` are left out. Throws std::runtime_error naming the
 // folder when `input_dir` is not a readable folder.
 std::vector<std::filesystem::path> list_batch_inputs(const std::filesystem::path& input_dir,
                                                      const std::filesystem::path& output_dir,
                                                      bool recursive);
+
+// Where the edit of `input` (a path list_batch_inputs gave for `input_dir`) goes:
+// output_dir / <input's path relative to input_dir as listed>, lexically, so a symbolic
+// link's target never moves an output out of output_dir.
+std::filesystem::path batch_output_path(const std::filesystem::path& input, const std::filesystem::path& input_dir,
+                                        const std::filesystem::path& output_dir);
 
 // Checks the folders and settings before any work: input_dir must be a folder, output_dir
 // must differ from it (outputs would replace inputs) and must be creatable (a path through

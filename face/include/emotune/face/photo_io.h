@@ -17,6 +17,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "emotune/core/safe_file.h"  // write_file_atomically, the rule every output follows
+
 namespace emotune {
 
 // Thrown for any unreadable or unwritable photo; what() names the file and the problem.
@@ -59,7 +61,8 @@ struct PhotoWriteSettings {
 bool is_photo_extension(const std::filesystem::path& file);
 
 // Reads and decodes `file`, applies its EXIF orientation and keeps its metadata.
-// Throws PhotoError naming the file for: missing or empty file, unknown format, a header
+// Throws PhotoError naming the file for: missing or empty file, a folder, a pipe, device
+// or socket (refused before opening: see read_input_file), unknown format, a header
 // claiming more than settings.max_pixels, corrupt or truncated data.
 Photo read_photo(const std::filesystem::path& file, const PhotoReadSettings& settings = {});
 
@@ -78,9 +81,5 @@ std::vector<unsigned char> encode_photo(const Photo& photo, const std::string& e
 // parent, an existing `file` without settings.overwrite, any write error (disk full, ...).
 void write_photo(const std::filesystem::path& file, const Photo& photo,
                  const PhotoWriteSettings& settings = {});
-
-// Writes `bytes` to `file` through a temporary file and a rename, as write_photo does.
-void write_file_atomically(const std::filesystem::path& file,
-                           const std::vector<unsigned char>& bytes, bool overwrite);
 
 }  // namespace emotune
