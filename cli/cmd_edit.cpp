@@ -342,11 +342,6 @@ void configure(FaceEditor& editor, const EvalEditOptions& o) {
 }
 
 int run_eval_edit(const EvalEditOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::string images = (fs::path(o.lfw) / "images").string();
-  const std::vector<std::string> files = list_lfw_images(o.lfw);
-  const auto smiling = read_kumar_attribute((fs::path(o.lfw) / "kumar_attributes_subset.tsv").string(), "Smiling");
-  const auto expressions = read_expressions((fs::path(o.lfw) / "expressions.csv").string());
   // Outputs checked before the work (the run takes minutes): new files, or --overwrite.
   if (!o.save_model.empty()) check_output_file(o.save_model, o.overwrite, {o.model});
   if (!o.sheet.empty()) {
@@ -354,6 +349,11 @@ int run_eval_edit(const EvalEditOptions& o) {
     if (!is_photo_extension(o.sheet))
       throw std::runtime_error("'" + o.sheet + "': unsupported format for --sheet (use .png or .jpg)");
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string images = (fs::path(o.lfw) / "images").string();
+  const std::vector<std::string> files = list_lfw_images(o.lfw);
+  const auto smiling = read_kumar_attribute((fs::path(o.lfw) / "kumar_attributes_subset.tsv").string(), "Smiling");
+  const auto expressions = read_expressions((fs::path(o.lfw) / "expressions.csv").string());
   const LandmarkDetector detector = make_detector(o.landmarks);
   ProgressBar landmark_bar("landmarks");
   const LandmarkCache cache =

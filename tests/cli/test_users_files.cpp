@@ -209,13 +209,16 @@ TEST_F(UsersFiles, EveryWritingCommandKeepsExistingFilesUnlessOverwrite) {
   EXPECT_EQ(bytes_of(dir / "taken.bvh"), "mine");
 }
 
-TEST_F(UsersFiles, AnOutputNameOf240BytesIsWritten) {
+TEST_F(UsersFiles, OutputNamesOf240To255BytesAreWritten) {
   need_editing();
   if (IsSkipped()) return;
-  const fs::path out = dir / (std::string(240 - 4, 'x') + ".png");
-  const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + with_model());
-  EXPECT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_TRUE(fs::is_regular_file(out));
+  // The hidden temporary ".NAME.tmp-PID-N" used to pass the 255-byte limit from about 240 on.
+  for (std::size_t length : {240, 250, 255}) {
+    const fs::path out = dir / (std::string(length - 4, 'x') + ".png");
+    const CliRun run = run_emotune("edit " + quoted(sample) + " -o " + quoted(out) + with_model());
+    EXPECT_EQ(run.exit_code, 0) << length << "\n" << run.output;
+    EXPECT_TRUE(fs::is_regular_file(out)) << length;
+  }
 }
 
 TEST_F(UsersFiles, TwoBatchesIntoOneFolderDoEachPhotoOnce) {
