@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "emotune/core/safe_file.h"
 #include "emotune/core/parallel.h"
+#include "emotune/core/safe_file.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_features.h"
 #include "emotune/motion/motion_library.h"

@@ -20,14 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using emotune::test::bytes_of;
 using emotune::test::CliRun;
 using emotune::test::quoted;
 using emotune::test::run_emotune;
-
-std::string bytes_of(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 class EditCommand : public ::testing::Test {
  protected:
