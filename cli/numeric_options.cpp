@@ -65,7 +65,7 @@ CLI::Validator integer_in(std::int64_t low, std::int64_t high) {
           return shown(text) + " is outside " + range;
         return {};
       },
-      "INT in " + range);
+      range);
 }
 
 CLI::Validator unsigned_integer() {
@@ -79,7 +79,7 @@ CLI::Validator unsigned_integer() {
         if (error == std::errc::result_out_of_range) return shown(text) + " is too large";
         return {};
       },
-      "UINT");
+      ">= 0");
 }
 
 }  // namespace emotune::cli

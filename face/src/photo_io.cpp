@@ -330,7 +330,11 @@ void write_photo(const fs::path& file, const Photo& photo, const PhotoWriteSetti
   } catch (const PhotoError& e) {
     fail(file.string(), e.what());
   }
-  write_file_atomically(file, bytes, settings.overwrite);
+  try {
+    write_file_atomically(file, bytes, settings.overwrite);
+  } catch (const FileError& e) {
+    throw PhotoError(e.what());  // one error type for every photo problem
+  }
 }
 
 }  // namespace emotune
