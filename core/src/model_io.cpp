@@ -1,8 +1,7 @@
 #include "emotune/core/model_io.h"
 
-#include <unistd.h>
+#include "emotune/core/safe_file.h"
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -55,11 +54,6 @@ void check_model_size(const std::string& file, std::uintmax_t bytes) {
   if (bytes > static_cast<std::uintmax_t>(kMaxModelFileBytes))
     throw ModelFormatError(file, "", std::to_string(bytes) + " bytes, more than a model file may have (" +
                                          std::to_string(kMaxModelFileBytes) + ")");
-}
-
-std::string temporary_name(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
 }
 
 }  // namespace
@@ -279,34 +273,16 @@ void save_model_file(const std::string& path, const std::string& format, int ver
   fs << kEndMarker << 1;
   const std::string text = fs.releaseAndGetString();
 
-  const std::string temporary = temporary_name(path);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw std::runtime_error(path + ": writing failed");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw std::runtime_error(path + ": cannot replace (" + error.message() + ")");
-  }
+  write_file_atomically(path, text, true);  // whether a file may be replaced is the caller's rule
 }
 
 namespace {
 
 // The size of `path` after checking that it is a regular file a model may be.
 std::uintmax_t checked_model_file_size(const std::string& path) {
+  const std::string problem = input_file_problem(path);  // no pipe or device is ever opened
+  if (!problem.empty()) throw ModelFormatError(path, "", problem);
   std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw ModelFormatError(path, "", "no such file");
-  if (!std::filesystem::is_regular_file(path, error)) throw ModelFormatError(path, "", "not a regular file");
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (error) throw ModelFormatError(path, "", "cannot read its size (" + error.message() + ")");
   check_model_size(path, size);  // before reading it into memory

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "emotune/core/safe_file.h"
+
 namespace emotune {
 namespace fs = std::filesystem;
 
@@ -33,6 +35,7 @@ bool parse_whole(const std::string& text, T& value) {
 }
 
 std::ifstream open_or_throw(const std::string& path) {
+  check_input_file(path);  // a folder or pipe is named, never opened
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   return in;

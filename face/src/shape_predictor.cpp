@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "emotune/core/safe_file.h"
 #include "emotune/face/model_cache.h"
 
 namespace emotune::detail {
@@ -263,9 +264,11 @@ std::string predictor_cache_path(const std::string& model_path, const std::strin
 }
 
 LoadedPredictor load_shape_predictor(const std::string& model_path, const std::string& cache_directory) {
+  const std::string problem = input_file_problem(model_path);  // a folder or pipe is named, never opened
+  if (problem == "no such file") throw LandmarkModelError("landmark model '" + model_path + "' not found: " + kHowToGet);
+  if (!problem.empty()) throw LandmarkModelError("landmark model '" + model_path + "' " + problem);
   CacheKey key{absolute_path(model_path), {}};
-  std::error_code ec;
-  if (!fs::is_regular_file(model_path, ec) || !file_stamp(model_path, &key.stamp))
+  if (!file_stamp(model_path, &key.stamp))
     throw LandmarkModelError("landmark model '" + model_path + "' not found: " + kHowToGet);
   const std::string cache = cache_directory.empty() ? std::string() : predictor_cache_path(model_path, cache_directory);
   if (!cache.empty()) {

@@ -15,8 +15,8 @@
 //   files, model_io.h) and motion::MotionFormatError (BVH, PTD, motion CSV).
 //
 // Failures of the file system (a missing, unreadable or unwritable file) and of a photo
-// codec are the module's own std::runtime_error subclasses (PhotoError,
-// LandmarkModelError), whose what() names the file.
+// codec are the module's own std::runtime_error subclasses (FileError of safe_file.h,
+// PhotoError, LandmarkModelError), whose what() names the file.
 //
 // Thread safety: these are plain values; copies may be used from any thread.
 #include <stdexcept>
