@@ -115,7 +115,9 @@ PhotoOutcome evaluate_photo(const cv::Mat& photo, LandmarkDetector& detector, co
   }
   // The sharpness of the edited region.
   if (model && !out.skipped) {
-    const FaceEditor editor(Photo{photo, {}, 1}, model, {*face}, detector);
+    Photo source;
+    source.pixels = photo;
+    const FaceEditor editor(source, model, {*face}, detector);
     const cv::Rect region = mouth_region(face->landmarks);
     const double before = laplacian_variance(photo, region);
     if (before > 0) out.sharpness = laplacian_variance(editor.render(s.delta), region) / before;

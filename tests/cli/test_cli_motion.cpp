@@ -255,6 +255,8 @@ TEST(CliMotion, EvalMotionOnAFolderItCannotEvaluateSaysWhy) {
       << eval.output;
   EXPECT_NE(eval.output.find("walk: normal 3"), std::string::npos) << eval.output;
   fs::remove_all(dir);
+}
+
 // synth reads the one model asked for: a folder with a file that is no model and a model
 // cut short still synthesizes the others; --list names the unreadable file and exits 1;
 // asking for the cut model names its file.

@@ -217,7 +217,7 @@ TEST_F(BatchEditor, ALinkedInputIsEditedIntoTheOutputFolderAndItsTargetKept) {
   fs::remove_all(root);
   fs::create_directories(root / "src");
   fs::create_directories(root / "in");
-  cv::imwrite((root / "src" / "a.png").string(), emotune::test::astronaut_image());
+  emotune::test::write_pixels(root / "src" / "a.png", emotune::test::astronaut_image());
   fs::create_symlink(root / "src" / "a.png", root / "in" / "a.png");
   const std::string original = bytes_of(root / "src" / "a.png");
   BatchSettings settings;
@@ -272,7 +272,7 @@ TEST_F(BatchEditor, OutputNamesUpToNameMaxAreWritten) {
   fs::create_directories(root / "in");
   const std::string name = std::string(240 - 4, 'n') + ".png";  // 240 bytes: the temporary used to pass 255
   const std::string longest = std::string(255 - 4, 'm') + ".png";
-  cv::imwrite((root / "in" / name).string(), emotune::test::astronaut_image());
+  emotune::test::write_pixels(root / "in" / name, emotune::test::astronaut_image());
   fs::copy_file(root / "in" / name, root / "in" / longest);
   const BatchReport report = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector);
   ASSERT_EQ(report.items.size(), 2u);
@@ -288,7 +288,7 @@ TEST_F(BatchEditor, TwoRunsIntoOneFolderEditEachPhotoOnce) {
   fs::create_directories(root / "in");
   const cv::Mat face = emotune::test::astronaut_image();
   const int photos = 6;
-  for (int i = 0; i < photos; ++i) cv::imwrite((root / "in" / ("p" + std::to_string(i) + ".png")).string(), face);
+  for (int i = 0; i < photos; ++i) emotune::test::write_pixels(root / "in" / ("p" + std::to_string(i) + ".png"), face);
   BatchReport first, second;
   std::thread other([&] { first = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector); });
   second = run_batch(root / "in", root / "out", BatchSettings{}, model, *detector);

@@ -80,10 +80,16 @@ int found_of(const std::vector<DetectedFace>& faces, const std::vector<cv::Rect>
   return n;
 }
 
+Photo photo_of(const cv::Mat& pixels) {
+  Photo photo;
+  photo.pixels = pixels;
+  return photo;
+}
+
 cv::Mat as_jpeg(const cv::Mat& image, int quality) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
-  return cv::imdecode(bytes, cv::IMREAD_COLOR);
+  PhotoWriteSettings settings;
+  settings.jpeg_quality = quality;
+  return decode_photo(encode_photo(photo_of(image), ".jpg", settings), "as_jpeg").pixels;
 }
 
 class FacesInTheWild : public ::testing::Test {
@@ -155,12 +161,12 @@ TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
   int covered_found = 0, missed = 0;
   for (int i = 0; i < 6; ++i) {
     const cv::Mat photo = lfw_photo(i);
-    const FaceEditor plain(Photo{photo, {}, 1}, model, detector);
+    const FaceEditor plain(photo_of(photo), model, detector);
     ASSERT_GE(plain.face_count(), 1) << kFaces[i];
     EXPECT_EQ(plain.faces()[0].skipped, "") << kFaces[i];
     for (bool microphone : {false, true}) {
       const cv::Mat covered = cover_mouth(photo, plain.faces()[0].detected.landmarks, microphone ? Occluder::kMicrophone : Occluder::kPatch);
-      FaceEditor editor(Photo{covered, {}, 1}, model, detector);
+      FaceEditor editor(photo_of(covered), model, detector);
       if (editor.face_count() == 0) continue;  // the detector no longer sees a face: nothing to edit either
       ++covered_found;
       const std::string what = std::string(kFaces[i]) + (microphone ? " microphone" : " patch");
