@@ -74,7 +74,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BrokenCase{"unknown_rotation.bvh", 13, "unknown channel or rotation order 'Wrotation'"},
                       BrokenCase{"duplicate_joint.bvh", 0, "duplicate joint name 'Shoulder_L'"},
                       BrokenCase{"wrong_channel_count.bvh", 0, "joint 'Spine'"},
-                      BrokenCase{"does_not_exist.bvh", 0, "cannot read"}));
+                      BrokenCase{"does_not_exist.bvh", 0, "no such file"}));
 
 TEST(Bvh, RefusesUnbalancedAndEmptyText) {
   EXPECT_THROW(parse_bvh("", "empty.bvh"), MotionFormatError);
