@@ -85,7 +85,7 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved) {
   const double drop = 0.5 * (shift(48, down) + shift(54, down)) - 0.5 * (shift(51, down) + shift(57, down));
   const double loss = shift(48, across) - shift(54, across);  // how much narrower
   // Twice the drop, the proportion of the model's own smiles (wider by about twice as much
-  // as the corners rise): at once the drop, the D = -2 ratio fell by 0.03 (EVALUATION.md).
+  // as the corners rise): at once the drop, the D = -2 ratio fell by 0.03 (docs/design/closed-loop-calibration.md).
   const double allowed = 2.0 * std::max(drop, 0.0);
   if (loss <= allowed && loss >= 0) return;
   // The mouth points' motion across the face, about its mean, scaled by `keep`.

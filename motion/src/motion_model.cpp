@@ -852,7 +852,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
     if (can_register) {
       // Registered keyframes are kept when their synthesis follows the data better. On
       // ties the per-take keyframes stay: registered ones cost held-out synthesis error
-      // (energy run 24.2 cm against 21.0 on split 1, docs/EVALUATION.md).
+      // (energy run 24.2 cm against 21.0 on split 1, docs/design/registered-poses.md).
       const MotionModel per_take_model = model;
       MotionModel registered = model;
       registered.keyframes_registered = true;

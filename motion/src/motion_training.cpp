@@ -50,7 +50,7 @@ TrainingResult train_motion_models(const std::vector<Take>& takes, const MotionM
     }
     // Per action when it was measured on every action and ordered at least as many pairs:
     // on ties its strengths suit the action's own regressor better (held-out synthesis on
-    // bandai2-energy, docs/EVALUATION.md).
+    // bandai2-energy, docs/design/statistics-ranker.md).
     const bool every_action = n == static_cast<int>(actions.size());
     choice.scope = every_action && choice.per_action_accuracy >= choice.pooled_accuracy ? "per-action" : "pooled";
     for (const auto& action : actions) {

@@ -112,7 +112,7 @@ struct EditCalibration {
   // the face's box, the box overlapping the face's most), as eval-edit measures: warps
   // often move the HOG box, and a moved box re-fits the edit differently. 2 (so +2, +3):
   // checking every node costs the LFW batch at D = +1 25 % more CPU, below its 120 photos/s
-  // (docs/BENCHMARKS.md, session 5). When the box found is not the face's, the node is
+  // (docs/design/hog-redetection.md). When the box found is not the face's, the node is
   // calibrated again with that re-detection, and the predictor in the box found, at every
   // re-fit. The reach of a reach node from redetect_from on is re-detected alike. 0: never
   // (the box re-fit only).

@@ -20,7 +20,7 @@ struct Stance {
 // motion does not travel; above it is a run (people change to a run at about 2 m/s; the
 // shipped walks travel 0.6-1.9 m/s, runs and dashes 2.5-4.5), which stands for less of
 // its stride than a walk and has flight: planting its feet as a walk's cost the energy
-// run's held-out synthesis 0.9 cm (docs/EVALUATION.md).
+// run's held-out synthesis 0.9 cm (docs/design/planted-feet.md).
 inline constexpr double kMinPlantingTravelSpeed = 0.3;
 inline constexpr double kMaxPlantingTravelSpeed = 2.2;
 

@@ -19,7 +19,7 @@ namespace emotune::motion {
 
 // What the ranker scores. The paper's motion vector depends on which phase of the action
 // each keyframe caught, which costs held-out pairs within an action and most of them
-// across actions; the phase-free motion_statistics do not (docs/EVALUATION.md).
+// across actions; the phase-free motion_statistics do not (docs/design/statistics-ranker.md).
 enum class RankerInput { MotionVector, MotionVectorAndStatistics, Statistics };
 const char* ranker_input_name(RankerInput input);  // "motion vector", ...
 
@@ -69,7 +69,7 @@ struct MotionModel {
   // strength -> registered motion vector), the root's horizontal travel and the timing from
   // `regressor` on per-take keyframes: registered poses step where per-take ones glide
   // (an energy walk's toes), and a blend of registered vectors strays in its root path
-  // (docs/EVALUATION.md). False before version 4.
+  // (docs/design/registered-poses.md). False before version 4.
   bool registered_poses = false;
   emotune::Pca pose_pca;           // when use_pca
   emotune::StrengthRegressor pose_regressor;
