@@ -554,6 +554,10 @@ void PhotoTabTest::large_photo_stays_responsive() {
         static_cast<long long>(updated.count()), clock.elapsed() / 1000.0, heartbeat.max_gap_ms(), heartbeat.ticks());
   QCOMPARE(tab_->deltas().front(), 2.0);
   QVERIFY(updated.count() >= 1);
+  // Responsive: the renders run off the UI thread. On it, the drag's node calibrations
+  // (75-85 ms each at 12 MP) would stall the heartbeat for seconds; the bound leaves room
+  // for a busy test machine.
+  QVERIFY2(heartbeat.max_gap_ms() < 1000.0, qPrintable(QString("UI stalled %1 ms").arg(heartbeat.max_gap_ms())));
   tab_->undo_stack()->setClean();
 }
 
