@@ -12,7 +12,6 @@
 #include <iterator>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "../face/face_edit_support.h"
 #include "cli_runner.h"
