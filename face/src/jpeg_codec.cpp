@@ -41,26 +41,37 @@ bool means_damaged_data(int code, const std::string& text) {
   }
 }
 
-[[noreturn]] void jump_with(j_common_ptr cinfo, const std::string& problem) {
-  JpegMessages& m = owner(cinfo);
-  m.problem = problem;
-  std::longjmp(m.jump, 1);
+// The jumps below leave no C++ object alive in the frames they skip (longjmp runs no
+// destructors): the message is stored first, in a function that has returned.
+void on_error(j_common_ptr cinfo) {
+  owner(cinfo).problem = "corrupt JPEG data (" + message_of(cinfo) + ")";
+  std::longjmp(owner(cinfo).jump, 1);
 }
 
-void on_error(j_common_ptr cinfo) { jump_with(cinfo, "corrupt JPEG data (" + message_of(cinfo) + ")"); }
+// Keeps a warning, or the problem when it means damaged data (then true).
+bool is_damage_kept(j_common_ptr cinfo) {
+  const int code = cinfo->err->msg_code;
+  const std::string message = message_of(cinfo);
+  JpegMessages& m = owner(cinfo);
+  if (code == JWRN_JPEG_EOF) {
+    m.problem = "truncated JPEG data (" + message + ")";
+    return true;
+  }
+  if (means_damaged_data(code, message)) {
+    m.problem = "corrupt JPEG data (" + message + ")";
+    return true;
+  }
+  if (!m.warnings) return false;
+  const std::string text = "JPEG: " + message;
+  for (const std::string& w : *m.warnings)
+    if (w == text) return false;
+  m.warnings->push_back(text);
+  return false;
+}
 
 void on_message(j_common_ptr cinfo, int level) {
   if (level >= 0) return;  // trace messages
-  const int code = cinfo->err->msg_code;
-  const std::string message = message_of(cinfo);
-  if (code == JWRN_JPEG_EOF) jump_with(cinfo, "truncated JPEG data (" + message + ")");
-  if (means_damaged_data(code, message)) jump_with(cinfo, "corrupt JPEG data (" + message + ")");
-  JpegMessages& m = owner(cinfo);
-  if (!m.warnings) return;
-  const std::string text = "JPEG: " + message;
-  for (const std::string& w : *m.warnings)
-    if (w == text) return;
-  m.warnings->push_back(text);
+  if (is_damage_kept(cinfo)) std::longjmp(owner(cinfo).jump, 1);
 }
 
 // Adobe's CMYK JPEGs store inverted ink (255 = none): BGR = ink * key / 255.

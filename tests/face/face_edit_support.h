@@ -67,7 +67,10 @@ inline FaceModel synthetic_smile_model(bool frown_opens = false) {
   for (int i = 0; i < n; ++i) {
     const double amount = rng.uniform(-1.5, 1.5);
     Landmarks face = synthetic_smile(base, amount, frown_opens);
-    for (auto& p : face) p += cv::Point2f(rng.gaussian(0.3), rng.gaussian(0.3));
+    for (auto& p : face) {
+      const double dy = rng.gaussian(0.3), dx = rng.gaussian(0.3);  // sequenced: one order on every compiler
+      p += cv::Point2f(static_cast<float>(dx), static_cast<float>(dy));
+    }
     data.files.push_back("synthetic/" + std::to_string(i) + ".png");
     data.persons.push_back("synthetic");
     data.features.row(i) = face_features(face).transpose();

@@ -101,8 +101,10 @@ TEST(FlowWarp, NeverFoldsForStrongChanges) {
   const Landmarks detected = astronaut_landmarks();
   for (int trial = 0; trial < 10; ++trial) {
     Landmarks moved = detected;
-    for (int i = 17; i < kLandmarkCount; ++i)
-      moved[i] += cv::Point2f(rng.uniform(-18.f, 18.f), rng.uniform(-18.f, 18.f));
+    for (int i = 17; i < kLandmarkCount; ++i) {
+      const float dy = rng.uniform(-18.f, 18.f), dx = rng.uniform(-18.f, 18.f);  // sequenced: one order on every compiler
+      moved[i] += cv::Point2f(dx, dy);
+    }
     const FaceWarp warp = landmark_warp(detected, moved, image.size());
     const cv::Mat flow = dense_flow(coarse_backward_flow(warp, image.size(), {}), warp.region.size());
     EXPECT_GT(min_flow_jacobian(flow), 0.05) << "trial " << trial;
@@ -265,12 +267,14 @@ TEST(FlowWarp, SplineIsOpenCvsThinPlateSpline) {
   cv::RNG rng(11);
   for (int trial = 0; trial < 6; ++trial) {
     FaceWarp warp;
-    warp.region = cv::Rect(rng.uniform(0, 100), rng.uniform(0, 100), rng.uniform(100, 300), rng.uniform(100, 300));
+    const int h = rng.uniform(100, 300), w = rng.uniform(100, 300), y = rng.uniform(0, 100), x = rng.uniform(0, 100);
+    warp.region = cv::Rect(x, y, w, h);
     std::vector<std::pair<cv::Point2f, cv::Point2f>> bumps(2);  // centre, amplitude
     for (auto& [centre, amplitude] : bumps) {
       centre = cv::Point2f(warp.region.x + rng.uniform(0.f, 1.f) * warp.region.width,
                            warp.region.y + rng.uniform(0.f, 1.f) * warp.region.height);
-      amplitude = cv::Point2f(rng.uniform(-6.f, 6.f), rng.uniform(-6.f, 6.f));
+      const float ay = rng.uniform(-6.f, 6.f), ax = rng.uniform(-6.f, 6.f);
+      amplitude = cv::Point2f(ax, ay);
     }
     const float width = 0.25f * std::max(warp.region.width, warp.region.height);
     const int count = rng.uniform(10, 100);
@@ -294,7 +298,10 @@ TEST(FlowWarp, SplineIsOpenCvsThinPlateSpline) {
   const Landmarks detected = astronaut_landmarks();
   for (int trial = 0; trial < 6; ++trial) {
     Landmarks jittered = detected;
-    for (cv::Point2f& p : jittered) p += cv::Point2f(rng.uniform(-3.f, 3.f), rng.uniform(-3.f, 3.f));
+    for (cv::Point2f& p : jittered) {
+      const float dy = rng.uniform(-3.f, 3.f), dx = rng.uniform(-3.f, 3.f);
+      p += cv::Point2f(dx, dy);
+    }
     const FaceWarp warp = landmark_warp(jittered, synthetic_smile(jittered, 2.0), image.size());
     for (double regularization : {0.0, 30.0})
       EXPECT_LT(spline_difference(warp, image.size(), regularization), 0.01)
