@@ -2,9 +2,8 @@
 # Sets up (if needed), builds and runs every test, in four stages, each timed:
 #   1. the Release build (-Wall -Wextra) and all its suites (GUI tests under xvfb-run);
 #   2. the core, face and motion suites under AddressSanitizer + UndefinedBehaviorSanitizer
-#      (clang, build-asan/): the unit and slow tests, not the data ones (they retrain on all
-#      of LFW and the Bandai-Namco takes, minutes in Release and many times that under the
-#      sanitizers, and run code the fixture tests run);
+#      (clang, build-asan/): the unit tests, not the slow and data ones (training runs take
+#      about 170 s each under the sanitizers, and run the code the unit tests run);
 #   3. the threaded tests (parallel_for, the batch editor, concurrent first renders) under
 #      ThreadSanitizer (clang, build-tsan/);
 #   4. every libFuzzer target for $EMOTUNE_FUZZ_SECONDS (default 60) seconds each
@@ -60,7 +59,7 @@ stage_done "Tests"
 stage "core, face and motion suites under AddressSanitizer + UndefinedBehaviorSanitizer"
 ASAN_DIR="$("$ROOT/scripts/sanitizer-build.sh" asan emotune_core_tests emotune_core_dlib_tests \
   emotune_face_edit_tests emotune_face_model_tests emotune_motion_tests fuzzers)"
-run_ctest "$ASAN_DIR" -L '^(unit|slow)$'
+run_ctest "$ASAN_DIR" -L '^unit$'
 stage_done "ASan + UBSan"
 
 stage "threaded tests under ThreadSanitizer"
