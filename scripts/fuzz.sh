@@ -26,7 +26,7 @@ seeds() {  # the seed files and folders of target $1
     fuzz_ptd) ls "$DATA"/motion/*.ptd ;;
     fuzz_motion_model) echo "$WORK/seeds/motion_model" ;;
     fuzz_face_model) echo "$WORK/seeds/face_model" ;;
-    fuzz_photo) ls "$DATA"/face_edit/*.{jpg,png,tif,webp,bmp} "$DATA"/face/grey_face.jpg "$DATA"/face/no_face.png ;;
+    fuzz_photo) ls "$DATA"/face_edit/*.{jpg,png,tif,webp} "$DATA"/face/grey_face.jpg "$DATA"/face/no_face.png ;;
   esac
   [[ -d "$DATA/fuzz/$1" ]] && echo "$DATA/fuzz/$1"
   return 0
