@@ -15,7 +15,7 @@ BUILD="${EMOTUNE_BUILD_DIR:-$ROOT/build}"
 JOBS="$(nproc)"
 "$ROOT/scripts/setup-debian.sh"
 
-export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 TSAN_OPTIONS="halt_on_error=1 suppressions=$ROOT/tests/tsan.supp"
+export ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 TSAN_OPTIONS="halt_on_error=1 suppressions=$ROOT/tests/tsan.supp"
 stage_start=0
 stage() {
   echo "== $1 ==" >&2
