@@ -270,9 +270,9 @@ int run_train(const TrainOptions& o) {
 // --- eval-motion ---------------------------------------------------------------------
 
 struct EvalOptions {
-  std::string data;
+  std::string data, models;
   int jobs = 0, repeats = 3;
-  bool json = false;
+  bool json = false, expressiveness_only = false;
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
   ReadingOptions reading;
 };
@@ -281,6 +281,43 @@ json ranking_json(const RankingResult& r) {
   return {{"action", r.action},       {"emotion", r.emotion},         {"method", r.method},
           {"features", r.features},   {"scaling", r.scaling},         {"pair_fraction", r.pair_fraction}, {"accuracy", finite_or_null(r.accuracy)},
           {"worst", finite_or_null(r.worst)}, {"test_pairs", r.test_pairs}, {"train_seconds", r.train_seconds}};
+}
+
+json expressiveness_json(const Expressiveness& e) {
+  json row = {{"action", e.action}, {"emotion", e.emotion}, {"meets_goal", e.meets_goal()}};
+  for (const ExpressivenessAt& at : e.at) {
+    json s = {{"strength", at.strength}, {"class_takes", at.class_takes}};
+    for (int q = 0; q < kExpressivenessQuantities; ++q)
+      s[expressiveness_quantity_name(q)] = {{"synthesized", finite_or_null(expressiveness_quantity(at.synthesized, q))},
+                                            {"class_mean", finite_or_null(expressiveness_quantity(at.class_mean, q))},
+                                            {"ratio", finite_or_null(at.ratio(q))},
+                                            {"within_goal", at.within_goal(q)}};
+    row["at"].push_back(s);
+  }
+  for (int q = 0; q < kExpressivenessQuantities; ++q) row["monotone"][expressiveness_quantity_name(q)] = e.monotone[q];
+  return row;
+}
+
+// The expressiveness table: per action and strength the ratio synthesis / class mean of
+// every quantity, a star where it misses the goal, and whether each is monotone.
+void print_expressiveness(const std::vector<Expressiveness>& rows, const std::string& against) {
+  std::printf("Expressiveness: synthesis / mean of the class's %s (goal %.2f-%.2f; * misses it):\n", against.c_str(),
+              1 - kExpressivenessTolerance, 1 + kExpressivenessTolerance);
+  std::printf("  %-10s %-22s %8s", "emotion", "action", "strength");
+  for (int q = 0; q < kExpressivenessQuantities; ++q) std::printf(" %12s", expressiveness_quantity_name(q));
+  std::printf("  %s\n", "takes");
+  for (const Expressiveness& e : rows) {
+    for (const ExpressivenessAt& at : e.at) {
+      std::printf("  %-10s %-22s %8.0f", e.emotion.c_str(), e.action.c_str(), at.strength);
+      for (int q = 0; q < kExpressivenessQuantities; ++q) std::printf(" %11.2f%s", at.ratio(q), at.within_goal(q) ? " " : "*");
+      std::printf("  %d\n", at.class_takes);
+    }
+    std::string not_monotone;
+    for (int q = 0; q < kExpressivenessQuantities; ++q)
+      if (!e.monotone[q]) not_monotone += std::string(not_monotone.empty() ? "" : ", ") + expressiveness_quantity_name(q);
+    std::printf("  %-10s %-22s %s%s\n", "", "", e.meets_goal() ? "PASS" : "FAIL",
+                not_monotone.empty() ? "" : ("  not monotone from 0 to 1: " + not_monotone).c_str());
+  }
 }
 
 int run_eval(const EvalOptions& o) {
@@ -295,6 +332,34 @@ int run_eval(const EvalOptions& o) {
   trainer.keyframe_choice = o.keyframes;
   const std::vector<Matrix> features = trainer.features(takes);
   json report = {{"data", o.data}, {"takes", takes.size()}, {"failures", failures.size()}};
+  if (!o.models.empty()) {
+    // Given models against the class means of all the folder's takes of their action.
+    const MotionLibrary library = MotionLibrary::load(o.models);
+    std::vector<Expressiveness> rows;
+    for (const MotionModelInfo& info : library.models()) {
+      const EmotionScale* scale = find_emotion_scale(info.emotion);
+      try {
+        rows.push_back(expressiveness(library.model(info.action, info.emotion), takes, *scale));
+      } catch (const InvalidArgument&) {
+        continue;  // the folder has no takes of both classes of this action
+      }
+    }
+    for (const auto& e : rows) report["expressiveness_of_models"].push_back(expressiveness_json(e));
+    if (!o.json) print_expressiveness(rows, "takes in " + o.data + ", models " + o.models);
+    if (o.expressiveness_only) {
+      if (o.json) std::cout << report.dump(2) << "\n";
+      return ok ? kExitOk : kExitSomeFailed;
+    }
+  }
+  if (o.expressiveness_only) {
+    for (const auto& scale : emotion_scales()) {
+      const std::vector<Expressiveness> rows = heldout_expressiveness(takes, features, scale, trainer, 1);
+      for (const auto& e : rows) report["emotions"][scale.name]["expressiveness"].push_back(expressiveness_json(e));
+      if (!o.json && !rows.empty()) print_expressiveness(rows, "held-out takes (split 1)");
+    }
+    if (o.json) std::cout << report.dump(2) << "\n";
+    return ok ? kExitOk : kExitSomeFailed;
+  }
   report["reading"] = reading_summary(takes, o.json);
   report["keyframe_error_cm"] = 100 * keyframe_reconstruction_error(takes, trainer.keyframes);
   if (!o.json) std::printf("Keyframe reconstruction (q = %d): mean joint error %.2f cm over %zu takes\n",
@@ -333,6 +398,8 @@ int run_eval(const EvalOptions& o) {
                                                  {"class_mean_with_detail", 100 * e.class_mean_detail},
                                                  {"detail_gain", e.detail_gain}, {"takes", e.takes},
                                                  {"beats_baseline", e.model < e.class_mean}});
+    const std::vector<Expressiveness> expressive = heldout_expressiveness(takes, features, scale, trainer, 1);
+    for (const auto& e : expressive) section["expressiveness"].push_back(expressiveness_json(e));
     report["emotions"][scale.name] = section;
     if (o.json) continue;
     std::printf("\n== %s ==\n", scale.name.c_str());
@@ -361,6 +428,7 @@ int run_eval(const EvalOptions& o) {
                     e["detail_gain"].get<double>(), e["takes"].get<int>(),
                     e["beats_baseline"].get<bool>() ? "" : "   NOT better than the class mean");
     }
+    if (!expressive.empty()) print_expressiveness(expressive, "held-out takes (split 1)");
   }
   // Models on all of the data, as train-motion makes them: timing and strength response.
   const auto train_start = std::chrono::steady_clock::now();
@@ -611,6 +679,10 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   e->add_option("--repeats", eval->repeats, "Random half splits per setting")->check(CLI::Range(1, 100));
   e->add_option("--jobs", eval->jobs, "Threads for reading (0: all cores)")->check(integer_in(0, kMaxJobs));
   e->add_flag("--json", eval->json, "Machine-readable report on stdout");
+  e->add_option("--models", eval->models, "Also measure these models' expressiveness against the folder's takes")
+      ->check(CLI::ExistingDirectory);
+  e->add_flag("--expressiveness-only", eval->expressiveness_only,
+              "Only the expressiveness table (held-out, or of --models when given)");
   add_keyframes_option(e, eval->keyframes);
   add_reading_options(e, eval->reading, true);
   e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });

@@ -21,6 +21,7 @@ add_library(emotune_motion
   src/foot_plants.cpp
   src/motion_detail.cpp
   src/motion_features.cpp
+  src/motion_metrics.cpp
   src/emotion_scale.cpp
   src/motion_dataset.cpp
   src/action_scales.cpp

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -124,8 +125,34 @@ TEST(CliMotion, EvalMotionReportsEveryFigure) {
   ASSERT_TRUE(r["emotions"].contains("energy"));
   EXPECT_FALSE(r["emotions"]["energy"]["heldout"].empty());
   EXPECT_FALSE(r["emotions"]["energy"]["synthesis_error_cm"].empty());
+  ASSERT_EQ(r["emotions"]["energy"]["expressiveness"].size(), 1u);
+  const auto& expressive = r["emotions"]["energy"]["expressiveness"][0];
+  ASSERT_EQ(expressive["at"].size(), 2u);
+  for (const char* quantity : {"hands", "feet", "head", "root", "duration", "hand cycles"})
+    EXPECT_GT(expressive["at"][1][quantity]["class_mean"].get<double>(), 0.0) << quantity;
   ASSERT_EQ(r["models"].size(), 1u);
   EXPECT_TRUE(r["models"][0]["finite"].get<bool>());
+}
+
+TEST(CliMotion, EvalMotionMeasuresGivenModelsAgainstTheFoldersClassMeans) {
+  const std::string data = (models_dir() / "data").string(), models = (models_dir() / "models").string();
+  CliRun eval = run_emotune("eval-motion --data " + data + " --models " + models + " --expressiveness-only --json");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const auto r = nlohmann::json::parse(eval.output);
+  ASSERT_EQ(r["expressiveness_of_models"].size(), 1u);
+  const auto& row = r["expressiveness_of_models"][0];
+  EXPECT_EQ(row["action"], "walk");
+  // The synthesis at 0 against the 4 normal takes, at 1 against the 4 active ones.
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(row["at"][k]["class_takes"].get<int>(), 4);
+    const double ratio = row["at"][k]["hands"]["ratio"].get<double>();
+    EXPECT_GT(ratio, 0.0);
+    EXPECT_EQ(row["at"][k]["hands"]["within_goal"].get<bool>(), std::abs(ratio - 1) <= 0.15);
+  }
+  CliRun text = run_emotune("eval-motion --data " + data + " --models " + models + " --expressiveness-only");
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("Expressiveness"), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("hand cycles"), std::string::npos) << text.output;
 }
 
 namespace {
