@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "emotune/core/parallel.h"
 #include "emotune/core/safe_file.h"
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_features.h"
 #include "emotune/motion/motion_library.h"
@@ -203,8 +204,8 @@ int run_train(const TrainOptions& o) {
                     {"emotion", m.emotion},
                     {"data", dir},
                     {"ranker_scope", m.ranker_scope},
-                    {"tempo", tempo_target_name(m.tempo_target)},
-                    {"tempo_held", m.tempo_held},
+                    {"tempo", tempo_target_name(m.tempo.target)},
+                    {"tempo_held", m.tempo.held()},
                     {"keyframes", keyframes_name(m)},
                     {"detail_gain", m.detail.empty() ? 0.0 : m.detail.gain},
                     {"file", path},
@@ -446,8 +447,8 @@ int run_eval(const EvalOptions& o) {
                                 {"data_strongest_duration", finite_or_null(data.strongest_duration)},
                                 {"emotion", m.emotion},
                                 {"ranker_scope", m.ranker_scope},
-                                {"tempo", tempo_target_name(m.tempo_target)},
-                                {"tempo_held", m.tempo_held},
+                                {"tempo", tempo_target_name(m.tempo.target)},
+                                {"tempo_held", m.tempo.held()},
                                 {"keyframes", keyframes_name(m)},
                                 {"detail_gain", m.detail.empty() ? 0.0 : m.detail.gain},
                                 {"ranker_seconds", trained.times[i].ranker},
@@ -463,8 +464,8 @@ int run_eval(const EvalOptions& o) {
                   "bones %.2g %%  peak speed %.2f m/s (limit %.2f)  data: wrist %.2f -> %.2f m/s, duration %.2f -> "
                   "%.2f s%s\n",
                   m.emotion.c_str(), m.action.c_str(), m.ranker_scope.c_str(),
-                  keyframes_name(m), tempo_target_name(m.tempo_target),
-                  m.tempo_held ? " (held)" : "", m.detail.empty() ? 0.0 : m.detail.gain, trained.times[i].ranker,
+                  keyframes_name(m), tempo_target_name(m.tempo.target),
+                  m.tempo.held() ? " (held)" : "", m.detail.empty() ? 0.0 : m.detail.gain, trained.times[i].ranker,
                   trained.times[i].regressor, r.rho_wrist_speed, r.rho_duration, 100 * r.worst_bone_error,
                   r.peak_joint_speed, r.speed_limit, data.neutral_wrist_speed, data.strongest_wrist_speed,
                   data.neutral_duration, data.strongest_duration, r.finite ? "" : "  NON-FINITE");

@@ -26,6 +26,12 @@ add_library(emotune_motion
   src/motion_dataset.cpp
   src/action_scales.cpp
   src/motion_model.cpp
+  src/motion_decoder.cpp
+  src/motion_response.cpp
+  src/motion_model_trainer.cpp
+  src/motion_model_selection.cpp
+  src/ranker_trials.cpp
+  src/motion_model_io.cpp
   src/motion_library.cpp
   src/dynamic_time_warping.cpp
   src/motion_evaluation.cpp

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <random>
 #include <sstream>
 
 #include "emotune/motion/bvh.h"
@@ -152,6 +153,23 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
     takes.push_back(std::move(*loaded[i]));
   }
   return takes;
+}
+
+TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed) {
+  std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
+  for (int i = 0; i < static_cast<int>(takes.size()); ++i)
+    if (scale.level(takes[i].style) >= 0) groups[{takes[i].action, takes[i].style}].push_back(i);
+  TakeSplit split;
+  std::mt19937_64 random(seed);
+  for (auto& [key, members] : groups) {
+    std::shuffle(members.begin(), members.end(), random);
+    const std::size_t train_count = members.size() < 2 ? members.size() : (members.size() + 1) / 2;
+    split.train.insert(split.train.end(), members.begin(), members.begin() + train_count);
+    split.test.insert(split.test.end(), members.begin() + train_count, members.end());
+  }
+  std::sort(split.train.begin(), split.train.end());
+  std::sort(split.test.begin(), split.test.end());
+  return split;
 }
 
 }  // namespace emotune::motion

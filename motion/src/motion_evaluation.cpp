@@ -12,23 +12,14 @@
 #include "emotune/core/pairs.h"
 #include "emotune/motion/dynamic_time_warping.h"
 #include "emotune/motion/keyframes.h"
+#include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_features.h"
+#include "emotune/motion/motion_response.h"
+#include "ranker_trials.h"
 
 namespace emotune::motion {
 
 namespace {
-
-std::vector<int> levels_of(const std::vector<Take>& takes, const std::vector<int>& idx, const EmotionScale& scale) {
-  std::vector<int> levels;
-  for (int i : idx) levels.push_back(scale.level(takes[i].style));
-  return levels;
-}
-
-std::vector<emotune::RankPair> ordered_pairs(const std::vector<int>& levels) {
-  emotune::PairSampling all;
-  all.include_similar = false;
-  return emotune::pairs_from_classes(levels, all).ordered;
-}
 
 std::vector<std::string> actions_of(const std::vector<Take>& takes, const EmotionScale& scale) {
   std::set<std::string> actions;
@@ -54,38 +45,6 @@ bool splits(const std::vector<Take>& takes, const EmotionScale& scale, const std
   for (const auto& [level, n] : count)
     if (n < 2) return false;
   return true;
-}
-
-struct Trial {
-  double accuracy = NAN;
-  int pairs = 0;
-  double seconds = 0.0;
-  std::string scaling;
-};
-
-Trial ranker_trial(const std::vector<Take>& takes, const std::vector<Matrix>& features, const EmotionScale& scale,
-                   const MotionModelTrainer& trainer, const std::vector<int>& train, const std::vector<int>& test,
-                   double fraction, std::uint64_t seed) {
-  Trial t;
-  const auto test_pairs = ordered_pairs(levels_of(takes, test, scale));
-  t.pairs = static_cast<int>(test_pairs.size());
-  if (test_pairs.empty() || train.empty()) return t;
-  const auto start = std::chrono::steady_clock::now();
-  MotionModelTrainer resolved = trainer;
-  if (trainer.ranker_scaling == RankerScaling::Chosen)
-    resolved.ranker_scaling = choose_ranker_scaling(takes, features, scale, trainer, train);
-  t.scaling = ranker_scaling_name(resolved.ranker_scaling);
-  if (trainer.ranker_scaling == RankerScaling::Chosen) t.scaling = "chosen: " + t.scaling;
-  const emotune::Pca pca = trainer.fit_pca(features, train);
-  const emotune::Pca* p = trainer.pca_components > 0 ? &pca : nullptr;
-  ActionScales scales;
-  const emotune::LinearRanker ranker = resolved.train_ranker(
-      resolved.scaled_ranking_vectors(takes, features, train, p, &scales), levels_of(takes, train, scale), fraction, seed);
-  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (ranker.weights.size() == 0) return t;
-  t.accuracy =
-      emotune::pairwise_accuracy(ranker.score(resolved.scaled_ranking_vectors(takes, features, test, p, &scales)), test_pairs);
-  return t;
 }
 
 Matrix statistics_rows(const std::vector<Take>& takes, const std::vector<int>& idx) {
@@ -132,23 +91,6 @@ std::string features_label(const MotionModelTrainer& t) {
 }
 
 }  // namespace
-
-TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed) {
-  std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
-  for (int i = 0; i < static_cast<int>(takes.size()); ++i)
-    if (scale.level(takes[i].style) >= 0) groups[{takes[i].action, takes[i].style}].push_back(i);
-  TakeSplit split;
-  std::mt19937_64 random(seed);
-  for (auto& [key, members] : groups) {
-    std::shuffle(members.begin(), members.end(), random);
-    const std::size_t train_count = members.size() < 2 ? members.size() : (members.size() + 1) / 2;
-    split.train.insert(split.train.end(), members.begin(), members.begin() + train_count);
-    split.test.insert(split.test.end(), members.begin() + train_count, members.end());
-  }
-  std::sort(split.train.begin(), split.train.end());
-  std::sort(split.test.begin(), split.test.end());
-  return split;
-}
 
 Vector ridge_scores(const Matrix& train, const std::vector<int>& train_levels, const Matrix& test, double ridge) {
   const Vector mean = train.colwise().mean().transpose();
@@ -198,47 +140,6 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
     results.push_back(summarize(action, scale, "baseline ridge", "rotation statistics", 1.0, baseline));
   }
   return results;
-}
-
-namespace {
-// One pooled-ranker trial per action of `selected` with ordered pairs: trained on the
-// other actions' takes of `selected`, tested on this one's.
-std::vector<std::pair<std::string, Trial>> action_out_trials(const std::vector<Take>& takes,
-                                                             const std::vector<Matrix>& features,
-                                                             const EmotionScale& scale, const MotionModelTrainer& trainer,
-                                                             const std::vector<int>& selected) {
-  std::vector<std::pair<std::string, Trial>> out;
-  std::set<std::string> actions;
-  for (int i : selected) actions.insert(takes[i].action);
-  for (const auto& action : actions) {
-    std::vector<int> train, test;
-    for (int i : selected) (takes[i].action == action ? test : train).push_back(i);
-    const Trial t = ranker_trial(takes, features, scale, trainer, train, test, 1.0, 1);
-    if (t.pairs > 0 && !std::isnan(t.accuracy)) out.emplace_back(action, t);  // no pairs, or nothing to train on
-  }
-  return out;
-}
-
-double pooled_accuracy(const std::vector<std::pair<std::string, Trial>>& trials) {
-  double hits = 0;
-  int pairs = 0;
-  for (const auto& [action, t] : trials) hits += t.accuracy * t.pairs, pairs += t.pairs;
-  return pairs > 0 ? hits / pairs : NAN;
-}
-}  // namespace
-
-RankerScaling choose_ranker_scaling(const std::vector<Take>& takes, const std::vector<Matrix>& features,
-                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
-                                    const std::vector<int>& selected, std::pair<double, double>* accuracy) {
-  MotionModelTrainer global = trainer, zscore = trainer;
-  global.ranker_scaling = RankerScaling::Global;
-  zscore.ranker_scaling = RankerScaling::PerActionZScore;
-  const auto global_trials = action_out_trials(takes, features, scale, global, selected);
-  const double g = global_trials.size() >= 2 ? pooled_accuracy(global_trials) : NAN;
-  const double z = global_trials.size() >= 2 ? pooled_accuracy(action_out_trials(takes, features, scale, zscore, selected))
-                                             : NAN;
-  if (accuracy) *accuracy = {g, z};
-  return z > g ? RankerScaling::PerActionZScore : RankerScaling::Global;
 }
 
 std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
@@ -300,7 +201,7 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
     }
     const emotune::Pca* pca = model.use_pca ? &model.pca : nullptr;
     // The class mean on the keyframes the model learned from.
-    if (model.keyframes_registered) train_features = trainer.registered_features(train_takes, all);
+    if (model.keyframe_source == KeyframeSource::Registered) train_features = trainer.registered_features(train_takes, all);
     // level -> mean motion vector (and mean registered one, for registered poses)
     const auto class_means = [&](const std::vector<Matrix>& keyframe_features, const emotune::Pca* basis) {
       std::map<int, std::pair<Vector, int>> sums;
@@ -316,7 +217,8 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
     };
     const std::map<int, Vector> class_mean = class_means(train_features, pca);
     const std::map<int, Vector> class_mean_poses =
-        model.registered_poses ? class_means(trainer.registered_features(train_takes, all), model.use_pca ? &model.pose_pca : nullptr)
+        model.registered_poses
+            ? class_means(trainer.registered_features(train_takes, all), model.use_pca ? &model.registered_poses->pca : nullptr)
                                : std::map<int, Vector>{};
     SynthesisError e;
     e.action = action;
@@ -327,9 +229,10 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
       const Matrix synthesized = model.synthesize_unchecked(s).positions * model.metres_per_unit;
       const int level = scale.level(t.style);
       const auto mean_motion = [&](const DetailDonor* donor) -> Matrix {
-        return model.decode(class_mean.at(level), 0.0, model.registered_poses ? &class_mean_poses.at(level) : nullptr,
-                            donor).positions *
-               model.metres_per_unit;
+        DecodeOptions options;
+        if (model.registered_poses) options.pose_vector = &class_mean_poses.at(level);
+        options.donor = donor;
+        return decode(model, class_mean.at(level), options).positions * model.metres_per_unit;
       };
       e.model += dtw_mean_joint_error(synthesized, target);
       e.class_mean += dtw_mean_joint_error(mean_motion(nullptr), target);
@@ -363,30 +266,6 @@ ClassMotion class_motion(const std::vector<Take>& takes, const EmotionScale& sca
   return c;
 }
 
-StrengthResponse strength_response(const MotionModel& model) {
-  StrengthResponse r;
-  r.speed_limit = 1.2 * model.max_joint_speed;
-  for (int step = 0; step <= 20; ++step) {
-    const double s = kMinStrength + step * 0.1;
-    Motion m = model.synthesize(s);
-    m.positions *= model.metres_per_unit;  // metres from here on
-    r.finite = r.finite && m.positions.allFinite();
-    const Matrix speeds = joint_speeds(m);
-    r.strengths.push_back(s);
-    r.wrist_speed.push_back(mean_wrist_speed(m));
-    r.duration.push_back(m.duration());
-    if (speeds.size() > 0) r.peak_joint_speed = std::max(r.peak_joint_speed, speeds.maxCoeff());
-    const Matrix lengths = bone_lengths(m);
-    for (int j = 0; j < m.joint_count(); ++j) {
-      if (!model.rigid[j] || model.bone_lengths[j] <= 0) continue;
-      const double error = ((lengths.col(j).array() - model.bone_lengths[j]).abs().maxCoeff()) / model.bone_lengths[j];
-      r.worst_bone_error = std::max(r.worst_bone_error, error);
-    }
-  }
-  r.rho_wrist_speed = emotune::spearman_rho(r.strengths, r.wrist_speed);
-  r.rho_duration = emotune::spearman_rho(r.strengths, r.duration);
-  return r;
-}
 
 double ExpressivenessAt::ratio(int quantity) const {
   const double mean = expressiveness_quantity(class_mean, quantity);

@@ -1,4 +1,5 @@
 #include "emotune/motion/motion_library.h"
+#include "emotune/motion/motion_model_io.h"
 
 #include <algorithm>
 #include <cstdlib>

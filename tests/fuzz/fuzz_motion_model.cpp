@@ -5,6 +5,7 @@
 
 #include "emotune/core/model_io.h"
 #include "emotune/core/types.h"
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/motion_model.h"
 #include "fuzz_input.h"
 

@@ -13,6 +13,7 @@
 #include "emotune/face/face_model.h"
 #include "emotune/face/mouth_appearance.h"
 #include "emotune/face/mouth_texture.h"
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/motion_dataset.h"
 #include "emotune/motion/motion_training.h"
 #include "mean_face.h"

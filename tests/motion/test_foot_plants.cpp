@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/foot_plants.h"
 #include "emotune/motion/motion_model.h"
@@ -135,7 +136,7 @@ TEST(FootPlants, TheShippedEnergyWalkPlantsItsToes) {
   const MotionModel model = load_motion_model(file.string());
   for (double strength : {-0.5, 0.0, 0.5, 1.0, 1.5}) {
     const Motion metres = rescaled(model.synthesize(strength), 1.0);
-    EXPECT_GE(planted_share(metres, model.floor_height), 15.0) << strength;
+    EXPECT_GE(planted_share(metres, model.floor->height), 15.0) << strength;
     EXPECT_LE(joint_speeds(metres).maxCoeff(), 1.2 * model.max_joint_speed) << strength;
   }
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/motion_detail.h"
 #include "emotune/motion/motion_model.h"

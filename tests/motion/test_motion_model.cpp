@@ -6,7 +6,9 @@
 #include <numeric>
 
 #include "emotune/core/model_io.h"
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/keyframe_registration.h"
+#include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_library.h"
 #include "emotune/motion/motion_training.h"
@@ -171,17 +173,17 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   // With registered poses the travel (the per-take vector) is what the tempo times, and
   // the poses follow over its duration, longer only where the speed limiter slows them.
   MotionModel model = chosen;
-  model.registered_poses = false;
+  model.registered_poses.reset();
   if (chosen.registered_poses) {
     for (double s : {-0.5, 0.0, 0.5, 1.0, 1.5})
       EXPECT_GE(chosen.synthesize(s).duration(), model.synthesize(s).duration() - 1.5 / model.frame_rate) << s;
   }
-  ASSERT_EQ(model.tempo.output_dimension(), 1);
-  const bool by_speed = model.tempo_target != TempoTarget::Duration;
+  ASSERT_EQ(model.tempo.line.output_dimension(), 1);
+  const bool by_speed = model.tempo.target != TempoTarget::Duration;
   const auto timing = [&](double s) {
     Motion m = model.synthesize(s);
     m.positions *= m.metres_per_unit;
-    switch (model.tempo_target) {
+    switch (model.tempo.target) {
       case TempoTarget::MeanJointSpeed: return joint_speeds(m).mean();
       case TempoTarget::MeanWristSpeed: return mean_wrist_speed(m);
       case TempoTarget::Duration: break;
@@ -201,10 +203,10 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
   EXPECT_NE(model.motion_vector_at(0.5), model.motion_vector_at(model.max_training_strength));
   // More energy: faster and shorter, which a uniform time scaling can do, so the tempo
   // goes on beyond the training strengths; held, it would stop with the poses.
-  EXPECT_FALSE(model.tempo_held);
+  EXPECT_FALSE(model.tempo.held());
   EXPECT_NE(model.tempo_at(1.5), model.tempo_at(model.max_training_strength));
   MotionModel held = model;
-  held.tempo_held = true;
+  held.tempo.beyond_training = Tempo::Beyond::MotionHeld;
   EXPECT_EQ(held.tempo_at(1.5), held.tempo_at(model.max_training_strength));
   EXPECT_EQ(held.tempo_at(0.5), model.tempo_at(0.5));
   EXPECT_TRUE(model.synthesize_unchecked(3.0).positions.allFinite());
@@ -240,20 +242,20 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   const TrainingResult result = train_motion_models(takes(), trainer);
   ASSERT_EQ(result.models.size(), 2u);
   MotionModel model = result.models[0];
-  EXPECT_TRUE(model.keyframes_registered);
+  EXPECT_EQ(model.keyframe_source, KeyframeSource::Registered);
   const StrengthResponse r = strength_response(model);
   EXPECT_TRUE(r.finite);
   EXPECT_LT(r.worst_bone_error, 0.01);
   EXPECT_LE(r.peak_joint_speed, r.speed_limit);
 
-  model.tempo_target = TempoTarget::MeanWristSpeed;
-  model.tempo_held = true;
+  model.tempo.target = TempoTarget::MeanWristSpeed;
+  model.tempo.beyond_training = Tempo::Beyond::MotionHeld;
   const auto path = std::filesystem::temp_directory_path() / "emotune_registered_model.yml";
   save_motion_model(path.string(), model);
   const MotionModel loaded = load_motion_model(path.string());
-  EXPECT_TRUE(loaded.keyframes_registered);
-  EXPECT_TRUE(loaded.tempo_held);
-  EXPECT_EQ(loaded.tempo_target, TempoTarget::MeanWristSpeed);
+  EXPECT_EQ(loaded.keyframe_source, KeyframeSource::Registered);
+  EXPECT_TRUE(loaded.tempo.held());
+  EXPECT_EQ(loaded.tempo.target, TempoTarget::MeanWristSpeed);
   EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
 
   // A version-2 file (none of these keys) loads with the tempo extrapolating and per-take keyframes.
@@ -266,9 +268,9 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   text.replace(text.find("version: 6"), 10, "version: 2");
   std::ofstream(path) << text;
   const MotionModel version2 = load_motion_model(path.string());
-  EXPECT_FALSE(version2.tempo_held);
-  EXPECT_FALSE(version2.keyframes_registered);
-  EXPECT_EQ(version2.tempo_target, TempoTarget::MeanWristSpeed);
+  EXPECT_FALSE(version2.tempo.held());
+  EXPECT_EQ(version2.keyframe_source, KeyframeSource::PerTake);
+  EXPECT_EQ(version2.tempo.target, TempoTarget::MeanWristSpeed);
   std::filesystem::remove(path);
 }
 
@@ -285,7 +287,7 @@ TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   ASSERT_EQ(result.models.size(), 2u);
   const MotionModel& model = result.models[0];
   ASSERT_TRUE(model.registered_poses);
-  EXPECT_FALSE(model.keyframes_registered);
+  EXPECT_EQ(model.keyframe_source, KeyframeSource::PerTake);
   EXPECT_STREQ(keyframes_name(model), "registered poses");
   const StrengthResponse r = strength_response(model);
   EXPECT_TRUE(r.finite);
@@ -293,17 +295,21 @@ TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   EXPECT_LE(r.peak_joint_speed, r.speed_limit);
 
   const Motion synthesized = model.synthesize(0.5);
-  const Motion travel = model.decode(model.motion_vector_at(0.5), model.tempo_at(0.5));
+  DecodeOptions timed;
+  timed.tempo = model.tempo_at(0.5);
+  const Motion travel = decode(model, model.motion_vector_at(0.5), timed);
   const int root = model.root_joint;
   EXPECT_NEAR(synthesized.duration(), travel.duration(), 1.5 / model.frame_rate);
   const Eigen::Index last = synthesized.positions.rows() - 1, travel_last = travel.positions.rows() - 1;
   EXPECT_NEAR(synthesized.positions(last, 3 * root), travel.positions(travel_last, 3 * root), 1e-9);
   EXPECT_NEAR(synthesized.positions(last, 3 * root + 2), travel.positions(travel_last, 3 * root + 2), 1e-9);
-  const Vector registered = model.pose_regressor.predict(0.5);
+  const Vector registered = model.pose_vector_at(0.5);
   MotionModel poses_only = model;
-  poses_only.pca = model.pose_pca;
-  poses_only.tempo_target = TempoTarget::Duration;
-  const Motion posed = poses_only.decode(registered, travel.duration());
+  poses_only.pca = model.registered_poses->pca;
+  poses_only.tempo.target = TempoTarget::Duration;
+  DecodeOptions lasting;
+  lasting.tempo = travel.duration();
+  const Motion posed = decode(poses_only, registered, lasting);
   ASSERT_EQ(posed.positions.rows(), synthesized.positions.rows());
   EXPECT_LT((root_relative_poses(posed.positions, root) - root_relative_poses(synthesized.positions, root))
                 .cwiseAbs()
@@ -313,13 +319,13 @@ TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   const auto path = std::filesystem::temp_directory_path() / "emotune_registered_poses_model.yml";
   save_motion_model(path.string(), model);
   const MotionModel loaded = load_motion_model(path.string());
-  EXPECT_TRUE(loaded.registered_poses);
+  EXPECT_TRUE(loaded.registered_poses.has_value());
   EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
   // A version-3 file has no registered poses.
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
   text.replace(text.find("version: 6"), 10, "version: 3");
   std::ofstream(path) << text;
-  EXPECT_FALSE(load_motion_model(path.string()).registered_poses);
+  EXPECT_FALSE(load_motion_model(path.string()).registered_poses.has_value());
   std::filesystem::remove(path);
 }
 

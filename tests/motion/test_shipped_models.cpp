@@ -9,6 +9,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_model.h"
@@ -45,11 +46,11 @@ TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
     EXPECT_LE(r.peak_joint_speed, r.speed_limit) << entry.path() << ": peak joint speed " << r.peak_joint_speed
                                                  << " m/s, training maximum " << model.max_joint_speed << " m/s";
     EXPECT_LT(r.worst_bone_error, 0.01) << entry.path();
-    EXPECT_EQ(model.tempo.output_dimension(), 1) << entry.path() << ": no tempo (a version-1 file: retrain)";
-    ASSERT_TRUE(model.feet_above_floor) << entry.path() << ": no floor (a version-4 file: retrain)";
+    EXPECT_EQ(model.tempo.line.output_dimension(), 1) << entry.path() << ": no tempo (a version-1 file: retrain)";
+    ASSERT_TRUE(model.floor.has_value()) << entry.path() << ": no floor (a version-4 file: retrain)";
     for (double s : {-0.5, 0.0, 0.5, 1.0, 1.5}) {
       const Motion m = model.synthesize(s);
-      EXPECT_GE(lowest_foot_height(m.positions * m.metres_per_unit, find_legs(m.skeleton)), model.floor_height - 1e-9)
+      EXPECT_GE(lowest_foot_height(m.positions * m.metres_per_unit, find_legs(m.skeleton)), model.floor->height - 1e-9)
           << entry.path() << " at strength " << s;
     }
     if (model.emotion == "energy") {
@@ -67,11 +68,11 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
   const MotionModel old = load_as_version(file, 4);
-  EXPECT_FALSE(old.feet_above_floor);
+  EXPECT_FALSE(old.floor.has_value());
   const Motion sinking = old.synthesize(0.0), standing = model.synthesize(0.0);
   const auto legs = find_legs(model.skeleton);
-  EXPECT_LT(lowest_foot_height(sinking.positions * sinking.metres_per_unit, legs), model.floor_height - 0.02);
-  EXPECT_GE(lowest_foot_height(standing.positions * standing.metres_per_unit, legs), model.floor_height - 1e-9);
+  EXPECT_LT(lowest_foot_height(sinking.positions * sinking.metres_per_unit, legs), model.floor->height - 0.02);
+  EXPECT_GE(lowest_foot_height(standing.positions * standing.metres_per_unit, legs), model.floor->height - 1e-9);
 }
 
 // The shipped wave keeps its detail (docs/EVALUATION.md, Motion): its hands move about

@@ -3,12 +3,14 @@
 //   Bandai-Namco:  dataset-<n>_<action>_<style>_<NNN>.bvh   (style normal, happy, ...)
 //   BML:           <actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd (mapped to angry, happy,
 //                  normal, sad)
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "emotune/core/parallel.h"
+#include "emotune/motion/emotion_scale.h"
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {
@@ -56,5 +58,16 @@ Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
 
 // Mean and standard deviation over frames of every rotation channel of a BVH file.
 Vector rotation_channel_statistics(const Skeleton& skeleton, const Matrix& channels);
+
+
+// Take indices of one train/test split.
+struct TakeSplit {
+  std::vector<int> train, test;
+};
+
+// Stratified half split of the takes on `scale`: every (action, style) group with at
+// least 2 takes is shuffled with `seed` and halved (the extra take of an odd group
+// trains); single-take groups train. Takes off the scale are in neither part.
+TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed);
 
 }  // namespace emotune::motion

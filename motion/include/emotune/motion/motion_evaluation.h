@@ -13,18 +13,11 @@
 #include "emotune/motion/motion_dataset.h"
 #include "emotune/motion/motion_metrics.h"
 #include "emotune/motion/motion_model.h"
+#include "emotune/motion/motion_model_trainer.h"
+#include "emotune/motion/motion_response.h"
 
 namespace emotune::motion {
 
-// Take indices of one train/test split.
-struct TakeSplit {
-  std::vector<int> train, test;
-};
-
-// Stratified half split of the takes on `scale`: every (action, style) group with at
-// least 2 takes is shuffled with `seed` and halved (the extra take of an odd group
-// trains); single-take groups train. Takes off the scale are in neither part.
-TakeSplit split_half(const std::vector<Take>& takes, const EmotionScale& scale, std::uint64_t seed);
 
 // Scores of test rows from a ridge regression of class level on standardized features
 // (the crude baseline; features are Take::rotation_statistics).
@@ -63,13 +56,6 @@ std::vector<RankingResult> heldout_ranking(const std::vector<Take>& takes, const
 std::vector<RankingResult> leave_one_action_out(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                                                 const EmotionScale& scale, const MotionModelTrainer& trainer);
 
-// Global or PerActionZScore for a pooled ranker on the `selected` takes: whichever orders
-// more pairs leaving one of their actions out at a time (Global on ties and when fewer than
-// two actions have ordered pairs). trainer.ranker_scaling is ignored; `accuracy`, when
-// given, receives the two accuracies (NaN when not measurable).
-RankerScaling choose_ranker_scaling(const std::vector<Take>& takes, const std::vector<Matrix>& features,
-                                    const EmotionScale& scale, const MotionModelTrainer& trainer,
-                                    const std::vector<int>& selected, std::pair<double, double>* accuracy = nullptr);
 
 // Mean joint error (metres) of the spline through q keyframes, over all takes.
 double keyframe_reconstruction_error(const std::vector<Take>& takes, int q);
@@ -92,18 +78,6 @@ std::vector<SynthesisError> heldout_synthesis_error(const std::vector<Take>& tak
                                                     const EmotionScale& scale, const MotionModelTrainer& trainer,
                                                     std::uint64_t seed = 1);
 
-struct StrengthResponse {
-  std::vector<double> strengths;     // kMinStrength .. kMaxStrength in steps of 0.1
-  std::vector<double> wrist_speed;   // mean speed of the wrist/hand joints, m/s
-  std::vector<double> duration;      // seconds
-  double rho_wrist_speed = 0.0, rho_duration = 0.0;  // Spearman rho against strength
-  double worst_bone_error = 0.0;     // largest relative deviation of a rigid bone
-  double peak_joint_speed = 0.0;     // m/s over all strengths
-  double speed_limit = 0.0;          // 1.2 x the training maximum
-  bool finite = true;                // no NaN or infinity anywhere
-};
-
-StrengthResponse strength_response(const MotionModel& model);
 
 // What the data say for one action on one scale: the mean over takes of the mean wrist
 // speed (m/s) and of the duration (s), for its neutral and its strongest-class takes

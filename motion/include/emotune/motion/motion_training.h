@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "emotune/motion/motion_model.h"
+#include "emotune/motion/motion_model_trainer.h"
 
 namespace emotune::motion {
 

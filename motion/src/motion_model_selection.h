@@ -1,0 +1,45 @@
+#pragma once
+// The trainer's model selection (internal to the motion library): the choices
+// MotionModelTrainer::train makes by measuring candidates on the action's own takes.
+#include <cstdint>
+#include <vector>
+
+#include "emotune/motion/motion_model_trainer.h"
+
+namespace emotune::motion {
+
+// Registered poses are chosen only when they reproduce the takes' limb speeds better by more
+// than this (mean squared log ratio of synthesized to take limb speed).
+inline constexpr double kLimbSpeedErrorFloor = 0.01;
+// m/s of straight-line travel of the root: the actions that walk or run somewhere.
+inline constexpr double kMinTravelSpeedForRegisteredPoses = 0.3;
+
+// The weight decay of `candidates` with the least squared motion-vector error over
+// `folds` class-stratified folds (strengths -> vectors), trying every (candidate, fold)
+// in parallel.
+double cross_validated_weight_decay(const emotune::MlpRegressorTrainer& base, const std::vector<double>& candidates,
+                                    int folds, const Vector& strengths, const Matrix& vectors,
+                                    const std::vector<int>& levels);
+
+// Mean over `own` of the root's straight-line horizontal travel per second (m/s; metres in).
+double mean_travel_speed(const std::vector<Take>& takes, const std::vector<int>& own, int root);
+
+// Mean squared log ratio of the synthesis' limb speed (joints about the root's horizontal
+// position) at each own take's strength to the take's.
+double limb_speed_error(const MotionModel& model, const Vector& strengths, const std::vector<Take>& takes,
+                        const std::vector<int>& own);
+
+// The tempo (target, line, held beyond the training strengths) of `model`, complete but
+// for it, from the decodes of the own takes' vectors `own_vectors` at their `strengths`
+// (`levels` their class levels); returns how many of (wrist speed, duration) the chosen
+// tempo makes change monotonically the data's way.
+int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vectors, const std::vector<Take>& takes,
+              const std::vector<int>& own, const std::vector<int>& levels, int neutral, int strongest);
+
+// MotionModelTrainer::detail_gains' choice for the `own` takes of one action: 0 when no
+// gain wins by the floor or no halving holds every class in both halves.
+double cross_validated_detail_gain(const MotionModelTrainer& trainer, const MotionModel& model,
+                                   const std::vector<Take>& takes, const std::vector<Matrix>& features,
+                                   const EmotionScale& scale, const std::vector<int>& own);
+
+}  // namespace emotune::motion
