@@ -138,6 +138,39 @@ bool load(const std::vector<std::string>& dirs, int jobs, bool quiet, const Read
 
 // --- train-motion --------------------------------------------------------------------
 
+json expressiveness_json(const Expressiveness& e) {
+  json row = {{"action", e.action}, {"emotion", e.emotion}, {"meets_goal", e.meets_goal()}};
+  for (const ExpressivenessAt& at : e.at) {
+    json s = {{"strength", at.strength}, {"class_takes", at.class_takes}};
+    for (int q = 0; q < kExpressivenessQuantities; ++q)
+      s[expressiveness_quantity_name(q)] = {{"synthesized", finite_or_null(expressiveness_quantity(at.synthesized, q))},
+                                            {"class_mean", finite_or_null(expressiveness_quantity(at.class_mean, q))},
+                                            {"ratio", finite_or_null(at.ratio(q))},
+                                            {"within_goal", at.within_goal(q)}};
+    row["at"].push_back(s);
+  }
+  for (int q = 0; q < kExpressivenessQuantities; ++q) row["monotone"][expressiveness_quantity_name(q)] = e.monotone[q];
+  return row;
+}
+
+// What of the ±15 % goal `e` misses, e.g. "hands at 0 (0.67), hand cycles not monotone";
+// empty when it meets it.
+std::string expressiveness_misses(const Expressiveness& e) {
+  std::string out;
+  char buffer[96];
+  for (const ExpressivenessAt& at : e.at)
+    for (int q = 0; q < kExpressivenessQuantities; ++q)
+      if (!at.within_goal(q)) {
+        std::snprintf(buffer, sizeof buffer, "%s%s at %.0f (%.2f)", out.empty() ? "" : ", ",
+                      expressiveness_quantity_name(q), at.strength, at.ratio(q));
+        out += buffer;
+      }
+  for (int q = 0; q < kExpressivenessQuantities; ++q)
+    if (!e.monotone[q]) out += std::string(out.empty() ? "" : ", ") + expressiveness_quantity_name(q) + " not monotone";
+  return out;
+}
+
+
 struct TrainOptions {
   std::vector<std::string> data;
   std::string out;
@@ -212,6 +245,17 @@ int run_train(const TrainOptions& o) {
                     {"ranker_seconds", result.times[i].ranker},
                     {"regressor_seconds", result.times[i].regressor},
                     {"error", nullptr}};
+      // The ±15 % goal on the action's own held-out takes, where the detail's
+      // cross-validation measured it.
+      if (const auto& heldout = result.times[i].heldout) {
+        entry["heldout_expressiveness"] = expressiveness_json(*heldout);
+        if (const std::string misses = expressiveness_misses(*heldout); !misses.empty()) {
+          const std::string warning = m.emotion + " " + m.action +
+                                      ": synthesis misses the class means by more than 15 % on held-out takes: " + misses;
+          report["warnings"].push_back(warning);
+          std::cerr << "emotune train-motion: warning: " << warning << "\n";
+        }
+      }
       if (written.count(path)) {
         entry["error"] = path + ": trained from two data folders; keeping the first";
       } else if (const std::string refused = output_refusal(path, o.overwrite, takes); !refused.empty()) {
@@ -284,21 +328,6 @@ json ranking_json(const RankingResult& r) {
           {"worst", finite_or_null(r.worst)}, {"test_pairs", r.test_pairs}, {"train_seconds", r.train_seconds}};
 }
 
-json expressiveness_json(const Expressiveness& e) {
-  json row = {{"action", e.action}, {"emotion", e.emotion}, {"meets_goal", e.meets_goal()}};
-  for (const ExpressivenessAt& at : e.at) {
-    json s = {{"strength", at.strength}, {"class_takes", at.class_takes}};
-    for (int q = 0; q < kExpressivenessQuantities; ++q)
-      s[expressiveness_quantity_name(q)] = {{"synthesized", finite_or_null(expressiveness_quantity(at.synthesized, q))},
-                                            {"class_mean", finite_or_null(expressiveness_quantity(at.class_mean, q))},
-                                            {"ratio", finite_or_null(at.ratio(q))},
-                                            {"within_goal", at.within_goal(q)}};
-    row["at"].push_back(s);
-  }
-  for (int q = 0; q < kExpressivenessQuantities; ++q) row["monotone"][expressiveness_quantity_name(q)] = e.monotone[q];
-  return row;
-}
-
 // The expressiveness table: per action and strength the ratio synthesis / class mean of
 // every quantity, a star where it misses the goal, and whether each is monotone.
 void print_expressiveness(const std::vector<Expressiveness>& rows, const std::string& against) {
@@ -357,6 +386,14 @@ int run_eval(const EvalOptions& o) {
       const std::vector<Expressiveness> rows = heldout_expressiveness(takes, features, scale, trainer, 1);
       for (const auto& e : rows) report["emotions"][scale.name]["expressiveness"].push_back(expressiveness_json(e));
       if (!o.json && !rows.empty()) print_expressiveness(rows, "held-out takes (split 1)");
+      for (const auto& e : heldout_synthesis_error(takes, features, scale, trainer, 1)) {
+        report["emotions"][scale.name]["synthesis_error_cm"].push_back(
+            {{"action", e.action}, {"split_seed", 1}, {"model", 100 * e.model}, {"class_mean", 100 * e.class_mean},
+             {"beats_baseline", e.model < e.class_mean}});
+        if (!o.json)
+          std::printf("  held-out DTW error, split 1: %-22s model %6.2f cm, class mean %6.2f cm%s\n", e.action.c_str(),
+                      100 * e.model, 100 * e.class_mean, e.model < e.class_mean ? "" : "   NOT better than the class mean");
+      }
     }
     if (o.json) std::cout << report.dump(2) << "\n";
     return ok ? kExitOk : kExitSomeFailed;

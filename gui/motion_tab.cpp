@@ -17,7 +17,9 @@
 #include <QtConcurrent>
 #include <cmath>
 
+#include "emotune/motion/emotion_scale.h"
 #include "emotune/motion/motion_library.h"
+#include "emotune/motion/motion_metrics.h"
 #include "latest_only_runner.h"
 #include "message_bar.h"
 #include "skeleton_view.h"
@@ -87,6 +89,9 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   strength_->setToolTip(tr("0 = the neutral takes, 1 = the strongest style the model was trained on"));
   range_label_ = new QLabel(this);
   range_label_->setToolTip(tr("The strengths this model was trained on; beyond them it would only hold the motion at the nearest end"));
+  hand_speed_label_ = new QLabel(this);
+  hand_speed_label_->setToolTip(tr("Mean hand speed of the motion at the first strength, and of the training takes of "
+                                   "the neutral and the strongest class"));
   compare_ = new QCheckBox(tr("Compare with a second strength"), this);
   compare_strength_ = new StrengthControl(motion::kMinStrength, motion::kMaxStrength, 0.05, 2, 0.05, this);
   compare_strength_->set_value(settings.value("motion/compare_strength", 0.0).toDouble());
@@ -131,6 +136,7 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   form->addRow(tr("Emotion"), emotion_);
   form->addRow(tr("Strength"), strength_);
   form->addRow(QString(), range_label_);
+  form->addRow(QString(), hand_speed_label_);
   form->addRow(compare_);
   form->addRow(tr("Second"), compare_strength_);
   auto* side = new QVBoxLayout;
@@ -293,6 +299,24 @@ void MotionTab::set_compare(bool on, double strength) {
 double MotionTab::minimum_strength() const { return strength_->minimum(); }
 double MotionTab::maximum_strength() const { return strength_->maximum(); }
 
+namespace {
+// The hand-speed line: the motion's mean hand speed and the model's class means (which a
+// model file before version 7 lacks); empty for a skeleton without hands.
+QString hand_speed_line(const motion::Motion& synthesized, const motion::MotionModel& model) {
+  const double speed = motion::motion_metrics(synthesized).group_speed(motion::JointGroup::Hands);
+  if (std::isnan(speed)) return {};
+  QString line = QCoreApplication::translate("MotionTab", "Hands %1 m/s").arg(speed, 0, 'f', 2);
+  const motion::EmotionScale* scale = motion::find_emotion_scale(model.emotion);
+  if (scale && model.neutral_hand_speed > 0 && model.strongest_hand_speed > 0)
+    line += QCoreApplication::translate("MotionTab", "; the takes: %1 %2, %3 %4 m/s")
+                .arg(QString::fromStdString(scale->neutral))
+                .arg(model.neutral_hand_speed, 0, 'f', 2)
+                .arg(QString::fromStdString(scale->strongest()))
+                .arg(model.strongest_hand_speed, 0, 'f', 2);
+  return line;
+}
+}  // namespace
+
 void MotionTab::resynthesize() {
   if (!library_ || action_->currentText().isEmpty() || emotion_->currentText().isEmpty()) return;
   const std::string action = action_->currentText().toStdString(), emotion = emotion_->currentText().toStdString();
@@ -305,27 +329,30 @@ void MotionTab::resynthesize() {
   synthesizer_->request([this, library, action, emotion, strengths]() -> std::function<void()> {
     std::vector<motion::Motion> motions;
     std::vector<SkeletonClip> clips;
-    QString error;
+    QString error, hand_speed;
     try {
       for (double s : strengths) {
         motions.push_back(library->synthesize(action, emotion, s));
         clips.push_back(skeleton_clip(motions.back(), tr("%1 %2").arg(QString::fromStdString(emotion)).arg(s, 0, 'f', 2)));
       }
+      hand_speed = hand_speed_line(motions.front(), library->model(action, emotion));
     } catch (const std::exception& e) {
       error = QString::fromLocal8Bit(e.what());
     }
-    return [this, motions = std::move(motions), clips = std::move(clips), error]() mutable {
+    return [this, motions = std::move(motions), clips = std::move(clips), error, hand_speed]() mutable {
       if (!error.isEmpty()) {
         message_->show_error(tr("Could not synthesize: %1").arg(error));
         return;
       }
-      show_motions(std::move(motions), std::move(clips));
+      show_motions(std::move(motions), std::move(clips), hand_speed);
     };
   });
 }
 
-void MotionTab::show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips) {
+void MotionTab::show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips,
+                             const QString& hand_speed) {
   message_->clear();  // what it said (a failed synthesis, an export) is about an earlier motion
+  hand_speed_label_->setText(hand_speed);
   motions_ = std::move(motions);
   view_->set_clips(std::move(clips));
   {
@@ -405,6 +432,7 @@ bool MotionTab::export_to(const QString& file) {
 }
 
 QString MotionTab::message() const { return message_->shown_text(); }
+QString MotionTab::hand_speed_text() const { return hand_speed_label_->text(); }
 bool MotionTab::synthesis_busy() const { return synthesizer_->busy(); }
 
 // P plays and pauses wherever the focus is in the window, while this tab is shown.

@@ -68,6 +68,9 @@ class MotionTab : public QWidget {
   bool export_to(const QString& file);
 
   SkeletonView* view() const { return view_; }
+  // "Hands 1.84 m/s; the takes: normal 1.02, active 2.31 m/s": the synthesized motion's
+  // mean hand speed at the (first) strength beside the class means the model aims at.
+  QString hand_speed_text() const;
   QString message() const;
   bool synthesis_busy() const;
 
@@ -79,7 +82,7 @@ class MotionTab : public QWidget {
   void fill_emotions();
   void on_model_chosen();  // a new action or emotion: its range, framing, settings
   void resynthesize();
-  void show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips);
+  void show_motions(std::vector<motion::Motion> motions, std::vector<SkeletonClip> clips, const QString& hand_speed);
   void set_frame(int frame);
   void tick();
 
@@ -96,7 +99,7 @@ class MotionTab : public QWidget {
   QPushButton *play_, *export_, *reset_view_;
   QAction* play_action_;
   MessageBar* message_;
-  QLabel *frame_label_, *range_label_;
+  QLabel *frame_label_, *range_label_, *hand_speed_label_;
   SkeletonView* view_;
   QTimer timer_;
   QElapsedTimer clock_;

@@ -187,7 +187,7 @@ void add_detail_within_speed(const MotionModel& model, const DetailDonor& donor,
   Vector amplitude = Vector::Ones(model.keyframes);
   for (int pass = 0;; ++pass) {
     Matrix detailed = positions;
-    add_detail(detailed, key_times, model.frame_rate, donor, model.detail.gain, &amplitude);
+    add_detail(detailed, key_times, model.frame_rate, donor, model.detail.gain * donor.gain, &amplitude);
     restore_bone_lengths(detailed, model.skeleton, model.bone_lengths, model.rigid);
     const Vector excess = model.max_joint_speed > 0 && pass < kMaxSpeedPasses
                               ? segment_speed_excess(detailed, key_times, model.frame_rate, model.max_joint_speed)

@@ -11,7 +11,7 @@ namespace emotune::motion {
 namespace {
 
 constexpr const char* kModelFormat = "emotune-motion-model";
-constexpr int kModelVersion = 6;
+constexpr int kModelVersion = 7;
 
 std::string channel_list(const Joint& joint) {
   std::string s;
@@ -38,7 +38,7 @@ namespace {
 void write_detail(cv::FileStorage& fs, const MotionDetail& detail) {
   fs << "detail_gain" << detail.gain << "detail_donors" << "[";
   for (const DetailDonor& d : detail.donors) {
-    fs << "{" << "strength" << d.strength;
+    fs << "{" << "strength" << d.strength << "gain" << d.gain;
     emotune::write_vector(fs, "key_times", d.key_times);
     const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mm = (d.residual * 1000.0).array().round();
     fs << "residual_mm" << "{" << "rows" << static_cast<int>(mm.rows()) << "cols" << static_cast<int>(mm.cols()) << "data"
@@ -49,7 +49,7 @@ void write_detail(cv::FileStorage& fs, const MotionDetail& detail) {
   fs << "]";
 }
 
-MotionDetail read_detail(const emotune::ModelReader& r) {
+MotionDetail read_detail(const emotune::ModelReader& r, bool donor_gains) {
   MotionDetail detail;
   detail.gain = r.real("detail_gain");
   if (detail.gain < 0) r.fail("detail_gain", "must not be negative");
@@ -58,6 +58,10 @@ MotionDetail read_detail(const emotune::ModelReader& r) {
     const emotune::ModelReader e = donors.element(d);
     DetailDonor donor;
     donor.strength = e.real("strength");
+    if (donor_gains) {
+      donor.gain = e.real("gain");
+      if (!(donor.gain >= 0)) e.fail("gain", "must not be negative");
+    }
     donor.key_times = e.vector("key_times");
     for (Eigen::Index k = 1; k < donor.key_times.size(); ++k)
       if (!(donor.key_times[k] > donor.key_times[k - 1])) e.fail("key_times", "must increase");
@@ -94,6 +98,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "frame_rate" << m.frame_rate << "metres_per_unit" << m.metres_per_unit << "max_joint_speed"
        << m.max_joint_speed;
     fs << "feet_above_floor" << (m.floor ? 1 : 0) << "floor_height" << (m.floor ? m.floor->height : 0.0);
+    fs << "neutral_hand_speed" << m.neutral_hand_speed << "strongest_hand_speed" << m.strongest_hand_speed;
     write_detail(fs, m.detail);
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
     Vector rigid(m.rigid.size());
@@ -119,12 +124,12 @@ namespace {
 // keeps MotionModel's defaults, which are the older behaviour: version 1 had no tempo
 // (Eq. 2's timing as is), version 2 no tempo_held / keyframes_registered (the tempo
 // extrapolates, keyframes per take), version 3 no registered poses, version 4 no floor,
-// version 5 no detail.
+// version 5 no detail, version 6 no per-donor gains (each 1) nor class hand speeds (0).
 struct FileSections {
-  bool tempo, tempo_held_and_keyframe_source, registered_poses, floor, detail;
+  bool tempo, tempo_held_and_keyframe_source, registered_poses, floor, detail, donor_gains, class_hand_speeds;
 };
 FileSections sections_of(int version) {
-  return {version >= 2, version >= 3, version >= 4, version >= 5, version >= 6};
+  return {version >= 2, version >= 3, version >= 4, version >= 5, version >= 6, version >= 7, version >= 7};
 }
 
 MotionModelNames read_names(const emotune::ModelReader& r) {
@@ -177,7 +182,11 @@ MotionModel read_motion_model(const emotune::ModelReader& r, int version) {
   if (!(m.metres_per_unit > 0)) r.fail("metres_per_unit", "must be positive");
   m.max_joint_speed = r.real("max_joint_speed");
   if (has.floor && r.integer("feet_above_floor") != 0) m.floor = Floor{r.real("floor_height")};
-  if (has.detail) m.detail = read_detail(r);
+  if (has.class_hand_speeds) {
+    m.neutral_hand_speed = r.real("neutral_hand_speed");
+    m.strongest_hand_speed = r.real("strongest_hand_speed");
+  }
+  if (has.detail) m.detail = read_detail(r, has.donor_gains);
   const emotune::ModelReader joints = r.child("joints");
   for (int j = 0; j < joints.size(); ++j) {
     const emotune::ModelReader e = joints.element(j);

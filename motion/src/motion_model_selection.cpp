@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
+#include <optional>
 #include <map>
 #include <numeric>
 #include <set>
@@ -24,6 +26,9 @@ constexpr double kTimingErrorFloor = 0.01;
 // The detail is kept only where its cross-validated DTW error is below (1 - this) x the
 // error without it: smaller gains are noise between the two halvings.
 constexpr double kDetailGainFloor = 0.01;
+// The peak joint speed a calibrated donor may reach, times the fastest training joint: what
+// strength_response's speed limit allows.
+constexpr double kPeakSpeedFactor = 1.2;
 
 double log_timing(const Motion& metres, TempoTarget target) { return std::log(std::max(timing(metres, target), 1e-6)); }
 
@@ -172,7 +177,8 @@ int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vec
 // The half models learn from the keyframes `model` chose (choosing again costs twice the time).
 double cross_validated_detail_gain(const MotionModelTrainer& trainer, const MotionModel& model,
                                    const std::vector<Take>& takes, const std::vector<Matrix>& features,
-                                   const EmotionScale& scale, const std::vector<int>& own) {
+                                   const EmotionScale& scale, const std::vector<int>& own,
+                                   std::optional<Expressiveness>* heldout) {
   std::vector<Take> action_takes;
   for (int i : own) action_takes.push_back(takes[i]);
   MotionModelTrainer inner = trainer;
@@ -185,6 +191,7 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
   std::vector<double> gains = {0.0};
   gains.insert(gains.end(), trainer.detail_gains.begin(), trainer.detail_gains.end());
   std::vector<double> error(gains.size(), 0.0);
+  std::vector<Expressiveness> first_split(gains.size());
   for (std::uint64_t seed : trainer.detail_cv_seeds) {
     const TakeSplit split = split_half(action_takes, scale, seed);
     std::set<int> train_levels, test_levels;
@@ -206,11 +213,57 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
           dtw_mean_joint_error(m.synthesize_unchecked(m.strength(t.motion)).positions * m.metres_per_unit, t.motion.positions);
     });
     for (std::size_t task = 0; task < take_error.size(); ++task) error[task % gains.size()] += take_error[task];
+    if (heldout && seed == trainer.detail_cv_seeds.front()) {
+      std::vector<Take> test;
+      for (int i : split.test) test.push_back(action_takes[i]);
+      // The half model's donors are calibrated at gain 1, which any kept gain then gets
+      // back in the written model (its donors calibrated at that gain): with or without.
+      emotune::parallel_for(gains.size(), 0, [&](std::size_t g) {
+        MotionModel m = half_model;
+        m.detail.gain = gains[g] > 0 ? 1.0 : 0.0;
+        first_split[g] = expressiveness(m, test, scale);
+      });
+    }
   }
   std::size_t best = 0;
   for (std::size_t g = 1; g < gains.size(); ++g)
     if (error[g] < error[best]) best = g;
-  return error[best] < (1.0 - kDetailGainFloor) * error[0] ? gains[best] : 0.0;
+  if (!(error[best] < (1.0 - kDetailGainFloor) * error[0])) best = 0;
+  if (heldout) *heldout = first_split[best];
+  return gains[best];
+}
+
+void calibrate_donor_gains(MotionModel& model, const std::vector<double>& hand_speeds) {
+  if (model.detail.empty() || wrist_joints(model.skeleton).empty()) return;
+  // A grid, not a bisection: the speed limiter cuts a segment's whole detail where a larger
+  // gain outruns it, so the hand speed is not monotone in the gain.
+  constexpr double kGains[] = {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0};
+  emotune::parallel_for(model.detail.donors.size(), 0, [&](std::size_t d) {
+    MotionModel m = model;  // a copy per donor: the others keep their gains meanwhile
+    DetailDonor& donor = m.detail.donors[d];
+    double best = 1.0, best_error = std::numeric_limits<double>::infinity();
+    // The strengths a user can ask for at which this donor plays.
+    std::vector<double> plays_at;
+    for (double s = kMinStrength; s <= kMaxStrength + 1e-9; s += 0.25)
+      if (m.detail.nearest(s) == &donor) plays_at.push_back(s);
+    const auto too_fast = [&](double s) {
+      Motion synthesized = m.synthesize_unchecked(s);
+      synthesized.positions *= synthesized.metres_per_unit;
+      const Matrix speeds = joint_speeds(synthesized);
+      return speeds.size() > 0 && speeds.maxCoeff() > kPeakSpeedFactor * model.max_joint_speed;
+    };
+    for (double gain : kGains) {
+      donor.gain = gain;
+      const double hands = motion_metrics(m.synthesize_unchecked(donor.strength)).group_speed(JointGroup::Hands);
+      const double error = std::abs(std::log(std::max(hands, 1e-9) / hand_speeds[d]));
+      if (!(error < best_error)) continue;
+      // A gain whose detail the speed limiter cannot hold (the floor and the planted feet
+      // come after it) is no candidate; 1, as before calibration, always is.
+      if (gain != 1.0 && std::any_of(plays_at.begin(), plays_at.end(), too_fast)) continue;
+      best = gain, best_error = error;
+    }
+    model.detail.donors[d].gain = best;
+  });
 }
 
 }  // namespace emotune::motion

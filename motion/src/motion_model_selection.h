@@ -2,9 +2,11 @@
 // The trainer's model selection (internal to the motion library): the choices
 // MotionModelTrainer::train makes by measuring candidates on the action's own takes.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "emotune/motion/motion_model_trainer.h"
+#include "emotune/motion/motion_response.h"
 
 namespace emotune::motion {
 
@@ -37,9 +39,20 @@ int fit_tempo(MotionModel& model, const Vector& strengths, const Matrix& own_vec
               const std::vector<int>& own, const std::vector<int>& levels, int neutral, int strongest);
 
 // MotionModelTrainer::detail_gains' choice for the `own` takes of one action: 0 when no
-// gain wins by the floor or no halving holds every class in both halves.
+// gain wins by the floor or no halving holds every class in both halves. `heldout`, when
+// given, receives the expressiveness of the first halving's model (the first seed's
+// training half, its donors' gains calibrated as the written model's) at the chosen gain against that halving's
+// test half: the model's figure on takes it did not see; left empty when no halving holds
+// every class.
 double cross_validated_detail_gain(const MotionModelTrainer& trainer, const MotionModel& model,
                                    const std::vector<Take>& takes, const std::vector<Matrix>& features,
-                                   const EmotionScale& scale, const std::vector<int>& own);
+                                   const EmotionScale& scale, const std::vector<int>& own,
+                                   std::optional<Expressiveness>* heldout = nullptr);
+
+// Each detail donor's own gain (DetailDonor::gain) such that synthesis at the donor's
+// strength moves the hands (motion_metrics.h) nearest `hand_speeds[d]` m/s (the mean of
+// the donor's class) in log ratio, among gains 0.5 .. 3 (1 among them). A model without
+// hands or detail is left as it is.
+void calibrate_donor_gains(MotionModel& model, const std::vector<double>& hand_speeds);
 
 }  // namespace emotune::motion

@@ -16,6 +16,7 @@
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_features.h"
+#include "emotune/motion/motion_metrics.h"
 #include "motion_model_selection.h"
 
 namespace emotune::motion {
@@ -238,7 +239,7 @@ void fit_ranker(const MotionModelTrainer& trainer, const std::vector<Take>& take
 }
 
 // Step 3: what synthesis keeps of the takes' bodies: skeleton, unit, rate, bone lengths,
-// rigid bones, moving root, the fastest joint, the floor.
+// rigid bones, moving root, the fastest joint, the floor, the classes' hand speeds.
 void fit_body(const std::vector<Take>& takes, const ActionTakes& a, MotionModel& model) {
   const Take& first = takes[a.own.front()];
   model.frame_rate = first.motion.frame_rate;
@@ -261,6 +262,14 @@ void fit_body(const std::vector<Take>& takes, const ActionTakes& a, MotionModel&
   }
   model.floor.reset();
   if (!legs.empty()) model.floor = Floor{floor_height};
+  std::vector<MotionMetrics> neutral, strongest;
+  for (std::size_t k = 0; k < a.own.size(); ++k) {
+    if (a.own_levels[k] == a.neutral) neutral.push_back(motion_metrics(takes[a.own[k]].motion));
+    if (a.own_levels[k] == a.strongest) strongest.push_back(motion_metrics(takes[a.own[k]].motion));
+  }
+  const auto or_zero = [](double v) { return std::isnan(v) ? 0.0 : v; };  // no hands
+  model.neutral_hand_speed = or_zero(mean_metrics(neutral).group_speed(JointGroup::Hands));
+  model.strongest_hand_speed = or_zero(mean_metrics(strongest).group_speed(JointGroup::Hands));
 }
 
 // The regressor strength -> motion vector on the own takes' vectors, its weight decay
@@ -344,7 +353,7 @@ void fit_poses(const MotionModelTrainer& trainer, const std::vector<Take>& takes
 // keyframes when empty).
 MotionDetail detail_of(const MotionModel& model, const std::vector<Take>& takes, const std::vector<int>& own,
                        const Vector& strengths, const std::vector<int>& levels, const std::vector<std::vector<int>>& keys,
-                       int per_class) {
+                       int per_class, std::vector<double>* hand_speeds) {
   std::map<int, std::vector<std::size_t>> by_class;
   for (std::size_t k = 0; k < own.size(); ++k) by_class[levels[k]].push_back(k);
   std::vector<std::size_t> chosen;
@@ -368,25 +377,53 @@ MotionDetail detail_of(const MotionModel& model, const std::vector<Take>& takes,
     detail.donors.push_back(detail_donor(m.positions, reconstruction, frames, m.skeleton, m.frame_rate,
                                          model.root_joint, strengths[static_cast<Eigen::Index>(k)]));
   }
-  std::stable_sort(detail.donors.begin(), detail.donors.end(),
-                   [](const DetailDonor& a, const DetailDonor& b) { return a.strength < b.strength; });
-  return detail;
+  std::vector<std::size_t> order(detail.donors.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return detail.donors[a].strength < detail.donors[b].strength; });
+  std::map<int, double> class_hand_speed;
+  for (const auto& [level, members] : by_class) {
+    for (std::size_t k : members)
+      class_hand_speed[level] += motion_metrics(takes[own[k]].motion).group_speed(JointGroup::Hands);
+    class_hand_speed[level] /= static_cast<double>(members.size());
+  }
+  MotionDetail sorted;
+  hand_speeds->clear();
+  for (std::size_t i : order) {
+    sorted.donors.push_back(std::move(detail.donors[i]));
+    hand_speeds->push_back(class_hand_speed[levels[chosen[i]]]);
+  }
+  return sorted;
 }
 
-// Step 5: the detail layer, its gain cross-validated (trainer.detail_gains).
+// Step 5: the detail layer, its gain cross-validated (trainer.detail_gains), each
+// donor's own gain calibrated to its take's hand speed.
 void fit_detail(const MotionModelTrainer& trainer, const std::vector<Take>& takes, const std::vector<Matrix>& features,
-                const EmotionScale& scale, const ActionTakes& a, MotionModel& model) {
+                const EmotionScale& scale, const ActionTakes& a, MotionModel& model,
+                std::optional<Expressiveness>* heldout) {
   if (trainer.detail_donors_per_class <= 0) return;
   // Residuals on the keyframes the poses were learned from (registered ones are computed
   // again here: cheaper than threading them out of the choice above).
   const bool registered = model.keyframe_source == KeyframeSource::Registered || model.registered_poses;
   const std::vector<std::vector<int>> keys =
       registered ? trainer.registered_keyframe_indices(takes, a.own) : std::vector<std::vector<int>>{};
-  model.detail = detail_of(model, takes, a.own, a.strengths, a.own_levels, keys, trainer.detail_donors_per_class);
+  std::vector<double> hand_speeds;
+  model.detail =
+      detail_of(model, takes, a.own, a.strengths, a.own_levels, keys, trainer.detail_donors_per_class, &hand_speeds);
   model.detail.gain = trainer.detail_gains.size() == 1
                           ? trainer.detail_gains.front()
-                          : cross_validated_detail_gain(trainer, model, takes, features, scale, a.own);
-  if (model.detail.gain == 0.0) model.detail = {};
+                          : cross_validated_detail_gain(trainer, model, takes, features, scale, a.own, heldout);
+  if (model.detail.gain == 0.0) {
+    model.detail = {};
+    return;
+  }
+  // With calibration the cross-validation says only whether detail helps held out; each
+  // donor's own gain then sets how much of it plays (the hand speed its residual loses on
+  // another spline), from the detail at 1.
+  if (trainer.calibrate_donor_gains) {
+    model.detail.gain = 1.0;
+    calibrate_donor_gains(model, hand_speeds);
+  }
 }
 
 }  // namespace
@@ -409,7 +446,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   fit_body(takes, a, model);
   const auto regressor_start = std::chrono::steady_clock::now();
   fit_poses(*this, takes, a, model);
-  fit_detail(*this, takes, features, scale, a, model);
+  fit_detail(*this, takes, features, scale, a, model, times ? &times->heldout : nullptr);
   if (times) times->regressor = seconds_since(regressor_start);
   return model;
 }

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: bow
 emotion: anger
 ranker_scope: pooled
@@ -2309,6 +2309,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 1.2389099153296139e+00
 feet_above_floor: 1
 floor_height: 4.1641853622879393e-02
+neutral_hand_speed: 2.0106255012686763e-01
+strongest_hand_speed: 1.6050880274452095e-01
 detail_gain: 0.
 detail_donors:
    []

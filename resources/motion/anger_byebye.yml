@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: byebye
 emotion: anger
 ranker_scope: pooled
@@ -2309,6 +2309,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 3.0011736282480692e+00
 feet_above_floor: 1
 floor_height: 3.8497198929881578e-02
+neutral_hand_speed: 4.1564914854199919e-01
+strongest_hand_speed: 1.6258371324911187e+00
 detail_gain: 0.
 detail_donors:
    []

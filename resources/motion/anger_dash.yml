@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: dash
 emotion: anger
 ranker_scope: pooled
@@ -2355,6 +2355,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 9.4953866825449875e+00
 feet_above_floor: 1
 floor_height: 2.4698894709452121e-02
+neutral_hand_speed: 5.0598341165603795e+00
+strongest_hand_speed: 4.6709167053106455e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: guide
 emotion: anger
 ranker_scope: pooled
@@ -2309,6 +2309,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.0944741071686401e+00
 feet_above_floor: 1
 floor_height: 4.0909854184908716e-02
+neutral_hand_speed: 2.9035960891672147e-01
+strongest_hand_speed: 5.1483002049925808e-01
 detail_gain: 0.
 detail_donors:
    []

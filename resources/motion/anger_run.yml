@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: run
 emotion: anger
 ranker_scope: pooled
@@ -2355,6 +2355,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 7.3924045096801843e+00
 feet_above_floor: 1
 floor_height: 3.4225049092551245e-02
+neutral_hand_speed: 2.8862087049042371e+00
+strongest_hand_speed: 4.1760253677761288e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: walk-back
 emotion: anger
 ranker_scope: pooled
@@ -2355,6 +2355,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9487275124393673e+00
 feet_above_floor: 1
 floor_height: 4.1027347714368646e-02
+neutral_hand_speed: 1.2239097183595669e+00
+strongest_hand_speed: 1.8667854986862666e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: walk-left
 emotion: anger
 ranker_scope: pooled
@@ -2309,6 +2309,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.1181277422301088e+00
 feet_above_floor: 1
 floor_height: 4.1291638407140091e-02
+neutral_hand_speed: 1.4957229808830348e+00
+strongest_hand_speed: 1.7047571431507129e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: walk
 emotion: anger
 ranker_scope: pooled
@@ -7165,6 +7165,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 6.1186694585787507e+00
 feet_above_floor: 1
 floor_height: 3.1659943394508810e-02
+neutral_hand_speed: 1.5060265424473234e+00
+strongest_hand_speed: 2.0441989260870654e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: bye
 emotion: happiness
 ranker_scope: pooled
@@ -3400,6 +3400,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 2.0732799511720899e+00
 feet_above_floor: 1
 floor_height: 4.2325958283366084e-02
+neutral_hand_speed: 1.6582969531443559e-01
+strongest_hand_speed: 2.0035465553421683e-01
 detail_gain: 0.
 detail_donors:
    []

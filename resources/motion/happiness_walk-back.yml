@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -6819,6 +6819,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.9714070049697154e+00
 feet_above_floor: 1
 floor_height: 4.0417505109351576e-02
+neutral_hand_speed: 1.2239097183595669e+00
+strongest_hand_speed: 2.0510544359618530e+00
 detail_gain: 0.
 detail_donors:
    []

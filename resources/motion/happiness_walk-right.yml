@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 6
+version: 7
 action: walk-right
 emotion: happiness
 ranker_scope: pooled
@@ -3400,6 +3400,8 @@ metres_per_unit: 1.0000000000000000e-02
 max_joint_speed: 4.6770925437149726e+00
 feet_above_floor: 1
 floor_height: 4.1378637679016721e-02
+neutral_hand_speed: 1.3404501661136980e+00
+strongest_hand_speed: 2.3672526564739229e+00
 detail_gain: 0.
 detail_donors:
    []

@@ -134,6 +134,33 @@ TEST(CliMotion, EvalMotionReportsEveryFigure) {
   EXPECT_TRUE(r["models"][0]["finite"].get<bool>());
 }
 
+// train-motion measures each model it writes on held-out takes of its action and warns
+// exactly when the ±15 % expressiveness goal is missed, naming what misses it.
+TEST(CliMotion, TrainMotionWarnsWhenHeldOutExpressivenessMissesTheGoal) {
+  const fs::path out = models_dir() / "models_again";
+  CliRun train = run_emotune("train-motion --json --data " + (models_dir() / "data").string() + " -o " + out.string(),
+                             emotune::test::CliStderr::ToTestLog);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const auto r = nlohmann::json::parse(train.output);
+  ASSERT_EQ(r["models"].size(), 1u);
+  const auto& model = r["models"][0];
+  ASSERT_TRUE(model.contains("heldout_expressiveness")) << train.output;
+  const auto& heldout = model["heldout_expressiveness"];
+  bool misses = false;
+  for (const auto& at : heldout["at"])
+    for (const char* quantity : {"hands", "feet", "head", "root", "duration", "hand cycles"}) {
+      EXPECT_GT(at[quantity]["class_mean"].get<double>(), 0.0) << quantity;
+      misses = misses || !at[quantity]["within_goal"].get<bool>();
+    }
+  for (const auto& [quantity, monotone] : heldout["monotone"].items()) misses = misses || !monotone.get<bool>();
+  EXPECT_EQ(heldout["meets_goal"].get<bool>(), !misses);
+  const bool warned = r.contains("warnings") && !r["warnings"].empty();
+  EXPECT_EQ(warned, misses) << train.output;
+  if (warned) {
+    EXPECT_NE(r["warnings"][0].get<std::string>().find("energy walk"), std::string::npos);
+  }
+}
+
 TEST(CliMotion, EvalMotionMeasuresGivenModelsAgainstTheFoldersClassMeans) {
   const std::string data = (models_dir() / "data").string(), models = (models_dir() / "models").string();
   CliRun eval = run_emotune("eval-motion --data " + data + " --models " + models + " --expressiveness-only --json");

@@ -10,6 +10,7 @@
 
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_library.h"
+#include "emotune/motion/motion_metrics.h"
 #include <QDoubleSpinBox>
 #include "main_window.h"
 #include "model_store.h"
@@ -39,6 +40,7 @@ class MotionTabTest : public QObject {
   void steps_frames();
   void plays();
   void compares_two_strengths();
+  void shows_the_hand_speed_beside_the_class_means();
   void exports_bvh_and_csv();
   void p_plays_and_pauses_every_time();
   void frames_both_clips_after_each_change();
@@ -123,6 +125,28 @@ void MotionTabTest::compares_two_strengths() {
   test::screenshot(window_.get(), "studio-motion-800x600.png");
   window_->resize(1200, 820);
   QApplication::processEvents();
+}
+
+// The line beside the strength: the synthesized motion's hand speed, as motion_metrics
+// measures the same synthesis, and the class means of the model's training takes.
+void MotionTabTest::shows_the_hand_speed_beside_the_class_means() {
+  tab_->set_action("wave-both-hands");
+  tab_->set_emotion("energy");
+  tab_->set_compare(false, 0.0);
+  for (double asked : {0.0, 1.0}) {
+    tab_->set_strength(asked);
+    const double strength = std::clamp(asked, tab_->minimum_strength(), tab_->maximum_strength());
+    const auto library = emotune::motion::MotionLibrary::load(test::motion_models_dir().toStdString());
+    const auto& model = library.model("wave-both-hands", "energy");
+    const double hands =
+        emotune::motion::motion_metrics(model.synthesize(strength)).group_speed(emotune::motion::JointGroup::Hands);
+    const QString expected = QString("Hands %1 m/s; the takes: normal %2, active %3 m/s")
+                                 .arg(hands, 0, 'f', 2)
+                                 .arg(model.neutral_hand_speed, 0, 'f', 2)
+                                 .arg(model.strongest_hand_speed, 0, 'f', 2);
+    QTRY_COMPARE_WITH_TIMEOUT(tab_->hand_speed_text(), expected, kTimeoutMs);
+    QVERIFY(model.strongest_hand_speed > model.neutral_hand_speed);
+  }
 }
 
 void MotionTabTest::exports_bvh_and_csv() {

@@ -11,6 +11,7 @@
 #include "emotune/motion/motion_model_io.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/motion_detail.h"
+#include "emotune/motion/motion_metrics.h"
 #include "emotune/motion/motion_model.h"
 #include "emotune/motion/motion_training.h"
 #include "synthetic_motion.h"
@@ -122,7 +123,7 @@ TEST(MotionDetail, NearestDonorAndBonesRestored) {
 
 // A wave in miniature: the shake is too fast for 13 keyframes, a blend of takes
 // averages what is left of it away, and the detail gives it back; the cross-validation
-// keeps it, the bones and the speed limit hold, and the model file keeps it (version 6),
+// keeps it, the bones and the speed limit hold, and the model file keeps it (version 7),
 // where a version-5 file has none.
 TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
   const std::vector<Take> takes = shaking_takes();
@@ -151,6 +152,32 @@ TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
     }
   EXPECT_LE(joint_speeds(metres).maxCoeff(), 1.2 * model.max_joint_speed);
 
+  // Calibrated (a measured variant), each donor's own gain brings the hands at its
+  // strength at least as near its class's mean hand speed as every donor at 1 would.
+  MotionModelTrainer calibrating;
+  calibrating.calibrate_donor_gains = true;
+  const MotionModel calibrated_model = train_motion_models(takes, calibrating).models.at(0);
+  ASSERT_FALSE(calibrated_model.detail.empty());
+  MotionModel at_one = calibrated_model;
+  for (DetailDonor& d : at_one.detail.donors) d.gain = 1.0;
+  bool calibrated = false;
+  for (std::size_t d = 0; d < calibrated_model.detail.donors.size(); ++d) {
+    const DetailDonor& donor = calibrated_model.detail.donors[d];
+    calibrated = calibrated || donor.gain != 1.0;
+    const double s = donor.strength;
+    // the donor's class: the level of the takes nearest its strength
+    const std::string style = s < -0.5 ? "exhausted" : s < 0.5 ? "normal" : "active";
+    std::vector<MotionMetrics> takes_of_class;
+    for (const Take& t : takes)
+      if (t.style == style) takes_of_class.push_back(motion_metrics(t.motion));
+    const double target = mean_metrics(takes_of_class).group_speed(JointGroup::Hands);
+    const auto error = [&](const MotionModel& m) {
+      return std::abs(std::log(motion_metrics(m.synthesize_unchecked(s)).group_speed(JointGroup::Hands) / target));
+    };
+    EXPECT_LE(error(calibrated_model), error(at_one) + 1e-12) << "donor " << d;
+  }
+  EXPECT_TRUE(calibrated) << "no donor's gain moved from 1";
+
   const auto path = std::filesystem::temp_directory_path() / "emotune_detail_model.yml";
   save_motion_model(path.string(), model);
   const MotionModel loaded = load_motion_model(path.string());
@@ -159,8 +186,13 @@ TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
   EXPECT_EQ(loaded.detail.donors[3].residual, model.detail.donors[3].residual);
   EXPECT_EQ(loaded.synthesize(0.4).positions, model.synthesize(0.4).positions);
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
-  ASSERT_NE(text.find("version: 6"), std::string::npos);
-  text.replace(text.find("version: 6"), 10, "version: 5");
+  ASSERT_NE(text.find("version: 7"), std::string::npos);
+  // A version-6 file has no donor gains: every donor at 1.
+  std::string version6 = text;
+  version6.replace(version6.find("version: 7"), 10, "version: 6");
+  std::ofstream(path) << version6;
+  for (const DetailDonor& d : load_motion_model(path.string()).detail.donors) EXPECT_EQ(d.gain, 1.0);
+  text.replace(text.find("version: 7"), 10, "version: 5");
   std::ofstream(path) << text;
   const MotionModel version5 = load_motion_model(path.string());
   EXPECT_TRUE(version5.detail.empty());

@@ -224,7 +224,7 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
 
 // Keyframes registered across the action's takes: the trainer's registered features have
 // the per-take shape, a model forced onto them says so, synthesizes sanely and keeps it
-// through its file (version 6), with its tempo target and whether the tempo is held.
+// through its file (version 7), with its tempo target and whether the tempo is held.
 TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   MotionModelTrainer trainer;
   std::vector<int> walk;
@@ -264,8 +264,8 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
     ASSERT_NE(text.find(line), std::string::npos) << line;
     text.erase(text.find(line), line.size());
   }
-  ASSERT_NE(text.find("version: 6"), std::string::npos);
-  text.replace(text.find("version: 6"), 10, "version: 2");
+  ASSERT_NE(text.find("version: 7"), std::string::npos);
+  text.replace(text.find("version: 7"), 10, "version: 2");
   std::ofstream(path) << text;
   const MotionModel version2 = load_motion_model(path.string());
   EXPECT_FALSE(version2.tempo.held());
@@ -276,7 +276,7 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
 
 // Registered poses with the travel per take: the synthesized root ends where the per-take
 // vector alone takes it, over the same duration, the root-relative poses are the
-// registered vector's, and the model keeps all of it through its file (version 6). No
+// registered vector's, and the model keeps all of it through its file (version 7). No
 // detail here, so that the poses are the registered vector's alone (test_motion_detail.cpp
 // tests the detail).
 TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
@@ -323,7 +323,7 @@ TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
   // A version-3 file has no registered poses.
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
-  text.replace(text.find("version: 6"), 10, "version: 3");
+  text.replace(text.find("version: 7"), 10, "version: 3");
   std::ofstream(path) << text;
   EXPECT_FALSE(load_motion_model(path.string()).registered_poses.has_value());
   std::filesystem::remove(path);

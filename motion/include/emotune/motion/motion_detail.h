@@ -22,6 +22,11 @@ struct DetailDonor {
   double strength = 0.0;  // the take's strength in its model's units
   Vector key_times;       // its q keyframe times (s), the first 0
   Matrix residual;        // frames x 3J, metres, at the model's frame rate; root x, z are 0
+  // This donor's amplitude factor (times MotionDetail::gain): calibrated in training so that
+  // synthesis at the donor's strength moves the hands as fast as the donor's take did (a
+  // residual added to another take's spline loses some of its speed); 1 in files before
+  // version 7.
+  double gain = 1.0;
 };
 
 struct MotionDetail {

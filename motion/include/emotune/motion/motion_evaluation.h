@@ -88,35 +88,6 @@ struct ClassMotion {
 };
 ClassMotion class_motion(const std::vector<Take>& takes, const EmotionScale& scale, const std::string& action);
 
-// How expressive a model's synthesis is: at strengths 0 and 1, each quantity of
-// motion_metrics (group speeds, duration, hand cycles) of the synthesized motion against
-// the mean of the same quantity over the reference takes of the class it should reproduce
-// (the action's neutral takes at 0, its strongest class's at 1). The goal: every ratio
-// within 1 +- kExpressivenessTolerance, and each quantity monotone in strength between
-// 0 and 1 (steps of 0.1).
-inline constexpr double kExpressivenessTolerance = 0.15;
-// A step against the direction from 0 to 1 smaller than this share of that change (or of
-// the quantity at 0, when it barely changes) still counts as monotone: the noise of a
-// frame count or a half cycle.
-inline constexpr double kMonotoneSlack = 0.05;
-struct ExpressivenessAt {
-  double strength = 0.0;
-  MotionMetrics synthesized, class_mean;
-  int class_takes = 0;
-  double ratio(int quantity) const;       // synthesized / class mean (NaN when either is NaN or the mean 0)
-  bool within_goal(int quantity) const;   // |ratio - 1| <= tolerance (a NaN quantity of both passes)
-};
-struct Expressiveness {
-  std::string action, emotion;
-  ExpressivenessAt at[2];                 // strengths 0 and 1
-  bool monotone[kExpressivenessQuantities] = {};
-  bool meets_goal() const;                // every ratio within the goal and every quantity monotone
-};
-
-// `model` synthesized at 0 and 1 (and between, for monotony) against the class means over
-// those of `reference` that are takes of model.action on `scale`. Throws InvalidArgument
-// when `reference` has no neutral or no strongest-class take of the action.
-Expressiveness expressiveness(const MotionModel& model, const std::vector<Take>& reference, const EmotionScale& scale);
 
 // Per action that splits (as heldout_synthesis_error): the model trained on the training
 // half of split_half(seed) (per-action ranker), measured against the test half's takes.

@@ -97,6 +97,10 @@ struct MotionModel {
   double max_joint_speed = 0.0;    // m/s, largest joint speed over the training takes
   std::optional<Floor> floor;      // none before file version 5 and without legs
   double min_training_strength = 0.0, max_training_strength = 1.0;
+  // What synthesis aims at, for a user to compare with: the mean over the action's
+  // neutral and strongest-class training takes of their mean hand speed (m/s,
+  // motion_metrics.h); 0 before file version 7 and without hands.
+  double neutral_hand_speed = 0.0, strongest_hand_speed = 0.0;
   // Detail between the keyframes from the training take nearest in strength (motion_detail.h),
   // added after the spline: a faster tempo plays it faster, the bones, the speed limit and
   // the floor then hold as without it. Empty before version 6 and where it did not help.

@@ -9,7 +9,8 @@
 
 namespace emotune::motion {
 
-// Model files (YAML, format "emotune-motion-model", version 6: version 5 lacks the detail
+// Model files (YAML, format "emotune-motion-model", version 7: version 6 lacks the
+// detail donors' own gains and the classes' hand speeds, version 5 the detail
 // (its residuals in whole millimetres), version 4 the floor too,
 // version 3 registered_poses too, version 2 tempo_held and keyframes_registered too,
 // version 1 the tempo too; all still load) via core's model_io.

@@ -4,6 +4,7 @@
 // (regressor weight decay, tempo target, keyframe source, detail gain, pooled ranker
 // scaling; motion_model_selection.cpp).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "emotune/motion/emotion_scale.h"
 #include "emotune/motion/motion_dataset.h"
 #include "emotune/motion/motion_model.h"
+#include "emotune/motion/motion_response.h"
 
 namespace emotune::motion {
 
@@ -75,12 +77,20 @@ struct MotionModelTrainer {
   // learned from. Its gain is the one of `detail_gains` with the least held-out DTW error
   // in a cross-validation on the action's takes (each of `detail_cv_seeds` halves them
   // with split_half; a model trained on one half, detail at gain 1, synthesizes the other
-  // half's takes at their strengths), kept only where it beats no detail by more than 1 %;
+  // half's takes at their strengths, its donors' gains calibrated as calibrate_donor_gains
+  // says), kept only where it beats no detail by more than 1 %;
   // no detail where a half lacks a class (one take per class: bandai1). A single
   // candidate is used as it is, without the cross-validation.
   int detail_donors_per_class = 3;
   std::vector<double> detail_gains = {0.5, 1.0};
   std::vector<std::uint64_t> detail_cv_seeds = {101, 102};
+  // Whether each kept donor's own gain is calibrated (detail gain then 1) so that
+  // synthesis at its strength moves the hands as fast as its class's takes
+  // (calibrate_donor_gains); false, the default: every donor at 1. A measured variant: it
+  // brings the hands at strengths 0 and 1 within 15 % of the class means for walk and wave
+  // but breaks the wave's monotone hand speed over -0.5 .. 1.5
+  // (docs/design/expressive-synthesis.md).
+  bool calibrate_donor_gains = false;
 
   // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
   // shared by the calls below. Throws InvalidArgument naming a take with fewer than
@@ -124,9 +134,13 @@ struct MotionModelTrainer {
   // units). Chosen is resolved on `ranker_takes` (choose_ranker_scaling); a per-action
   // ranker is always Global. Throws InvalidArgument when the action lacks the
   // neutral or the strongest class of `scale`.
-  // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor.
+  // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor,
+  // and the held-out expressiveness the detail's cross-validation measured
+  // (cross_validated_detail_gain; empty where it did not run: one take per class, or a
+  // single detail gain).
   struct Times {
     double ranker = 0.0, regressor = 0.0;
+    std::optional<Expressiveness> heldout;
   };
   MotionModel train(const std::vector<Take>& takes, const std::vector<Matrix>& features,
                     const EmotionScale& scale, const std::string& action,
