@@ -4,7 +4,8 @@
 
 namespace emotune {
 
-// A fitted PCA basis. Cheap to copy; project / reconstruct are inverse on the kept subspace.
+// A fitted PCA basis. A value type, cheap to copy; const methods may be called from many
+// threads at once. project / reconstruct are inverse on the kept subspace.
 struct Pca {
   Vector mean;                 // d
   Matrix components;           // d x k, orthonormal columns, by decreasing variance
@@ -13,8 +14,10 @@ struct Pca {
 
   int input_dimension() const { return static_cast<int>(mean.size()); }
   int output_dimension() const { return static_cast<int>(components.cols()); }
+  // explained_variance.sum() / total_variance (1 when total_variance is 0).
   double kept_variance_ratio() const;
-  // Shapes must match (else InvalidArgument).
+  // requires: X.cols() / x.size() == input_dimension() for project, Y.cols() / y.size()
+  // == output_dimension() for reconstruct. throws: InvalidArgument otherwise.
   Matrix project(const Matrix& X) const;        // n x d -> n x k
   Matrix reconstruct(const Matrix& Y) const;    // n x k -> n x d
   Vector project(const Vector& x) const;
@@ -37,10 +40,14 @@ struct Pca {
 // are not determined by the data), and is at least 1: constant data gives one unit
 // component with zero variance. Solved by an eigendecomposition of the d x d covariance,
 // or of the n x n Gram matrix when n < d. Each component's largest entry is positive.
+// Settings only: cheap to copy; train() is const and may run on many threads at once.
 struct PcaTrainer {
   int components = 0;
   double kept_variance = 0.0;
-  Pca train(const Matrix& X) const;  // throws InvalidArgument on n < 2, non-finite X or bad settings
+  // X: n x d samples (rows). ensures: mean is X's column mean; the result is the same
+  // for the same X and settings. throws: InvalidArgument on n < 2, d < 1, non-finite X,
+  // neither or both of components / kept_variance set, or kept_variance > 1.
+  Pca train(const Matrix& X) const;
 };
 
 }  // namespace emotune

@@ -43,6 +43,7 @@ void check_input_file(const std::filesystem::path& file);
 // The whole content of the regular file `file`. Checks it as check_input_file does, then
 // opens it without blocking and checks the opened file again (a pipe put in its place
 // meanwhile is refused, not waited on). Throws FileError naming the file and the problem.
+// read_input_text is the same, as text (bytes unchanged).
 std::vector<unsigned char> read_input_file(const std::filesystem::path& file);
 std::string read_input_text(const std::filesystem::path& file);
 
@@ -73,8 +74,10 @@ void check_output_file(const std::filesystem::path& file, bool overwrite,
 void check_output_inside(const std::filesystem::path& file, const std::filesystem::path& root);
 
 // A hidden name beside `file` for a temporary of kind `tag` ("tmp", "claim"):
-// ".<name>.<tag>-<pid>-<n>" with <name> shortened (at a UTF-8 character boundary) so the
-// whole name stays within NAME_MAX (255 bytes). `unique` adds "-<pid>-<n>".
+// ".<name>.<tag>-<pid>-<n>" with <name> shortened (at a UTF-8 character boundary, plus a
+// hash of the whole name, so two long names never share a sibling) so the whole name
+// stays within NAME_MAX (255 bytes). `unique` adds "-<pid>-<n>"; without it the name is
+// the same for the same `file` in every process (what OutputClaim needs).
 std::filesystem::path hidden_sibling(const std::filesystem::path& file, const std::string& tag, bool unique);
 
 // Writes `bytes` to a temporary file beside `file`, then moves it into place: with

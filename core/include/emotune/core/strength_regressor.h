@@ -1,6 +1,9 @@
 #pragma once
 // Strength regressors: scalar strength s -> feature vector f(s) in R^D.
 // Trainers hold settings; train() returns a StrengthRegressor value.
+//
+// Thread safety: all types here are plain values, cheap to copy (the regressor holds
+// O(D H) numbers); const methods may be called from many threads at once.
 #include <cstdint>
 #include <vector>
 
@@ -31,8 +34,10 @@ struct StrengthRegressor {
   Vector b2;
 
   int output_dimension() const { return static_cast<int>(output_mean.size()); }
-  Vector predict(double s) const;         // throws InvalidArgument for a non-finite s
-  Matrix predict(const Vector& s) const;  // one row per strength
+  // f(s), output_dimension() values. throws: InvalidArgument for a non-finite s.
+  Vector predict(double s) const;
+  // One row f(s[i]) per strength. throws: InvalidArgument if any s[i] is not finite.
+  Matrix predict(const Vector& s) const;
 };
 
 struct RegressorReport {
@@ -57,20 +62,23 @@ struct MlpRegressorTrainer {
   double initial_mu = 1e-3;  // LM damping, adapted x10 / x0.1 as trainlm
   double weight_decay = 1e-6;  // tiny L2 on weights for a well-posed solve
   std::uint64_t seed = 1;
-  // s: N strengths; Y: N x D features. Throws InvalidArgument on N < 2, size mismatch,
-  // non-finite data.
+  // s: N strengths; Y: N x D features. ensures: kind == Mlp, s_min / s_max the range of
+  // s; the same data and settings give the same regressor. throws: InvalidArgument on
+  // N < 2, Y.rows() != N, D < 1, non-finite data, hidden_units < 1, initial_mu <= 0 or
+  // weight_decay < 0.
   StrengthRegressor train(const Vector& s, const Matrix& Y, RegressorReport* report = nullptr) const;
 };
 
 // Ridge regression f(s) = a + b s, for data sets too small for the MLP. Needs N >= 1
-// (one sample gives a constant map); throws InvalidArgument on a size mismatch or
-// non-finite data.
+// (one sample gives a constant map); ensures kind == Linear. throws: InvalidArgument on
+// N < 1, Y.rows() != N, D < 1, non-finite data or ridge < 0.
 struct LinearRegressorTrainer {
   double ridge = 1e-6;  // added to sum z^2 of the standardized strengths
   StrengthRegressor train(const Vector& s, const Matrix& Y) const;
 };
 
-// Picks the MLP when there are at least `min_samples_for_mlp` samples, else the linear fit.
+// Picks the MLP when there are at least `min_samples_for_mlp` samples, else the linear fit
+// (default settings). Throws what the chosen trainer throws.
 StrengthRegressor train_strength_regressor(const Vector& s, const Matrix& Y,
                                            const MlpRegressorTrainer& mlp = {},
                                            int min_samples_for_mlp = 12);
