@@ -1,5 +1,8 @@
 #pragma once
 // Relative-attribute ranker: RankSvmTrainer (settings) -> LinearRanker (learned value).
+//
+// Thread safety: both are plain values, cheap to copy; their const methods (score, train)
+// may be called from many threads at once.
 #include <vector>
 
 #include "emotune/core/pairs.h"
@@ -17,9 +20,9 @@ struct LinearRanker {
   double score_std = 1.0;
 
   int dimension() const { return static_cast<int>(weights.size()); }
-  // requires x.size() == dimension()
+  // requires x.size() == dimension() (else InvalidArgument)
   double score(const Eigen::Ref<const Vector>& x) const;
-  // one score per row; requires X.cols() == dimension()
+  // one score per row; requires X.cols() == dimension() (else InvalidArgument)
   Vector score(const Matrix& X) const;
   // Any other Eigen expression: a column vector (compile-time one column) is one
   // sample, anything else a matrix of samples in rows. (Without this, score(v) for a
@@ -63,7 +66,7 @@ class RankSvmTrainer {
   Solver solver = Solver::Automatic;
 
   // X: n x d samples (rows); pairs index rows of X. Throws InvalidArgument on an empty
-  // pair set, an index out of range, non-finite X or C <= 0.
+  // pair set, an empty X, an index out of range, non-finite X or C not positive and finite.
   LinearRanker train(const Matrix& X, const PairSet& pairs, RankSvmReport* report = nullptr) const;
 };
 
