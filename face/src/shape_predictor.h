@@ -14,11 +14,11 @@
 namespace emotune::detail {
 
 // dlib's shape_predictor evaluated here (hand-written because dlib's loop waits on each of
-// its 7,500 scattered leaf reads, 3.6 ms per face on this machine, and rounds the landmarks
-// to whole pixels): the same cascade, the trees walked first and their leaves summed with
+// its 7,500 scattered leaf reads (this one's cost per face: docs/BENCHMARKS.md "Face
+// editing") and rounds the landmarks to whole pixels): the same cascade, the trees walked first and their leaves summed with
 // the next ones prefetched, sub-pixel results. Each level's splits and leaves are two flat
 // arrays inside one block of memory (the cache file's layout, mapped as it is when read
-// from the cache), which halves the cache and TLB misses against dlib's one allocation per
+// from the cache), which cuts the cache and TLB misses against dlib's one allocation per
 // leaf; the arithmetic and its order are dlib's, so the landmarks are the same to the bit.
 // Thread safety: immutable; operator() is safe from many threads at once.
 struct ShapePredictor {

@@ -100,6 +100,8 @@ using BatchItemCallback = std::function<void(const BatchItem& item)>;
 // on settings.jobs threads with copies of `detector`, and reports every photo. `progress`
 // is called with (items finished, items in this shard). `cancel`, when set, stops new
 // photos from starting; photos in flight finish (unstarted ones get no `finished` call).
+// Throws what check_batch and list_batch_inputs throw, and InvalidArgument for a null model;
+// a photo's own failure is a kFailed item, never an exception.
 BatchReport run_batch(const std::filesystem::path& input_dir, const std::filesystem::path& output_dir,
                       const BatchSettings& settings, std::shared_ptr<const FaceModel> model,
                       const LandmarkDetector& detector, const ProgressCallback& progress = {},

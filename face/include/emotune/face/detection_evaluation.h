@@ -4,6 +4,8 @@
 // shrunk onto a larger canvas, tight crops, mouths covered by a patch or a microphone) and
 // whether the detector finds their face and the editor leaves it alone or edits it; and
 // how sharp an edited face stays.
+//
+// Thread safety: free functions on their arguments; they may run on many threads at once.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -21,15 +23,17 @@ enum class Occluder { kPatch, kMicrophone };
 
 // `photo` with its mouth covered by `occluder` (landmarks: the face's): kPatch, a flat blue-grey
 // rectangle 1.6 x 0.8 eye distances (a mask's front, a sticker); kMicrophone, a dark disc
-// 0.8 eye distances wide over the lower lip.
+// 0.8 eye distances wide over the lower lip. `photo` is not changed (the result is a copy).
+// Throws InvalidArgument (face_frame) when the eyes coincide or a landmark is not finite.
 cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& landmarks, Occluder occluder);
 
 // Where an edit moves most: the lips' bounding box (48-59) grown by a quarter of the eye
-// distance on every side.
+// distance on every side. Throws as cover_mouth.
 cv::Rect mouth_region(const Landmarks& landmarks);
 
 // The variance of the Laplacian of `image`'s grey inside `region`: how much fine detail
-// it holds (a blur lowers it).
+// it holds (a blur lowers it). 0 when `region` within the image is narrower or lower
+// than 3 pixels. Any depth detection_image takes, 1, 3 or 4 channels (else InvalidArgument).
 double laplacian_variance(const cv::Mat& image, const cv::Rect& region);
 
 struct DetectionEvaluationSettings {
@@ -55,7 +59,9 @@ struct DetectionEvaluation {
 };
 
 // Runs the protocol on `files` (relative to `images`) with clones of `detector` and, for
-// the sharpness, `model`. Unreadable photos are left out.
+// the sharpness, `model` (null: no sharpness). At most `limit` of `files`, evenly spaced;
+// the result is the same for any `jobs`. A photo that fails (unreadable, or any error
+// while it is measured) is left out; nothing is thrown for one.
 DetectionEvaluation evaluate_detection(const std::string& images, const std::vector<std::string>& files,
                                        const LandmarkDetector& detector, std::shared_ptr<const FaceModel> model,
                                        const DetectionEvaluationSettings& settings,

@@ -1,6 +1,9 @@
 #pragma once
 // Landmark detectors for worker threads: LandmarkDetector::detect is not thread safe
 // (dlib's detector keeps scratch state), so each worker borrows its own clone.
+//
+// Thread safety: a Lease may be taken and returned from many threads at once (the pool
+// locks); each Lease and its detector belong to one thread. The pool must outlive its leases.
 #include <mutex>
 #include <vector>
 
@@ -10,12 +13,13 @@ namespace emotune {
 
 class DetectorPool {
  public:
-  // `size` clones of `prototype` (cheap: they share the shape predictor).
+  // max(size, 1) clones of `prototype` (cheap: they share the shape predictor).
   DetectorPool(const LandmarkDetector& prototype, int size)
       : free_(static_cast<std::size_t>(size > 0 ? size : 1), prototype) {}
 
-  // Borrows a detector for its lifetime and returns it however the scope ends. At most
-  // `size` leases may exist at once (one per worker thread).
+  // Borrows a detector for its lifetime and returns it however the scope ends.
+  // requires: at most `size` leases exist at once (one per worker thread); one more is
+  // undefined behaviour (nothing waits for a free detector).
   class Lease {
    public:
     explicit Lease(DetectorPool& pool) : pool_(pool), detector_(pool.take()) {}

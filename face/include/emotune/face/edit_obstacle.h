@@ -2,7 +2,7 @@
 // Why a detected face should not be edited: too small to warp well, cut by the photo's
 // border, or its mouth covered (a mask, a hand, a microphone). FaceEditor leaves such a
 // face as it is unless forced, and the front ends report the reason (docs/editing.md
-// "Faces left alone"). Free functions; they may run on many threads at once.
+// "Faces found and faces left alone"). Free functions; they may run on many threads at once.
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -33,7 +33,9 @@ struct MouthCover {
 };
 
 // Measures MouthCover for a face with these landmarks in `image` (8-bit BGR or BGRA;
-// grey images give colour = false). Reads only the pixels around the face.
+// grey or 16-bit images give colour = false). Reads only the pixels around the face.
+// Throws InvalidArgument (face_frame) for a colour image when the eyes coincide or a
+// landmark is not finite.
 MouthCover mouth_cover(const cv::Mat& image, const Landmarks& landmarks);
 
 // The reason a face should be left unedited, or an empty string: "too small to edit
@@ -41,6 +43,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& landmarks);
 // landmark, iBUG 17-67, outside the image: the warp would move points it cannot see);
 // "mouth covered (foreign colour over F % of it)" or "mouth covered (no lips seen)" from
 // mouth_cover (lip_red < 0.02 and lip_contrast < 2 together). `image` is the 8-bit photo the face was found in (detection_image).
+// Throws as mouth_cover (only when the first two checks pass).
 std::string edit_obstacle(const cv::Mat& image, const DetectedFace& face);
 
 }  // namespace emotune

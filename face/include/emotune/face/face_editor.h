@@ -1,18 +1,21 @@
 #pragma once
-// FaceEditor (DESIGN.md "FaceEditor"): one photo, decoded once, its faces detected and
-// scored once; a new slider value only recomputes the moved landmarks and the warp.
+// FaceEditor (docs/editing.md "Using the library (GUI, tools)"): one photo, decoded once,
+// its faces detected and scored once; a new slider value only recomputes the moved
+// landmarks and the warp.
 //
 // Closed loop (docs/editing.md "Closed loop"): the model's landmark displacement is
 // scaled per face by a gain chosen so that the landmark detector, run again on the warped
 // pixels (its shape predictor, in the face's box), and FaceModel::score on them see the
-// requested change. dlib's predictor sees only about half of a warp's shift (its shape
-// prior pulls towards the mean), so the open-loop edit falls short by about half.
+// requested change. dlib's predictor sees only part of a warp's shift (its shape prior
+// pulls towards the mean), so the open-loop edit falls short of the request.
 //
 // Thread safety: construction does the slow work (decode, detect, score). After that,
 // every const member may be called from many threads at once (a GUI thread pool rendering
 // previews, say): they read the cached state and return fresh images; gains are
 // calibrated on first use and cached under a lock. The FaceModel is shared read-only.
-// Non-const members (the setters) must not race with renders.
+// Non-const members (the setters) must not race with renders. Movable, not copyable.
+// The free functions below touch only their arguments (keep_* change `moved` in place)
+// and may be called from many threads at once.
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -69,7 +72,8 @@ void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
 // lips into a flat patch.
 void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
 
-// An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
+// `image` at 8 bits, as the landmark detector accepts it: 8-bit images are returned as
+// they are (sharing pixels), 16-bit ones scaled by 1/257, float ones (0..1) by 255.
 cv::Mat detection_image(const cv::Mat& image);
 
 struct EditorFace {
@@ -93,7 +97,7 @@ struct EditCalibration {
   // the model's displacement there (the "o"), so the rest, corners dropping and the mouth
   // closing, may be scaled further.
   double max_gain_less_happy = 2.5;
-  double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
+  double first_gain = 2.0;  // the first gain tried (the predictor sees part of a shift: docs/editing.md "Closed loop")
   // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
   // exactly (and cached).
   std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
@@ -111,15 +115,15 @@ struct EditCalibration {
   // on the edited photo (LandmarkDetector::boxes_nearby: the full detector's scan around
   // the face's box, the box overlapping the face's most), as eval-edit measures: warps
   // often move the HOG box, and a moved box re-fits the edit differently. 2 (so +2, +3):
-  // checking every node costs the LFW batch at D = +1 25 % more CPU, below its 120 photos/s
+  // checking every node costs the LFW batch too much time for its throughput goal
   // (docs/design/hog-redetection.md). When the box found is not the face's, the node is
   // calibrated again with that re-detection, and the predictor in the box found, at every
   // re-fit. The reach of a reach node from redetect_from on is re-detected alike. 0: never
   // (the box re-fit only).
   double redetect_from = 2.0;
-  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node (seed
-  // 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %); a batch at D < 0
-  // pays for it (LFW at D = -1: about 118 photos/s against 133 at D = +1).
+  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node, for
+  // the monotonicity of less happy edits (docs/design/hog-redetection.md); a batch at
+  // D < 0 pays for it in throughput (docs/BENCHMARKS.md "Face editing").
   double redetect_from_less_happy = 0.5;
 };
 
@@ -129,10 +133,12 @@ class FaceEditor {
   // scores each with `model`; a clone of `detector` verifies edits (closed loop). A photo
   // without a face is valid: it has face_count() == 0 and renders unchanged. With a null
   // model the faces are not scored and only render_landmarks works (moved_landmarks/render
-  // throw std::logic_error).
+  // throw std::logic_error). Throws what detector.detect and FaceModel::score throw
+  // (InvalidArgument).
   FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, LandmarkDetector& detector);
   // With faces found elsewhere (a landmark cache, another detector run): scores them.
   // Without `verifier` there is nothing to close the loop with: edits are open loop.
+  // Throws what FaceModel::score throws.
   FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces,
              std::optional<LandmarkDetector> verifier = std::nullopt);
   FaceEditor(FaceEditor&&) noexcept;
@@ -152,11 +158,13 @@ class FaceEditor {
   // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
   // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed).
-  // delta = 0 gives the detected landmarks.
+  // delta = 0 gives the detected landmarks. Throws std::logic_error without a model and
+  // std::out_of_range for a face that does not exist.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there
   // is no verifier or delta = 0). The first call for a node calibrates it (slow: a few
-  // warps and re-fits of the face); later calls read the cache.
+  // warps and re-fits of the face); later calls read the cache. Throws std::out_of_range
+  // for a face that does not exist.
   double gain(int face, double delta) const;
   // The strength change the landmark detector finds when face `face` alone is warped to
   // `moved` (and, with the model's MouthTexture, shaded for a strength change of
@@ -164,7 +172,8 @@ class FaceEditor {
   // pixels, scored with FaceModel::score, minus the face's score. With `redetect`, the
   // predictor fits in the box the HOG detector finds again on the edited photo around the
   // face (LandmarkDetector::detect_nearby, then overlapping_face of the face's box; the
-  // face's box when it finds none). Needs a verifier (std::logic_error otherwise).
+  // face's box when it finds none). Needs a verifier and a model (std::logic_error
+  // otherwise).
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const { return verifier_.has_value(); }
 
@@ -193,10 +202,12 @@ class FaceEditor {
   // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
   // delta = 0 returns the pixels exactly.
   cv::Mat render(double delta) const;
-  // One change per face (deltas.size() == face_count(), else InvalidArgument).
+  // One change per face (deltas.size() == face_count(), else InvalidArgument). Both forms
+  // throw std::logic_error without a model when an edited face gets a non-zero change.
   cv::Mat render(const std::vector<double>& deltas) const;
   // Each face warped from its detected landmarks to `moved` (one set per face), geometry
   // only: for displacements that do not come from the model (tests, manual tools).
+  // requires: moved.size() == face_count() (else InvalidArgument).
   cv::Mat render_landmarks(const std::vector<Landmarks>& moved) const;
   // render(deltas) into `output`, reusing its buffer: when `output` already has the
   // photo's size and type, only the face regions are rewritten, so everything else must
@@ -222,6 +233,7 @@ class FaceEditor {
 
   // Whether render() edits face `face`: its `skipped` reason is empty, or force() is on.
   // A face not edited renders as it is for every change, and reaches its own strength.
+  // Throws std::out_of_range for a face that does not exist.
   bool edits(int face) const;
   bool force() const { return force_; }
   void set_force(bool force) { force_ = force; }  // edit the skipped faces too

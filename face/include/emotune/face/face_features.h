@@ -1,5 +1,8 @@
 #pragma once
 // Geometric face features from 68 landmarks (paper section 5): free functions.
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
+// Every function taking landmarks throws InvalidArgument as face_frame does.
 #include <array>
 
 #include "emotune/core/types.h"
@@ -14,6 +17,7 @@ constexpr int kFaceFeatureDimension = 2 * kInnerPointCount;  // 98
 constexpr int kPoseFeatureDimension = 2 * 17;                // jaw points 0-16: 34
 
 // The landmark index of each feature point, in feature order (x at 2i, y at 2i+1).
+// Both tables are constant for the life of the program.
 const std::array<int, kInnerPointCount>& inner_landmark_indices();
 // The region (0..3) of each feature point.
 const std::array<int, kInnerPointCount>& inner_landmark_regions();
@@ -27,7 +31,8 @@ struct FaceFrame {
   cv::Point2d to_frame(const cv::Point2d& image_delta) const;
   cv::Point2d to_image(const cv::Point2d& frame_delta) const;
 };
-// Throws InvalidArgument if the eyes coincide or a landmark is not finite.
+// Throws InvalidArgument if the eyes coincide (closer than 1e-6 px) or a landmark is not
+// finite.
 FaceFrame face_frame(const Landmarks& landmarks);
 
 // 98 values: each inner point relative to its region's centroid, in the face frame.
@@ -40,6 +45,7 @@ Vector pose_features(const Landmarks& landmarks);
 // Maps a change of face features (98 values, e.g. f(s1) - f(s0)) back to image space for
 // this face: returns `landmarks` with each inner point moved by its change rotated and
 // scaled into the image. Jaw points and the inner mouth corners 60 and 64 stay put.
+// requires: feature_change.size() == kFaceFeatureDimension (else InvalidArgument).
 Landmarks apply_feature_change(const Landmarks& landmarks, const Vector& feature_change);
 
 }  // namespace emotune

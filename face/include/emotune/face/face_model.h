@@ -44,17 +44,20 @@ struct FaceModel {
   // True when the rankers read the mouth's pixels (score needs the image).
   bool uses_appearance() const { return appearance.output_dimension() > 0; }
 
-  // Requires clusters.size() == models.size() > 0 (a loaded or trained model).
+  // The pose cluster the face belongs to (PoseClusters::nearest). requires: a loaded or
+  // trained model (InvalidArgument when there are no clusters).
   int cluster_of(const Landmarks& landmarks) const;
   // The canonical score. `image` is the 8-bit picture the landmarks were found in
   // (detection_image of the photo, 1, 3 or 4 channels): an appearance model reads the
   // mouth's pixels there (mouth_patch; its errors are InvalidArgument); a geometry-only
-  // model ignores it. The result is finite (else InvalidArgument).
+  // model ignores it. The result is finite (else InvalidArgument). requires:
+  // clusters.size() == models.size() > 0 (a loaded or trained model; else InvalidArgument).
   FaceScore score(const cv::Mat& image, const Landmarks& landmarks) const;
   // From the landmarks alone: geometry-only models; std::logic_error for an appearance model.
   FaceScore score(const Landmarks& landmarks) const;
   // From measurements made before (training and evaluation): pose_features, face_features
   // and, for an appearance model, mouth_descriptor of the face (ignored otherwise).
+  // Throws InvalidArgument for vectors of the wrong size or a non-finite result.
   FaceScore score_measured(const Vector& pose, const Vector& geometry, const Vector& mouth) const;
 
   // The paper's edit (Chan et al. 2019, section 5): with s0 = r_k(x) and sigma = std_k (the
@@ -73,21 +76,24 @@ inline constexpr const char* kFaceModelFormat = "emotune-face-model";
 // version 3 the mouth texture (older files load without it).
 inline constexpr int kFaceModelVersion = 3;
 
-// YAML, or JSON for a .json name, written atomically via core model_io.
+// YAML, or JSON for a .json name (XML for .xml), written atomically via core model_io;
+// an existing file is replaced. Throws InvalidArgument when clusters and models differ in
+// number or a vector or matrix holds a non-finite value, FileError when the file cannot be written.
 void save_face_model(const std::string& path, const FaceModel& model);
 // Throws ModelFormatError naming the file and the bad field (also for an appearance part
 // made with another mouth_appearance_layout()). What loads is usable: every value finite,
 // the mouth texture's within float range.
 FaceModel load_face_model(const std::string& path);
 // The same from the text of a model file; `name` names it in errors, and its extension
-// picks the parser as for a file (core's parse_model_text).
+// picks the parser as for a file (core's parse_model_text). Throws ModelFormatError.
 FaceModel parse_face_model(const std::string& text, const std::string& name);
 
 // The shipped happiness model, looked up beside the running executable:
 // <exe dir>/../../resources/face/happiness.yml (build tree), then
 // <exe dir>/../share/emotune/face/happiness.yml (installed), then the source tree's
 // resources/face/happiness.yml (builds outside the source tree). $EMOTUNE_FACE_MODEL wins
-// when set. Returns the first existing path, or an empty string.
+// when set (returned even if missing). Returns the first existing path, or an empty
+// string. Reads the environment and the file system; safe from any thread.
 std::string default_face_model_path();
 
 }  // namespace emotune

@@ -1,6 +1,9 @@
 #pragma once
 // Training and evaluating a FaceModel on labelled faces (paper section 5 and its
 // evaluation protocol). FaceModelTrainer holds the recipe; train() returns a FaceModel.
+//
+// Thread safety: plain values; the functions read their arguments only and may run on
+// many threads at once (each uses `jobs` threads of its own).
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -34,6 +37,7 @@ struct FaceDataset {
 // Keeps the faces of `cache` that were found and carry at least one label (a finite
 // `attribute` value or a happiness / neutral expression). Either map may be empty. Mouth
 // descriptors are computed (on `jobs` threads) when every kept face has a mouth crop.
+// Throws InvalidArgument (face_frame) for a found record with degenerate landmarks.
 FaceDataset make_face_dataset(const LandmarkCache& cache, const std::unordered_map<std::string, double>& attribute,
                               const std::unordered_map<std::string, std::string>& expressions, int jobs = 0);
 
@@ -70,8 +74,10 @@ struct FaceModelTrainer {
   std::uint64_t seed = 1;
   int jobs = 0;  // threads for the per-cluster rankers and regressors (0: all cores); same result for any
 
-  // rows: the faces of `data` to train on (all when empty). Throws InvalidArgument when
-  // there are no training pairs, or appearance_components > 0 and `data` has no mouths.
+  // rows: the faces of `data` to train on (all when empty). ensures: the same data and
+  // recipe give the same model, for any `jobs`. Throws InvalidArgument when there are no
+  // ordered training pairs, or appearance_components > 0 and `data` has no mouths, and
+  // what the trainers of core throw (InvalidArgument).
   FaceModel train(const FaceDataset& data, const std::vector<int>& rows = {}) const;
 };
 
@@ -82,6 +88,7 @@ struct RidgeScorer {
   double score(const Eigen::Ref<const Vector>& x) const { return weights.dot(x) + bias; }
 };
 // Standardizes the columns of X internally; lambda is on the standardized scale.
+// requires: X.rows() == target.size() >= 2 (else InvalidArgument).
 RidgeScorer fit_ridge(const Matrix& X, const Vector& target, double lambda = 1.0);
 
 // The paper's protocol with three kinds of held-out pairs.
@@ -114,7 +121,8 @@ struct FaceEvaluation {
 // For each split kind, repeat, and fraction: trains `trainer` (with that pair fraction)
 // on the training half, scores the test half with z-scores, and counts ordered test
 // pairs. The ridge baseline is fitted on the same training faces (attribute values for
-// attribute pairs, happiness = 1 / neutral = 0 for expression pairs).
+// attribute pairs, happiness = 1 / neutral = 0 for expression pairs). Throws what
+// FaceModelTrainer::train throws.
 FaceEvaluation evaluate_face_model(const FaceDataset& data, const FaceModelTrainer& trainer,
                                    const FaceEvaluationSettings& settings = {},
                                    const ProgressCallback& progress = {});

@@ -58,7 +58,9 @@ cv::Rect face_warp_region(const std::vector<cv::Point2f>& points, cv::Size image
 // positions cv::resize(INTER_LINEAR) interpolates between, so that resizing it to the
 // region size gives the dense flow. The outermost ring of nodes is exactly zero; the
 // field is damped to keep min_jacobian. `image` guides kEdgeAware (ignored otherwise).
-// Requires source.size() == target.size(); an empty region gives an empty matrix.
+// Requires source.size() == target.size(), and `image` for kEdgeAware (else
+// InvalidArgument); an empty region gives an empty matrix. kEdgeAware throws
+// std::runtime_error when OpenCV's ximgproc library cannot be loaded (it is loaded on use).
 cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
                              const FlowWarpSettings& settings, const cv::Mat& image = {});
 

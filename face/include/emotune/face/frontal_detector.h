@@ -1,10 +1,10 @@
 #pragma once
 // dlib's frontal HOG face detector (the detection step of LandmarkDetector), built twice:
-// the portable build (SSE2, as the rest of the project), and an AVX2 build that runs
-// about 1.4 times faster on an LFW photo. Both find the same boxes (all 3,104 faces of
-// 3,000 LFW photos, also at 800 x 800); the confidences differ by at most about 1e-6 (dlib
-// sums some SIMD lanes in another order with AVX; no fused multiply-add). The AVX2 build
-// runs only on CPUs that have AVX2 (checked at run time): the binaries run on any x86-64.
+// the portable build (SSE2, as the rest of the project), and a faster AVX2 build (see
+// docs/BENCHMARKS.md). Both find the same boxes; the confidences differ by less than 1e-5
+// (dlib sums some SIMD lanes in another order with AVX; no fused multiply-add; checked by
+// FrontalDetector.Avx2BuildFindsTheSameFaces). The AVX2 build runs only on CPUs that have
+// AVX2 (checked at run time): the binaries run on any x86-64.
 #include <memory>
 #include <vector>
 
@@ -27,12 +27,13 @@ struct NearbyScan {
   int cells = 2;  // window positions on each side of the one nearest the box's centre, in HOG cells
 };
 
-// True when this CPU runs the AVX2 build (the CPU has AVX2).
+// True when this CPU runs the AVX2 build (the CPU has AVX2). Safe from any thread.
 bool cpu_supports_avx2();
 
 // One detector with its own scratch state: not thread safe, use one per thread. Copies are
-// cheap (dlib's detector is read once per process from the model cache, about 2 ms, or
-// decoded from dlib's header, about 0.4 s, which then writes the cache; then copied).
+// cheap (dlib's detector is read once per process from the model cache, or decoded from
+// dlib's header, which then writes the cache; then copied; start-up costs in
+// docs/BENCHMARKS.md "Start-up").
 class FrontalDetector {
  public:
   // The AVX2 build when `use_avx2` and the CPU supports it, else the portable build.
@@ -47,7 +48,8 @@ class FrontalDetector {
   // InvalidArgument), in dlib's order.
   std::vector<FrontalDetection> operator()(const cv::Mat& grey);
   // The faces operator()(grey) finds near `box` (in grey's pixels, say a face it found
-  // before an edit), from the window positions of `scan` only: the same pyramid, features,
+  // before an edit; requires a non-empty box, else InvalidArgument), from the window
+  // positions of `scan` only: the same pyramid, features,
   // scores (to the bit) and non-max suppression, on crops of the levels. It misses what
   // operator() finds elsewhere (other faces, boxes of levels further off), so a box it
   // returns can differ from operator()'s when a detection outside the scan wins there

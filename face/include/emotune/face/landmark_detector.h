@@ -1,6 +1,8 @@
 #pragma once
 // Face detection and 68-point landmarks (iBUG 300-W numbering) with dlib: the frontal HOG
 // detector on a copy scaled to a working size, then the shape predictor at full resolution.
+// The free functions here are pure (resolve_landmark_model_path reads the environment)
+// and may be called from many threads at once; LandmarkDetector's rules are below it.
 #include <array>
 #include <memory>
 #include <stdexcept>
@@ -50,7 +52,7 @@ struct LandmarkDetectorOptions {
   bool padded_pass = true;
   int pass_pixels = 2'000'000;
   // The compact copy of the landmark model, made from the .dat on its first use and then
-  // memory-mapped (milliseconds instead of a second): kept in this folder, empty meaning
+  // memory-mapped (much faster to load; docs/BENCHMARKS.md "Start-up"): kept in this folder, empty meaning
   // model_cache_directory() ($XDG_CACHE_HOME/emotune, else ~/.cache/emotune). A folder that
   // cannot be written only means the .dat is read every time.
   std::string cache_directory;
@@ -72,11 +74,13 @@ inline constexpr const char* kDefaultLandmarkModel =
 cv::Rect fit_neighbourhood(const cv::Rect& box);
 
 // The grey image LandmarkDetector reads from `image` (CV_8UC1 as it is, CV_8UC3 BGR or
-// CV_8UC4 BGRA converted; continuous). Other types throw InvalidArgument.
+// CV_8UC4 BGRA converted; continuous; a CV_8UC1 continuous image shares its pixels).
+// An empty image or another type throws InvalidArgument.
 cv::Mat landmark_grey(const cv::Mat& image);
 
 // The face of `faces` whose box overlaps `box` most, by intersection over union, if that
-// is above 0.3 (the same face found again, say in an edited photo); else nullptr.
+// is above 0.3 (the same face found again, say in an edited photo); else nullptr. The
+// pointer is into `faces` (valid while it is).
 const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, const cv::Rect& box);
 // The same for plain boxes.
 const cv::Rect* overlapping_box(const std::vector<cv::Rect>& boxes, const cv::Rect& box);
@@ -111,7 +115,7 @@ class LandmarkDetector {
   // An empty result means no face was found.
   std::vector<DetectedFace> detect(const cv::Mat& image);
   // The faces detect() finds near `box` (a face box detect() found in an image of this size,
-  // say before an edit), with the HOG detector scanning only around it
+  // say before an edit), largest box first, with the HOG detector scanning only around it
   // (FrontalDetector::nearby on the same working copy): a few times cheaper than detect(),
   // and the same faces unless one from outside the scan wins there. Same image types.
   std::vector<DetectedFace> detect_nearby(const cv::Mat& image, const cv::Rect& box);
@@ -120,7 +124,8 @@ class LandmarkDetector {
 
   // The shape predictor alone on a given face box (what detect() runs after the HOG
   // detector), at full resolution. Same image types. Reads only the pixels within
-  // fit_neighbourhood(box), so its cost does not grow with the photo.
+  // fit_neighbourhood(box), so its cost does not grow with the photo. Throws
+  // InvalidArgument for an empty image or another type.
   Landmarks fit(const cv::Mat& image, const cv::Rect& box) const;
 
   const LandmarkDetectorOptions& options() const;

@@ -3,6 +3,9 @@
 // ($XDG_CACHE_HOME/emotune, else ~/.cache/emotune). A cache is never required: every
 // function here reports failure by its result, never by an exception, and the callers then
 // load the original model as if there were no cache.
+//
+// Thread safety: the free functions may be called from many threads (and processes) at
+// once; a reader sees the old file or the new one.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -52,7 +55,7 @@ struct FileStamp {
 };
 bool file_stamp(const std::string& path, FileStamp* stamp);
 
-// CRC-32 (zlib's) of `size` bytes, continuing from `crc` (0 to start).
+// CRC-32 (zlib's) of `size` bytes, continuing from `crc` (0 to start). Pure.
 std::uint32_t cache_checksum(const void* data, std::size_t size, std::uint32_t crc = 0);
 
 }  // namespace emotune

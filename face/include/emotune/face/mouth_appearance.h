@@ -19,7 +19,7 @@ constexpr int kMouthPatchHeight = 32;
 constexpr int kMouthDescriptorDimension = 540 + 384;
 
 // Names the crop geometry and descriptor layout, so caches and models made with another
-// layout are recognised.
+// layout are recognised. A constant string.
 const char* mouth_appearance_layout();
 
 // The affine map from image pixels to crop pixels of mouth_patch for these landmarks.

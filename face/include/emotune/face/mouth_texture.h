@@ -23,9 +23,12 @@ namespace emotune {
 // The points that place the texture: nose bottom (iBUG 31-35), outer lips (48-59) and
 // inner lips without the corners (61-63, 65-67).
 inline constexpr int kTexturePointCount = 5 + 12 + 6;
-// The texture points of `landmarks` in mouth_patch's crop coordinates.
+// The texture points of `landmarks` in mouth_patch's crop coordinates (kTexturePointCount
+// of them). Throws InvalidArgument as mouth_crop_transform.
 std::vector<cv::Point2f> texture_points(const Landmarks& landmarks);
 
+// A value (cheap to copy: the change matrix is shared); apply() is const and may run on
+// many threads at once on different images.
 struct MouthTexture {
   std::vector<cv::Point2f> mean_shape;  // kTexturePointCount points in crop coordinates
   cv::Mat change;  // CV_32F, kMouthPatchHeight x kMouthPatchWidth: standardized grey change
@@ -55,6 +58,8 @@ struct MouthTexture {
 };
 
 // `patch` (mouth_patch of a face with `landmarks`) warped to `mean_shape` (CV_32F crop).
+// Throws InvalidArgument for a patch that is not a 48 x 32 CV_8UC1 crop, and as
+// mouth_crop_transform.
 cv::Mat shape_free_patch(const cv::Mat& patch, const Landmarks& landmarks, const std::vector<cv::Point2f>& mean_shape);
 
 // The grey-level standard deviation of a mouth_patch crop (at least 1).
@@ -66,8 +71,9 @@ struct MouthTextureTrainer {
   int jobs = 0;            // threads for the shape-free crops (0: all cores); same result for any
 
   // From faces i with mouth_patch crops patches[i], landmarks[i] and strengths[i] (sizes
-  // equal, >= 2 faces, strengths not all equal; else InvalidArgument): the mean shape and
-  // the per-pixel least-squares slope of the standardized shape-free grey level on strength.
+  // equal, >= 2 faces, strengths not all equal; else InvalidArgument, also as
+  // shape_free_patch): the mean shape and the per-pixel least-squares slope of the
+  // standardized shape-free grey level on strength. The same result for any `jobs`.
   MouthTexture train(const std::vector<cv::Mat>& patches, const std::vector<Landmarks>& landmarks,
                      const std::vector<double>& strengths) const;
 };

@@ -49,6 +49,7 @@ struct PhotoMetadata {
 
 struct JpegSource;
 
+// A value: a copy shares the pixels (cv::Mat) and the JPEG source, and copies the metadata.
 struct Photo {
   cv::Mat pixels;  // upright; CV_8U or CV_16U; 1, 3 or 4 channels
   PhotoMetadata metadata;
@@ -82,7 +83,7 @@ struct PhotoWriteSettings {
   // at quality 95.
   int jpeg_quality = 0;
   int webp_quality = 95;  // 1-100; above 100 means lossless
-  int png_compression = 3;  // 0-9: zlib level (3 is much faster than 9 and rarely larger by >5%)
+  int png_compression = 3;  // 0-9: zlib level (3 is much faster than 9 and rarely much larger)
   bool overwrite = false;  // replace an existing file; otherwise an existing file is an error
 };
 
@@ -97,7 +98,8 @@ bool is_photo_extension(const std::filesystem::path& file);
 // JPEG data (<the decoder's message>)"), including what libjpeg only warns about.
 Photo read_photo(const std::filesystem::path& file, const PhotoReadSettings& settings = {});
 
-// As read_photo, from the bytes of a file; `name` is used in error messages only.
+// As read_photo, from the bytes of a file; `name` is used in error messages only (and
+// names the file in PhotoError).
 Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& name,
                    const PhotoReadSettings& settings = {});
 
