@@ -46,7 +46,7 @@ inline bool parse_finite(std::string_view token, double* out) {
   return result.ec == std::errc() && result.ptr == end && std::isfinite(*out);
 }
 
-std::string read_text_file(const std::string& path);  // throws std::runtime_error
+std::string read_text_file(const std::string& path);  // throws FileError (read_input_text)
 // Writes `text` to a temporary name beside `path`, then renames it into place.
 void write_text_file_atomically(const std::string& path, const std::string& text);
 

@@ -2,6 +2,9 @@
 // Per-action scales of ranker inputs: a pooled ranker on inputs z-scored within each action
 // learns how a take differs from its action's typical take, not how actions differ
 // (RankerScaling::PerActionZScore, motion_model.h).
+//
+// Thread safety: ActionScales is a value; apply() is const and safe from many threads at
+// once, fit() changes it (one thread, no concurrent apply()).
 #include <map>
 #include <string>
 #include <utility>
@@ -20,10 +23,11 @@ std::pair<Vector, Vector> column_mean_and_scale(const Matrix& rows);
 // used).
 struct ActionScales {
   std::map<std::string, Vector> mean, scale;  // column_mean_and_scale of each action's rows
-  // Learns every action of `rows` (actions[i] is the action of row i) not learnt yet.
+  // Learns every action of `rows` (actions[i] is the action of row i) not learnt yet;
+  // actions learnt before keep their scales. requires: actions.size() == rows.rows().
   void fit(const Matrix& rows, const std::vector<std::string>& actions);
   // Rows z-scored by their action's mean and scale; throws InvalidArgument for an
-  // action not learnt.
+  // action not learnt, std::out_of_range when `actions` is shorter than `rows`.
   Matrix apply(const Matrix& rows, const std::vector<std::string>& actions) const;
 };
 

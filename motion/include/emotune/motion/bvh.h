@@ -11,6 +11,8 @@
 // Accepted with a warning (BvhFile::warnings), as real files and other readers do: blank
 // lines after MOTION or Frames:, and one frame line more than Frames: says (checked like
 // a frame, then left out).
+//
+// Thread safety: free functions on their arguments; safe to call from many threads at once.
 #include <string>
 #include <vector>
 
@@ -29,12 +31,15 @@ struct BvhFile {
 
 // `name` is used in error messages only.
 BvhFile parse_bvh(const std::string& text, const std::string& name);
+// parse_bvh of the file's text. Also a MotionFormatError (line 0) for a file that is not a
+// readable regular file (never opens a pipe or device).
 BvhFile read_bvh(const std::string& path);
 
 // The file text, numbers with 10 significant digits (round trips to ~1e-6 of the
 // largest value).
 std::string format_bvh(const BvhFile& bvh);
-// Atomic write (temporary name, then rename); throws std::runtime_error naming the file.
+// Atomic write (temporary name, then rename; an existing file is replaced: whether it may
+// be is the caller's check). Throws FileError naming the file.
 void write_bvh(const std::string& path, const BvhFile& bvh);
 
 }  // namespace emotune::motion

@@ -2,6 +2,8 @@
 // Natural cubic spline through (t_i, y_i) with many value columns at once; hand-written
 // because Eigen's (unsupported) Spline module fits B-splines on [0, 1] with a fixed
 // dimension, while keyframe reconstruction needs arbitrary knot times and 3J columns.
+//
+// Thread safety: a value; evaluate() is const and safe from many threads at once.
 #include <Eigen/Dense>
 
 #include "emotune/core/errors.h"

@@ -5,6 +5,9 @@
 //   energy:    exhausted < normal < active (bandai2-energy)
 // Strength units of every model: 0 = the neutral class mean, 1 = the mean of the
 // strongest class (both on the model's own action).
+//
+// Thread safety: the scales are constant for the life of the program; every function
+// may be called from many threads at once.
 #include <string>
 #include <vector>
 
@@ -20,7 +23,7 @@ struct EmotionScale {
 };
 
 const std::vector<EmotionScale>& emotion_scales();
-// nullptr for an unknown name.
+// nullptr for an unknown name; otherwise a pointer into emotion_scales().
 const EmotionScale* find_emotion_scale(const std::string& name);
 
 }  // namespace emotune::motion

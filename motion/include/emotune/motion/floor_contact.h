@@ -1,8 +1,11 @@
 #pragma once
 // Feet kept on or above the floor the takes stand on. A blend of takes whose steps are
 // out of phase averages each leg's swing towards a straight leg, which reaches lower
-// than any bent one: the synthesized walks' toes went 3-7 cm through the takes' floor in
-// 40-57 % of their frames before this pass.
+// than any bent one: the synthesized walks' toes went through the takes' floor before this
+// pass (docs/design/planted-feet.md).
+//
+// Thread safety: free functions that touch only their arguments (those taking `positions`
+// by reference change it in place); safe to call from many threads at once.
 #include <vector>
 
 #include "emotune/motion/motion.h"

@@ -1,9 +1,13 @@
 #pragma once
 // Planted feet in synthesized walks: a footskate cleanup after Kovar, Schreiner & Gleicher
 // (2002). Thirteen keyframes hold no 14 steps per foot, and a blend of out-of-phase steps
-// averages the legs' swing away, so the synthesized feet glide with the hips (planted in
-// 2-8 % of the frames without this pass, against 23-48 % in the takes).
-// The stance phases come from the motion itself, so every walking model gets them.
+// averages the legs' swing away, so the synthesized feet glide with the hips (how often
+// they are planted, with and without this pass: docs/design/planted-feet.md and
+// docs/EVALUATION.md "Motion"). The stance phases come from the motion itself, so every
+// walking model gets them.
+//
+// Thread safety: free functions that touch only their arguments (a motion or positions
+// taken by reference are changed in place); safe to call from many threads at once.
 #include <vector>
 
 #include "emotune/motion/floor_contact.h"
@@ -17,10 +21,10 @@ struct Stance {
 };
 
 // The root's straight-line travel (m/s) of a walk, whose feet are planted: below it the
-// motion does not travel; above it is a run (people change to a run at about 2 m/s; the
-// shipped walks travel 0.6-1.9 m/s, runs and dashes 2.5-4.5), which stands for less of
-// its stride than a walk and has flight: planting its feet as a walk's cost the energy
-// run's held-out synthesis 0.9 cm (docs/design/planted-feet.md).
+// motion does not travel; above it is a run (people change from a walk to a run near
+// 2 m/s; the shipped walks stay below, their runs and dashes above), which stands for less
+// of its stride than a walk and has flight: planting its feet as a walk's made the energy
+// run's held-out synthesis worse (docs/design/planted-feet.md).
 inline constexpr double kMinPlantingTravelSpeed = 0.3;
 inline constexpr double kMaxPlantingTravelSpeed = 2.2;
 
@@ -41,7 +45,7 @@ std::vector<std::vector<Stance>> find_stances(const Matrix& positions, const std
 // the correction moves by a smoothstep from the first's to the second's, from and back to
 // none before the first and after the last stance; a swing whose toe stays lower than
 // `swing_height` above the floor is lifted by a sin^2 bump to reach it at mid-swing (the
-// walk takes' toes rise 11-12 cm, the blends' hardly: they glide low); the foot's direction turns to the
+// walk takes' toes rise well above it, the blends' hardly: they glide low); the foot's direction turns to the
 // stance's over `blend_frames` around it. Knees by reach_ankle (hips kept, bone lengths
 // kept); a stance is cut to the frames around its middle in which the leg reaches its
 // pin. Then the feet are kept above the floor. positions in metres.

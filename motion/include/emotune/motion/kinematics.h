@@ -7,6 +7,8 @@
 // every joint position channels equal to its offset, and the hips' channels are their
 // world position); rotation channels are applied in file order, R = R_1 R_2 R_3, and
 // world(j) = world(parent) * [R_j | t_j].
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
 #include <Eigen/Dense>
 
 #include "emotune/core/errors.h"
@@ -25,7 +27,8 @@ Eigen::MatrixXd forward_kinematics(const Skeleton& skeleton, const Eigen::Matrix
 // - position channels get the observed local translation, so joints with them land
 //   exactly; joints without them land at parent + R * offset.
 // Rotation channels must name three distinct axes per joint (as all common BVH files do);
-// throws InvalidArgument otherwise. Angles are unwrapped to stay continuous.
+// throws InvalidArgument otherwise, or when positions.cols() != 3J. Angles are unwrapped
+// to stay continuous.
 Eigen::MatrixXd solve_channels(const Skeleton& skeleton, const Eigen::MatrixXd& positions);
 
 // Euler angles (radians) of rotation R for the axis order (a0, a1, a2) with

@@ -4,6 +4,8 @@
 // spline, a segment never overshoots its two keyframes, and each tangent depends only on
 // the two neighbouring segments, so a short segment next to a long one cannot whip.
 // Hand-written: neither Eigen nor OpenCV has one, and Boost's is per scalar column.
+//
+// Thread safety: a value; evaluate() is const and safe from many threads at once.
 #include <Eigen/Dense>
 
 #include "emotune/core/errors.h"

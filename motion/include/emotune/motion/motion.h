@@ -2,6 +2,9 @@
 // A motion as the rest of the library sees it: world joint positions per frame on a
 // skeleton, plus the frame rate and the length unit. load_motion / save_motion pick the
 // format (BVH, PTD, CSV) by file extension.
+//
+// Thread safety: Motion is a value (copying one copies its frames); the free functions
+// read their arguments only and may run on many threads at once.
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,7 +54,8 @@ struct MotionReadReport {
 };
 
 // Reads a .bvh (forward kinematics to world positions, turned to Y up) or .ptd file.
-// Throws MotionFormatError naming the file, the line and the problem.
+// Throws MotionFormatError naming the file, the line and the problem, and
+// std::runtime_error naming the file for any other extension.
 Motion load_motion(const std::string& path, const MotionReadOptions& options = {},
                    MotionReadReport* report = nullptr);
 
@@ -63,8 +67,10 @@ Motion motion_from_bvh(const BvhFile& bvh, const MotionReadOptions& options = {}
                        MotionReadReport* report = nullptr, int* first_frame = nullptr);
 
 // Writes .bvh (rotations solved from the positions on motion.skeleton) or .csv
-// (positions), atomically: a temporary file renamed into place. Throws
-// std::runtime_error naming the file on failure, or for another extension.
+// (positions), atomically: a temporary file renamed into place (an existing file is
+// replaced: whether it may be is the caller's check). Throws FileError naming the file
+// on failure, std::runtime_error naming it for another extension, InvalidArgument as
+// solve_channels for a .bvh.
 void save_motion(const std::string& path, const Motion& motion);
 
 // Euclidean distance parent -> joint in every frame: frames x J (root column 0).

@@ -3,6 +3,9 @@
 //   Bandai-Namco:  dataset-<n>_<action>_<style>_<NNN>.bvh   (style normal, happy, ...)
 //   BML:           <actor>_<action>_<an|ha|nu|sa>_<rep>_fin.ptd (mapped to angry, happy,
 //                  normal, sad)
+//
+// Thread safety: Take and the other structs are values; the functions read their
+// arguments (and files) only and may run on many threads at once.
 #include <map>
 #include <optional>
 #include <string>
@@ -42,7 +45,9 @@ struct TakeLoadOptions {
 // name. Unreadable files and files without a label go to `failures` (the rest still
 // load). Takes whose skeleton differs from the first take's (names, parents, channel
 // layout) are failures too: one training set has one skeleton. Takes whose positions or
-// speeds are not finite numbers (values such as 1e300 overflow) are failures.
+// speeds are not finite numbers (values such as 1e300 overflow) are failures, and so is a
+// named directory that is not a directory. A directory that cannot be listed throws
+// std::filesystem::filesystem_error; nothing else throws for one file.
 std::vector<Take> load_takes(const std::vector<std::string>& directories, int jobs,
                              std::vector<LoadFailure>* failures,
                              const emotune::ProgressCallback& progress = {},
@@ -54,7 +59,8 @@ std::vector<Take> load_takes(const std::vector<std::string>& directories, int jo
 Take make_take(const std::string& path, const TakeName& name, const Motion& raw,
                const Vector& rotation_statistics);
 
-// Mean and standard deviation over frames of every rotation channel of a BVH file.
+// Mean and standard deviation over frames of every rotation channel of a BVH file
+// (2 values per rotation channel, in channel order).
 Vector rotation_channel_statistics(const Skeleton& skeleton, const Matrix& channels);
 
 }  // namespace emotune::motion

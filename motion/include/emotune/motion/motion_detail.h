@@ -11,6 +11,9 @@
 // slider crossing the midpoint between two donors' strengths switches the detail: the
 // cycles jump to another take's (donors of one class have about the same strength, so in
 // practice that happens midway between two classes' strengths).
+//
+// Thread safety: MotionDetail is a value; nearest() is const and safe from many threads;
+// the free functions touch only their arguments (`positions` in place).
 #include <vector>
 
 #include "emotune/core/errors.h"
@@ -48,7 +51,8 @@ DetailDonor detail_donor(const Matrix& positions, const Matrix& reconstruction, 
 // segment k gets the donor's residual at fraction u of its own segment k (linear between
 // its frames), times segment_gain[k] when given (q values). Where the synthesized segment
 // is more than twice shorter than the donor's, the residual's amplitude shrinks by as
-// much (it would flick the limbs). Throws InvalidArgument when the keyframe counts differ.
+// much (it would flick the limbs). Throws InvalidArgument when the keyframe counts differ,
+// there are fewer than 2 keyframes or segment_gain does not have q values.
 void add_detail(Matrix& positions, const Vector& key_times, double frame_rate, const DetailDonor& donor, double gain,
                 const Vector* segment_gain = nullptr);
 

@@ -4,6 +4,10 @@
 // crude baseline (ridge regression on raw rotation-channel statistics), keyframe
 // reconstruction error, held-out synthesis error with DTW against the class-mean motion,
 // and how synthesized motions respond to strength.
+//
+// Thread safety: the functions read their arguments only and may run on many threads at
+// once. They throw what MotionModelTrainer throws (InvalidArgument, e.g. for a take with
+// fewer frames than keyframes).
 #include <cmath>
 #include <cstdint>
 #include <string>

@@ -7,6 +7,8 @@
 // the concatenation over keyframes of each keyframe's feature projected by a PCA fitted
 // on keyframe features. The inverse, decode_keyframes, recovers keyframe times with
 // Eq. 2 (least squares over joints) and the root's path by integrating its velocity.
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
 #include <limits>
 #include <vector>
 
@@ -30,7 +32,8 @@ Vector motion_statistics(const Matrix& positions, double frame_rate, int root);
 // q x 6J features -> 1 x (q k) vector of PCA projections. pca == nullptr: no PCA, the
 // features themselves, row after row.
 Vector motion_vector(const Matrix& features, const emotune::Pca* pca);
-// The inverse of motion_vector for q keyframes.
+// The inverse of motion_vector for q keyframes. Throws InvalidArgument when q <= 0 or the
+// vector's length is not a multiple of q, and as Pca::reconstruct for a wrong size.
 Matrix keyframe_features_from_vector(const Vector& motion_vector, int q, const emotune::Pca* pca);
 
 struct DecodedKeyframes {

@@ -42,7 +42,8 @@ class MotionLibrary {
   // Where the shipped models are: $EMOTUNE_MOTION_MODELS, else
   // <exe dir>/../share/emotune/motion (installed), <exe dir>/../../resources/motion
   // (build tree), else the source tree's resources/motion. `executable` may be argv[0]
-  // or empty. Returns the first existing directory, or the source-tree path.
+  // or empty. Returns the first existing directory, or the source-tree path. Reads the
+  // environment and the file system; safe from any thread.
   static std::string default_directory(const std::string& executable);
 
   const std::vector<MotionModelInfo>& models() const { return infos_; }  // sorted by file

@@ -2,6 +2,11 @@
 // MotionModel: one (action, emotion) pair. A ranker scores a motion's emotion strength, a
 // regressor maps a strength back to a motion vector, and synthesis turns that vector into
 // frames on the source skeleton (paper section 4). MotionModelTrainer holds the settings.
+//
+// Thread safety: MotionModel and MotionModelTrainer are values (a model holds its PCA
+// bases, regressors and detail residuals: copying one costs their size); every const
+// member may be called from many threads at once. The file functions read or write only
+// their own file.
 #include <string>
 #include <vector>
 
@@ -144,14 +149,14 @@ struct MotionModelTrainer {
   double ranker_C = 0.1;
   // The paper's MLP (10 tanh units, Levenberg-Marquardt) with weight decay 1 on the
   // standardized data: nearly unregularized, it overfits between the ~30 takes of an
-  // action and synthesized motions fly off (measured: held-out DTW error 2-10x worse).
+  // action and synthesized motions fly off (held-out DTW error far worse).
   emotune::MlpRegressorTrainer regressor = regularized_mlp();
   int min_samples_for_mlp = 12;
   // The MLP's weight decay: the one of these with the least motion-vector error over
   // `regressor_folds` folds of the action's takes (stratified by class; the ranker's
   // strengths as they are). How much an action's within-class strengths say about its
   // motion differs: a pooled ranker spreads them more, and an MLP at weight decay 1 then
-  // fits that spread (held-out synthesis of run 27 cm against 21 for the class mean).
+  // fits that spread (a run's held-out synthesis then loses to the class mean).
   // Empty: regressor.weight_decay as is.
   std::vector<double> weight_decays = {1, 3, 10, 30};
   int regressor_folds = 5;
@@ -244,14 +249,17 @@ struct MotionModelTrainer {
 // (its residuals in whole millimetres), version 4 the floor too,
 // version 3 registered_poses too, version 2 tempo_held and keyframes_registered too,
 // version 1 the tempo too; all still load) via core's model_io.
+// save_motion_model replaces an existing file (atomically: save_model_file); throws
+// FileError when it cannot be written, InvalidArgument for a vector or matrix holding a
+// non-finite value.
 void save_motion_model(const std::string& path, const MotionModel& model);
 MotionModel load_motion_model(const std::string& path);  // ModelFormatError on bad files
 // The same from the text of a model file; `name` names it in errors, and its extension
-// picks the parser as for a file (core's parse_model_text).
+// picks the parser as for a file (core's parse_model_text). Throws ModelFormatError.
 MotionModel parse_motion_model(const std::string& text, const std::string& name);
 
 // The names of the model in `path`, read from the head of the file alone (not the model:
-// milliseconds for a file of any size). ModelFormatError for a head load_motion_model
+// the cost does not grow with the file). ModelFormatError for a head load_motion_model
 // would refuse (format, version, the names); the rest is checked when the model is loaded.
 struct MotionModelNames {
   std::string action, emotion, ranker_scope;

@@ -8,6 +8,9 @@
 // ranker on one take per class is no ranker): otherwise pooled. Ties go to per-action.
 // A pooled ranker's RankerScaling, when Chosen, is chosen once per scale by
 // leave-one-action-out over the scale's takes (choose_ranker_scaling).
+//
+// Thread safety: plain values; the functions read their arguments only and may run on
+// many threads at once.
 #include <string>
 #include <vector>
 

@@ -2,6 +2,9 @@
 // Puts every motion in one frame of reference before features are taken: metres, Y up
 // (readers already deliver Y up), the moving root's horizontal position of the first
 // frame at the origin and the body's initial facing (yaw) turned to +Z.
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
+// The input motion is never changed: each function returns a new one.
 #include "emotune/motion/motion.h"
 
 namespace emotune::motion {

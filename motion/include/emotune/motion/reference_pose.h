@@ -7,6 +7,8 @@
 // - the pose (joint positions relative to the ROOT) jumps from frame 1 to frame 2 by
 //   more than 3 times the 95th percentile of the later frame-to-frame changes and by
 //   more than 5 cm.
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
 #include <Eigen/Dense>
 
 #include "emotune/motion/bvh.h"

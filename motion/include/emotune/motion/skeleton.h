@@ -2,6 +2,9 @@
 // A joint hierarchy as BVH describes it: names, parents, rest offsets, the channels each
 // joint animates (in file order, which is also the order rotations are applied) and end
 // sites. Joints are stored parents-first, so joints[i].parent < i.
+//
+// Thread safety: plain values (a Skeleton is a vector of joints: cheap for the usual few
+// dozen); const members and free functions may be called from many threads at once.
 #include <string>
 #include <vector>
 

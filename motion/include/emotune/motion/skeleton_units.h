@@ -14,6 +14,9 @@
 // line); else in frame 0's pose; the coordinate axis nearest that direction. Unsure when
 // the direction is more than 37 degrees from every axis, or without head and feet (then
 // +Y, the common BVH convention).
+//
+// Thread safety: pure functions on values; safe to call from many threads at once.
+// length_units() is constant for the life of the program.
 #include <string>
 #include <vector>
 

@@ -9,6 +9,8 @@
 //           (happiness: sad -1, normal 0, happy 1; anger: normal 0, angry 1; energy:
 //           exhausted -1, normal 0, active 1)
 // Fields may be quoted ("a, b"); blank lines are skipped.
+//
+// Thread safety: read_take_labels reads only its file; calls may run at once.
 #include <map>
 #include <string>
 
@@ -16,9 +18,9 @@
 
 namespace emotune::motion {
 
-// File name -> its label. Throws std::runtime_error "path:line: problem" for an unreadable
-// file, missing columns, an unknown class, emotion or strength, an empty field, or a file
-// named twice.
+// File name -> its label. Throws FileError for a file that is not a readable regular
+// file, and std::runtime_error "path:line: problem" for an empty file, missing columns,
+// an unknown class, emotion or strength, an empty field, or a file named twice.
 std::map<std::string, TakeName> read_take_labels(const std::string& csv_path);
 
 }  // namespace emotune::motion
