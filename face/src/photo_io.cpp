@@ -34,7 +34,9 @@ std::string lower_extension(const fs::path& file) {
 }
 
 // exiv2's XMP toolkit must be initialised once before threads use it; its warnings on
-// odd metadata would only clutter the output (problems surface as exceptions).
+// odd metadata would only clutter the output (problems surface as exceptions). On crafted
+// files exiv2 throws std::overflow_error and other standard exceptions besides its own
+// Exiv2::AnyError, so every call into it catches std::exception.
 void init_exiv2() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -233,7 +235,7 @@ void embed_metadata(std::vector<unsigned char>& encoded, const PhotoMetadata& me
     if (image->imageType() == Exiv2::ImageType::webp && !metadata.icc.empty())
       fix_exiv2_webp_icc(encoded, metadata.icc.size());
     if (image->imageType() == Exiv2::ImageType::png && !metadata.icc.empty()) fix_exiv2_png_icc(encoded);
-  } catch (const Exiv2::AnyError& e) {
+  } catch (const std::exception& e) {
     fail(name, std::string("cannot embed the metadata: ") + e.what());
   }
 }
@@ -272,15 +274,17 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
   Exiv2::Image::AutoPtr image;
   try {
     image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
-  } catch (const Exiv2::AnyError&) {
+  } catch (const std::exception&) {
     fail(name, "not an image in a supported format (JPEG, PNG, TIFF, WebP)");
   }
   if (!image.get() || !is_supported_type(image->imageType()))
     fail(name, "not an image in a supported format (JPEG, PNG, TIFF, WebP)");
   bool metadata_ok = true;
+  int orientation = 1;
   try {
     image->readMetadata();
-  } catch (const Exiv2::AnyError&) {
+    orientation = exif_orientation(*image);
+  } catch (const std::exception&) {
     metadata_ok = false;  // unreadable metadata: the pixels may still decode
   }
   // exiv2 knows the size even when later metadata fails to parse (0 when unknown; each
@@ -304,7 +308,7 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
   } catch (const codec::CodecError& e) {
     fail(name, e.what());
   }
-  photo.original_orientation = metadata_ok ? exif_orientation(*image) : 1;
+  photo.original_orientation = orientation;
   photo.pixels = apply_orientation(stored, photo.original_orientation);
   // A copy, not a view of `pixels`: a caller editing the pixels in place must not change
   // what the edit is compared with (a copy costs far less than decoding again).
@@ -313,7 +317,7 @@ Photo decode_photo(const std::vector<unsigned char>& bytes, const std::string& n
   if (metadata_ok) {
     try {
       photo.metadata = carried_metadata(*image);
-    } catch (const Exiv2::AnyError&) {
+    } catch (const std::exception&) {
       photo.metadata = {};  // metadata that cannot be re-encoded is dropped, not fatal
     }
   }

@@ -112,6 +112,9 @@ TEST(PhotoIo, RefusesBadFilesNamingThem) {
   emotune::test::expect_read_refused(edit_fixture("huge.png"), "100000x100000");
   emotune::test::expect_read_refused(edit_fixture("no_such_file.png"), "no such file");
   emotune::test::expect_read_refused(fixture("face_edit"), "folder");
+  // A RIFF size of 4 GiB: exiv2's WebP metadata reader throws std::overflow_error, not
+  // an Exiv2 error (found by fuzz_photo).
+  emotune::test::expect_read_refused(edit_fixture("overflowing_riff_size.webp"), "corrupt WebP data");
 }
 
 TEST(PhotoIo, RefusesOverLimitBeforeDecoding) {
