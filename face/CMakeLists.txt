@@ -20,6 +20,7 @@ add_library(emotune_face
   src/tiff_codec.cpp
   src/webp_codec.cpp
   src/flow_warp.cpp
+  src/lab_colour.cpp
   src/edit_obstacle.cpp
   src/detection_evaluation.cpp
   src/face_editor.cpp

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/face_features.h"
+#include "emotune/face/lab_colour.h"
 
 namespace emotune {
 
@@ -33,7 +34,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   if (around.width < 4 || around.height < 4) return cover;
   cv::Mat bgr = image(around), lab;
   if (image.channels() == 4) cv::cvtColor(bgr, bgr, cv::COLOR_BGRA2BGR);
-  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  lab = bgr_to_lab8(bgr);
   const cv::Point2f origin(static_cast<float>(around.x), static_cast<float>(around.y));
   const cv::Rect inside(0, 0, lab.cols, lab.rows);
 
