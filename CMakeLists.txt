@@ -19,10 +19,17 @@ include(EmotuneSanitizers)
 include(EmotuneDependencies)
 include(EmotuneWarnings)
 
+# The build tree is laid out like an installed prefix for what Emotune ships:
+# <build>/share/emotune is the source tree's resources/, so programs run from the build tree
+# find it as installed ones find <prefix>/share/emotune (emotune/core/resources.h).
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/resources ${CMAKE_BINARY_DIR}/share/emotune SYMBOLIC)
+
 enable_testing()
 add_subdirectory(core)
 add_subdirectory(face)
 add_subdirectory(motion)
+include(EmotuneInstall)
 if(EMOTUNE_BUILD_CLI)
   add_subdirectory(cli)
 endif()

@@ -414,12 +414,6 @@ struct SynthOptions {
   bool list = false, json = false, overwrite = false;
 };
 
-std::string executable_path() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.string();
-}
-
 int run_synth(const SynthOptions& o, CLI::App& command) {
   if (!o.list) {  // before the models load
     if (o.action.empty() || o.emotion.empty() || o.out.empty() || command.count("--strength") == 0)
@@ -428,7 +422,7 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
     if (ext != ".bvh" && ext != ".csv") throw CLI::ValidationError("-o", "must end in .bvh or .csv: " + o.out);
     check_output_file(o.out, o.overwrite);
   }
-  const std::string dir = o.models.empty() ? MotionLibrary::default_directory(executable_path()) : o.models;
+  const std::string dir = o.models.empty() ? MotionLibrary::default_directory() : o.models;
   const MotionLibrary library = MotionLibrary::load(dir);
   if (o.list) {
     json list = json::array();

@@ -9,7 +9,9 @@ add_library(emotune_core
   src/parallel.cpp
   src/errors.cpp
   src/safe_file.cpp
+  src/resources.cpp
 )
-target_include_directories(emotune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(emotune_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(emotune_core PUBLIC Eigen3::Eigen opencv_core Threads::Threads)
 emotune_target_warnings(emotune_core)

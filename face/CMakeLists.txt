@@ -25,7 +25,8 @@ add_library(emotune_face
   src/face_editor.cpp
   src/batch_editor.cpp
 )
-target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(emotune_face PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Only what the code calls: opencv_objdetect (HOG of the mouth), opencv_shape (the spline).
 # opencv_ximgproc (the edge-aware interpolator) is opened by flow_warp.cpp on first use, as
 # it loads opencv_imgcodecs and GDAL with it; its headers are opencv_core's.
@@ -34,6 +35,4 @@ target_link_libraries(emotune_face
   PRIVATE dlib::dlib opencv_objdetect opencv_shape PkgConfig::EXIV2 ZLIB::ZLIB ${CMAKE_DL_LIBS}
           PkgConfig::LIBJPEG PkgConfig::LIBPNG PkgConfig::LIBTIFF PkgConfig::LIBWEBP)
 target_compile_definitions(emotune_face PRIVATE EMOTUNE_XIMGPROC_LIBRARY="$<TARGET_FILE:opencv_ximgproc>")
-# FaceModel's last place to look for the shipped model: the source tree (out-of-tree builds).
-target_compile_definitions(emotune_face PRIVATE EMOTUNE_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 emotune_target_warnings(emotune_face)

@@ -20,7 +20,6 @@ add_library(emotune_studio_lib STATIC
   strength_control.cpp
 )
 target_include_directories(emotune_studio_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(emotune_studio_lib PRIVATE EMOTUNE_SOURCE_RESOURCES="${PROJECT_SOURCE_DIR}/resources")
 target_link_libraries(emotune_studio_lib PUBLIC emotune_face emotune_motion
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent)
 emotune_target_warnings(emotune_studio_lib)
@@ -37,4 +36,3 @@ install(FILES ${EMOTUNE_RESOURCES}/icons/hicolor/256x256/apps/emotune-studio.png
         DESTINATION share/icons/hicolor/256x256/apps)
 install(FILES ${EMOTUNE_RESOURCES}/icons/hicolor/scalable/apps/emotune-studio.svg
         DESTINATION share/icons/hicolor/scalable/apps)
-install(FILES ${EMOTUNE_RESOURCES}/samples/astronaut.png DESTINATION share/emotune/samples)

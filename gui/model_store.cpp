@@ -29,11 +29,9 @@ ModelStore::ModelStore(QObject* parent) : QObject(parent) {
 ModelStore::~ModelStore() { watcher_.waitForFinished(); }
 
 void ModelStore::start_loading() {
-  const QString beside = resource_path("face/happiness.yml");  // for a build directory outside the checkout
-  watcher_.setFuture(QtConcurrent::run([beside] {
+  watcher_.setFuture(QtConcurrent::run([] {
     auto result = std::make_shared<Loaded>();
-    std::string path = default_face_model_path();
-    if (path.empty() && !beside.isEmpty() && QFileInfo::exists(beside)) path = beside.toStdString();
+    const std::string path = default_face_model_path();
     result->face_model_path = QString::fromStdString(path);
     // The face model is read on another core while the landmark models load.
     std::future<std::shared_ptr<const FaceModel>> face_model;

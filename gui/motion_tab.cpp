@@ -232,10 +232,9 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
 MotionTab::~MotionTab() { loader_.waitForFinished(); }
 
 void MotionTab::start_loading() {
-  const std::string exe = QCoreApplication::applicationFilePath().toStdString();
-  loader_.setFuture(QtConcurrent::run([exe] {
+  loader_.setFuture(QtConcurrent::run([] {
     auto loaded = std::make_shared<Loaded>();
-    loaded->directory = QString::fromStdString(motion::MotionLibrary::default_directory(exe));
+    loaded->directory = QString::fromStdString(motion::MotionLibrary::default_directory());
     try {
       loaded->library = std::make_shared<const motion::MotionLibrary>(motion::MotionLibrary::load(loaded->directory.toStdString()));
     } catch (const std::exception& e) {

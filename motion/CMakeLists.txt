@@ -30,12 +30,7 @@ add_library(emotune_motion
   src/motion_evaluation.cpp
   src/motion_training.cpp
 )
-target_include_directories(emotune_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(emotune_motion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(emotune_motion PUBLIC emotune_core)
-target_compile_definitions(emotune_motion PRIVATE
-  EMOTUNE_MOTION_SOURCE_MODELS="${PROJECT_SOURCE_DIR}/resources/motion")
 emotune_target_warnings(emotune_motion)
-
-# The shipped default models, found by MotionLibrary::default_directory once installed.
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources/motion/ DESTINATION share/emotune/motion
-        FILES_MATCHING PATTERN "*.yml" PATTERN "README.md")

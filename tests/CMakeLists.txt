@@ -26,7 +26,8 @@ function(emotune_add_test name)
   cmake_parse_arguments(ARG "" "LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  # emotune_core: test_support.h finds shipped files with the product's lookup.
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} emotune_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     EMOTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     EMOTUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
@@ -55,6 +56,10 @@ add_subdirectory(face)
 add_subdirectory(motion)
 if(EMOTUNE_BUILD_CLI)
   add_subdirectory(cli)
+  # `cmake --install` and find_package(Emotune) from another project (about 10 s).
+  add_test(NAME Install.ProgramsAndFindPackageWork
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Install.ProgramsAndFindPackageWork PROPERTIES LABELS unit TIMEOUT 600)
 endif()
 if(EMOTUNE_BUILD_GUI)
   add_subdirectory(gui)

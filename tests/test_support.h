@@ -6,7 +6,16 @@
 #include <filesystem>
 #include <string>
 
+#include "emotune/core/resources.h"
+
 namespace emotune::test {
+
+// A file Emotune ships (e.g. "samples/astronaut.png"), found by the product's own lookup
+// (emotune/core/resources.h): from a test program that is the build tree's share/emotune.
+inline std::filesystem::path shipped(const std::string& relative) {
+  const std::filesystem::path dir = emotune::resources_dir();
+  return dir.empty() ? std::filesystem::path() : dir / relative;
+}
 
 // Small fixtures committed in tests/data.
 inline std::filesystem::path fixture(const std::string& relative) {
@@ -33,6 +42,26 @@ inline std::filesystem::path landmark_model() {
   if (std::filesystem::exists(debian)) return debian;
   return {};
 }
+
+// Sets an environment variable for the life of the object.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (had_)
+      ::setenv(name_, old_.c_str(), 1);
+    else
+      ::unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
 
 }  // namespace emotune::test
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "emotune/core/model_io.h"
+#include "emotune/core/resources.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
@@ -144,16 +145,6 @@ FaceModel parse_face_model(const std::string& text, const std::string& name) {
   return model;
 }
 
-std::string default_face_model_path() {
-  if (const char* env = std::getenv("EMOTUNE_FACE_MODEL"); env && *env) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {};
-  const fs::path dir = exe.parent_path();
-  for (const fs::path& candidate : {dir / "../../resources/face/happiness.yml", dir / "../share/emotune/face/happiness.yml",
-                                    fs::path(EMOTUNE_RESOURCE_DIR) / "face/happiness.yml"})
-    if (fs::is_regular_file(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
-  return {};
-}
+std::string default_face_model_path() { return shipped_resource("face/happiness.yml", "EMOTUNE_FACE_MODEL").string(); }
 
 }  // namespace emotune

@@ -13,6 +13,7 @@
 #include <dlib/opencv/cv_image.h>
 #include <opencv2/imgproc.hpp>
 
+#include "emotune/core/resources.h"
 #include "emotune/face/frontal_detector.h"
 #include "emotune/face/model_cache.h"
 #include "shape_predictor.h"
@@ -40,8 +41,8 @@ cv::Mat landmark_grey(const cv::Mat& image) {
 
 std::string resolve_landmark_model_path(const std::string& model_path) {
   if (!model_path.empty()) return model_path;
-  if (const char* env = std::getenv("EMOTUNE_LANDMARKS"); env && *env) return env;
-  return kDefaultLandmarkModel;
+  const std::filesystem::path shipped = shipped_resource(kLandmarkModelResource, "EMOTUNE_LANDMARKS");
+  return shipped.empty() ? std::string(kDefaultLandmarkModel) : shipped.string();
 }
 
 namespace {

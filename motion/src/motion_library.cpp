@@ -1,5 +1,7 @@
 #include "emotune/motion/motion_library.h"
 
+#include "emotune/core/resources.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +19,9 @@ struct MotionLibrary::Slot {
 };
 
 MotionLibrary MotionLibrary::load(const std::string& directory) {
+  if (directory.empty())
+    throw std::runtime_error("no motion model directory found (use --models DIR, $EMOTUNE_MOTION_MODELS or "
+                             "$EMOTUNE_RESOURCES; `emotune train-motion` makes one)");
   std::error_code ec;
   if (!fs::is_directory(directory, ec))
     throw std::runtime_error(directory + ": motion model directory not found (use --models DIR or "
@@ -43,24 +48,7 @@ MotionLibrary MotionLibrary::load(const std::string& directory) {
   return library;
 }
 
-std::string MotionLibrary::default_directory(const std::string& executable) {
-  if (const char* env = std::getenv("EMOTUNE_MOTION_MODELS"); env && *env) return env;
-  std::vector<fs::path> candidates;
-  if (!executable.empty()) {
-    std::error_code ec;
-    fs::path exe = fs::canonical(executable, ec);
-    if (ec) exe = fs::absolute(executable, ec);
-    const fs::path dir = exe.parent_path();
-    candidates.push_back(dir / ".." / "share" / "emotune" / "motion");
-    candidates.push_back(dir / ".." / ".." / "resources" / "motion");
-  }
-  candidates.push_back(fs::path(EMOTUNE_MOTION_SOURCE_MODELS));
-  for (const auto& c : candidates) {
-    std::error_code ec;
-    if (fs::is_directory(c, ec)) return fs::weakly_canonical(c, ec).string();
-  }
-  return candidates.back().string();
-}
+std::string MotionLibrary::default_directory() { return shipped_resource("motion", "EMOTUNE_MOTION_MODELS").string(); }
 
 std::vector<std::string> MotionLibrary::actions() const {
   std::set<std::string> names;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 
+#include "emotune/core/resources.h"
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
 #include "photo_support.h"
@@ -13,7 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace emotune;
 
-const std::string kModel = std::string(EMOTUNE_SOURCE_DIR) + "/resources/face/happiness.yml";
+const std::string kModel = emotune::shipped_resource("face/happiness.yml", nullptr).string();
 const std::string kLfw = std::string(EMOTUNE_SOURCE_DIR) + "/../shared/data/lfw";
 
 cv::Mat lfw_photo() {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "emotune/core/resources.h"
 #include "emotune/core/strength_regressor.h"
 #include "emotune/motion/motion_library.h"
 #include "emotune/motion/motion_training.h"
@@ -32,7 +33,7 @@ void BM_ReadBvh(benchmark::State& state) {
 BENCHMARK(BM_ReadBvh)->Unit(benchmark::kMicrosecond);
 
 void BM_SynthesizeShipped(benchmark::State& state, std::string action, std::string emotion) {
-  const MotionLibrary library = MotionLibrary::load(std::string(EMOTUNE_SOURCE_DIR) + "/resources/motion");
+  const MotionLibrary library = MotionLibrary::load(emotune::shipped_resource("motion", nullptr).string());
   const MotionModel& model = library.model(action, emotion);
   // Every strength a user may ask for, -0.5 .. 1.5 in steps of 0.1.
   int step = 0;
@@ -108,7 +109,7 @@ void BM_TrainRegressor(benchmark::State& state, int components) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (fs::exists(fs::path(EMOTUNE_SOURCE_DIR) / "resources/motion/energy_walk.yml")) {
+  if (fs::exists(emotune::shipped_resource("motion/energy_walk.yml", nullptr))) {
     benchmark::RegisterBenchmark("BM_Synthesize/energy_walk", BM_SynthesizeShipped, "walk", "energy")
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("BM_Synthesize/anger_run", BM_SynthesizeShipped, "run", "anger")

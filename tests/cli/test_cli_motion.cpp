@@ -109,7 +109,7 @@ TEST(CliMotion, RefusesBadStrengthUnknownModelAndBadFiles) {
 
 TEST(CliMotion, ShippedModelsAreFoundAndListed) {
   CliRun list = run_emotune("synth --list");
-  if (!fs::exists(fs::path(EMOTUNE_SOURCE_DIR) / "resources/motion/energy_walk.yml"))
+  if (!fs::exists(emotune::test::shipped("motion/energy_walk.yml")))
     GTEST_SKIP() << "SKIPPED: resources/motion holds no shipped models";
   ASSERT_EQ(list.exit_code, 0) << list.output;
   EXPECT_NE(list.output.find("wave-both-hands"), std::string::npos) << list.output;

@@ -26,6 +26,7 @@ using emotune::test::bytes_of;
 using emotune::test::CliRun;
 using emotune::test::quoted;
 using emotune::test::run_emotune;
+using emotune::test::ScopedEnv;
 
 class EditCommand : public ::testing::Test {
  protected:
@@ -37,7 +38,7 @@ class EditCommand : public ::testing::Test {
     fs::create_directories(dir);
     model = dir / "smile.yml";
     emotune::save_face_model(model.string(), emotune::test::synthetic_smile_model());
-    sample = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "samples" / "astronaut.png";
+    sample = emotune::test::shipped("samples/astronaut.png");
   }
   void TearDown() override {
     if (!dir.empty()) fs::remove_all(dir);
@@ -163,26 +164,6 @@ TEST_F(EditCommand, BatchRefusesItsInputFolderAsOutputAndBadShards) {
 }
 
 namespace {
-// Sets an environment variable for the life of the object.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
-    ::setenv(name, value.c_str(), 1);
-  }
-  ~ScopedEnv() {
-    if (had_)
-      ::setenv(name_, old_.c_str(), 1);
-    else
-      ::unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  std::string old_;
-  bool had_ = false;
-};
-
 // The files of the model cache folder whose names start with `prefix`.
 std::vector<fs::path> cached(const fs::path& folder, const std::string& prefix) {
   std::vector<fs::path> files;

@@ -35,7 +35,7 @@ std::vector<nlohmann::json> json_lines(const std::string& text) {
   return lines;
 }
 
-const fs::path kModel = fs::path(EMOTUNE_SOURCE_DIR) / "resources/face/happiness.yml";
+const fs::path kModel = emotune::test::shipped("face/happiness.yml");
 
 class ScoreCommand : public ::testing::Test {
  protected:

@@ -35,7 +35,7 @@ class UsersFiles : public ::testing::Test {
     dir = fs::temp_directory_path() / ("emotune_cli_users_files_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
-    sample = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "samples" / "astronaut.png";
+    sample = emotune::test::shipped("samples/astronaut.png");
   }
   void TearDown() override { fs::remove_all(dir); }
   void need_editing() {

@@ -8,6 +8,7 @@ emotune_add_test(emotune_core_tests
     test_model_io.cpp
     test_parallel.cpp
     test_safe_file.cpp
+    test_resources.cpp
   LIBS emotune_core)
 
 # Cross-check against dlib.

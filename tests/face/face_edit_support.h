@@ -16,7 +16,7 @@
 namespace emotune::test {
 
 inline cv::Mat astronaut_image() {
-  return read_pixels(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png");
+  return read_pixels(shipped("samples/astronaut.png").string());
 }
 
 // dlib's 68 landmarks of astronaut.png, stored in tests/data/face_edit.

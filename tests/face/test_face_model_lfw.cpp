@@ -17,7 +17,7 @@ namespace emotune {
 namespace {
 namespace fs = std::filesystem;
 
-const fs::path kShippedModel = fs::path(EMOTUNE_SOURCE_DIR) / "resources/face/happiness.yml";
+const fs::path kShippedModel = emotune::test::shipped("face/happiness.yml");
 
 TEST(ShippedFaceModel, LoadsAndIsSmall) {
   const FaceModel m = load_face_model(kShippedModel.string());

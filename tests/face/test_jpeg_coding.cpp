@@ -9,6 +9,7 @@
 
 #include "emotune/face/photo_io.h"
 #include "../photo_support.h"
+#include "../test_support.h"
 #include "jpeg_fixtures.h"
 
 namespace fs = std::filesystem;
@@ -27,7 +28,7 @@ fs::path fresh_dir(const std::string& name) {
 // A photo-like fixture: the sample photo's face and background, 200x168 (not a multiple
 // of 16, so the right and bottom MCUs are partial).
 cv::Mat sample_pixels() {
-  return emotune::test::read_bgr(fs::path(EMOTUNE_SOURCE_DIR) / "resources/samples/astronaut.png")(
+  return emotune::test::read_bgr(emotune::test::shipped("samples/astronaut.png"))(
                                  cv::Rect(80, 300, 200, 168))
       .clone();
 }

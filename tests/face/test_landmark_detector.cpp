@@ -122,7 +122,7 @@ TEST_F(Detector, GreyBgraAndLargeCopiesAgree) {
 // (the sample photo enlarged 5.5 times on a 4000 x 3000 canvas: searched at the working size).
 TEST_F(Detector, DetectNearbyFindsTheSameFaces) {
   cv::Mat large(3000, 4000, CV_8UC3, cv::Scalar(90, 120, 150)), sample;
-  cv::resize(test::read_bgr(std::string(EMOTUNE_SOURCE_DIR) + "/resources/samples/astronaut.png"), sample,
+  cv::resize(test::read_bgr(test::shipped("samples/astronaut.png").string()), sample,
              cv::Size(2816, 2816), 0, 0, cv::INTER_CUBIC);
   sample.copyTo(large(cv::Rect(700, 100, 2816, 2816)));
   for (const cv::Mat& image : {lfw_face(), large}) {

@@ -13,25 +13,22 @@
 #include <QWidget>
 #include <algorithm>
 
+#include "emotune/core/resources.h"
+
 namespace emotune::studio::test {
 
 inline QString source_path(const QString& relative) { return QStringLiteral(EMOTUNE_SOURCE_DIR "/") + relative; }
-inline QString sample_photo() { return source_path("resources/samples/astronaut.png"); }
-// The shipped models, or the ones $EMOTUNE_FACE_MODEL / $EMOTUNE_MOTION_MODELS name.
-inline QString face_model_file() {
-  const QString env = qEnvironmentVariable("EMOTUNE_FACE_MODEL");
-  return env.isEmpty() ? source_path("resources/face/happiness.yml") : env;
+// The shipped files and models, found as Studio finds them (emotune/core/resources.h,
+// honouring $EMOTUNE_FACE_MODEL / $EMOTUNE_MOTION_MODELS).
+inline QString shipped(const QString& relative, const char* override_variable = nullptr) {
+  return QString::fromStdString(emotune::shipped_resource(relative.toStdString(), override_variable).string());
 }
-inline QString motion_models_dir() {
-  const QString env = qEnvironmentVariable("EMOTUNE_MOTION_MODELS");
-  return env.isEmpty() ? source_path("resources/motion") : env;
-}
+inline QString sample_photo() { return shipped("samples/astronaut.png"); }
+inline QString face_model_file() { return shipped("face/happiness.yml", "EMOTUNE_FACE_MODEL"); }
+inline QString motion_models_dir() { return shipped("motion", "EMOTUNE_MOTION_MODELS"); }
 
-// Before QApplication: the checkout's resources and models, a display (offscreen if none).
+// Before QApplication: a display (offscreen if none).
 inline void prepare_environment() {
-  qputenv("EMOTUNE_RESOURCES", source_path("resources").toUtf8());
-  if (QFileInfo::exists(face_model_file())) qputenv("EMOTUNE_FACE_MODEL", face_model_file().toUtf8());
-  if (QFileInfo(motion_models_dir()).isDir()) qputenv("EMOTUNE_MOTION_MODELS", motion_models_dir().toUtf8());
   if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") &&
       qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
     qputenv("QT_QPA_PLATFORM", "offscreen");

@@ -9,6 +9,7 @@
 #include "emotune/motion/foot_plants.h"
 #include "emotune/motion/motion_model.h"
 #include "emotune/motion/normalization.h"
+#include "../test_support.h"
 
 using namespace emotune::motion;
 
@@ -131,7 +132,7 @@ TEST(FootPlants, LeavesAStandingMotionAlone) {
 // The shipped energy walk: main (before the cleanup) planted its toes in 4-9 % of the
 // frames over -0.5..1.5, the takes 23-48 %.
 TEST(FootPlants, TheShippedEnergyWalkPlantsItsToes) {
-  const auto file = std::filesystem::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_walk.yml";
+  const auto file = emotune::test::shipped("motion/energy_walk.yml");
   const MotionModel model = load_motion_model(file.string());
   for (double strength : {-0.5, 0.0, 0.5, 1.0, 1.5}) {
     const Motion metres = rescaled(model.synthesize(strength), 1.0);

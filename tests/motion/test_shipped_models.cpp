@@ -12,6 +12,7 @@
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_model.h"
+#include "../test_support.h"
 
 using namespace emotune::motion;
 namespace fs = std::filesystem;
@@ -33,7 +34,7 @@ MotionModel load_as_version(const fs::path& file, int version) {
 }  // namespace
 
 TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
-  const fs::path dir = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion";
+  const fs::path dir = emotune::test::shipped("motion");
   int models = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".yml") continue;
@@ -63,7 +64,7 @@ TEST(ShippedModels, SynthesisStaysWithinTheTrainingSpeed) {
 // The same energy walk read as a version-4 file (no floor) puts its feet through the floor
 // its takes stand on: what keep_feet_above_floor is for.
 TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
-  const fs::path file = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_walk.yml";
+  const fs::path file = emotune::test::shipped("motion/energy_walk.yml");
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
   const MotionModel old = load_as_version(file, 4);
@@ -78,7 +79,7 @@ TEST(ShippedModels, WithoutTheFloorTheWalkSinksIntoIt) {
 // twice as fast at strength 0 as without it (0.59 against 0.29 m/s; the normal takes
 // 0.78-0.85), and the same file read as version 5 has no detail.
 TEST(ShippedModels, TheWaveWavesWithItsDetail) {
-  const fs::path file = fs::path(EMOTUNE_SOURCE_DIR) / "resources" / "motion" / "energy_wave-both-hands.yml";
+  const fs::path file = emotune::test::shipped("motion/energy_wave-both-hands.yml");
   if (!fs::exists(file)) GTEST_SKIP() << "SKIPPED: " << file << " is not there";
   const MotionModel model = load_motion_model(file.string());
   ASSERT_FALSE(model.detail.empty());

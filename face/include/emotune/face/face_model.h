@@ -83,11 +83,8 @@ FaceModel load_face_model(const std::string& path);
 // picks the parser as for a file (core's parse_model_text).
 FaceModel parse_face_model(const std::string& text, const std::string& name);
 
-// The shipped happiness model, looked up beside the running executable:
-// <exe dir>/../../resources/face/happiness.yml (build tree), then
-// <exe dir>/../share/emotune/face/happiness.yml (installed), then the source tree's
-// resources/face/happiness.yml (builds outside the source tree). $EMOTUNE_FACE_MODEL wins
-// when set. Returns the first existing path, or an empty string.
+// The shipped happiness model: $EMOTUNE_FACE_MODEL when set, else face/happiness.yml in
+// the resources folder (the one lookup of emotune/core/resources.h); empty when neither.
 std::string default_face_model_path();
 
 }  // namespace emotune

@@ -32,7 +32,7 @@ class LandmarkModelError : public std::runtime_error {
 };
 
 struct LandmarkDetectorOptions {
-  std::string model_path;        // empty: $EMOTUNE_LANDMARKS, else kDefaultLandmarkModel
+  std::string model_path;        // empty: resolve_landmark_model_path("")
   int working_size = 800;        // HOG runs on a copy whose longer side is at most this (<= 0: full size)
   int upsample = 0;              // extra 2x pyramid-up steps of the working copy, for small faces
   bool whole_image_face = false;  // skip detection: the whole image is one face box
@@ -64,8 +64,11 @@ enum class LandmarkModelSource {
   kModelFileOnly,    // the .dat; no cache (use_cache off, or the cache could not be written)
 };
 
+// Debian's libdlib-data file, the last place looked (see resolve_landmark_model_path).
 inline constexpr const char* kDefaultLandmarkModel =
     "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+// Where a resources folder may hold its own copy (not shipped in the repository: 100 MB).
+inline constexpr const char* kLandmarkModelResource = "face/shape_predictor_68_face_landmarks.dat";
 
 // The pixels LandmarkDetector::fit reads for a face box: the box grown by half its size
 // on every side (the 68-point predictor samples near the face; may reach past the border).
@@ -81,8 +84,9 @@ const DetectedFace* overlapping_face(const std::vector<DetectedFace>& faces, con
 // The same for plain boxes.
 const cv::Rect* overlapping_box(const std::vector<cv::Rect>& boxes, const cv::Rect& box);
 
-// The model path the options mean: options.model_path, else $EMOTUNE_LANDMARKS, else
-// kDefaultLandmarkModel. Does not check that the file exists.
+// The model path the options mean: model_path when not empty, else $EMOTUNE_LANDMARKS,
+// else kLandmarkModelResource in the resources folder (emotune/core/resources.h) when it
+// exists, else kDefaultLandmarkModel. Does not check that the chosen file exists.
 std::string resolve_landmark_model_path(const std::string& model_path);
 
 // Thread safety: fit() is const and safe to call from many threads at once (the shape

@@ -2,7 +2,7 @@
 // The models directory as the front ends use it (CLI `synth`, the Studio's Motion tab):
 // list the (action, emotion) models, synthesize a motion at a strength, export it.
 //
-//   auto lib = MotionLibrary::load(MotionLibrary::default_directory(argv0));
+//   auto lib = MotionLibrary::load(MotionLibrary::default_directory());
 //   for (const auto& m : lib.models()) ...                 // action, emotion, ranker scope
 //   Motion mo = lib.synthesize("walk", "energy", 0.7);     // frames x 3J, source units
 //   mo.skeleton.parents(); mo.frame_rate; mo.metres_per_unit;
@@ -39,11 +39,10 @@ class MotionLibrary {
   // directory is missing or holds no readable model (naming the unreadable files).
   static MotionLibrary load(const std::string& directory);
 
-  // Where the shipped models are: $EMOTUNE_MOTION_MODELS, else
-  // <exe dir>/../share/emotune/motion (installed), <exe dir>/../../resources/motion
-  // (build tree), else the source tree's resources/motion. `executable` may be argv[0]
-  // or empty. Returns the first existing directory, or the source-tree path.
-  static std::string default_directory(const std::string& executable);
+  // Where the shipped models are: $EMOTUNE_MOTION_MODELS when set, else motion/ in the
+  // resources folder (the one lookup of emotune/core/resources.h); empty when neither.
+  // load("") throws a std::runtime_error that says where models are looked for.
+  static std::string default_directory();
 
   const std::vector<MotionModelInfo>& models() const { return infos_; }  // sorted by file
   const std::vector<UnreadableMotionModel>& unreadable() const { return unreadable_; }
