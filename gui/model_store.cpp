@@ -1,6 +1,5 @@
 #include "model_store.h"
 
-#include <QFileInfo>
 #include <QtConcurrent>
 #include <future>
 
