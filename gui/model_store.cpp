@@ -3,7 +3,6 @@
 #include <QtConcurrent>
 #include <future>
 
-#include "resource_locator.h"
 
 namespace emotune::studio {
 
