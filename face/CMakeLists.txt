@@ -21,6 +21,7 @@ add_library(emotune_face
   src/webp_codec.cpp
   src/flow_warp.cpp
   src/edit_obstacle.cpp
+  src/landmark_plausibility.cpp
   src/detection_evaluation.cpp
   src/face_editor.cpp
   src/batch_editor.cpp

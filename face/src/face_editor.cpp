@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "emotune/face/edit_obstacle.h"
+#include "emotune/face/landmark_plausibility.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
@@ -20,102 +21,6 @@ FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Si
     warp.target.push_back(i <= 16 ? detected[static_cast<std::size_t>(i)] : moved[static_cast<std::size_t>(i)]);
   }
   return warp;
-}
-
-namespace {
-// Moves both points of each facing pair of `moved` along `unit` about their middle so that
-// their opening along it, (moved[second] - moved[first]) . unit, lies in [least, most].
-void clamp_opening(Landmarks& moved, const int (&pair)[2], const cv::Point2f& unit, double least, double most) {
-  const double after = (moved[pair[1]] - moved[pair[0]]).dot(unit);
-  const double wanted = std::clamp(after, least, most);
-  if (wanted == after) return;
-  const cv::Point2f correction = unit * static_cast<float>(0.5 * (wanted - after));
-  moved[pair[0]] -= correction;
-  moved[pair[1]] += correction;
-}
-}  // namespace
-
-void keep_eyes_open(const Landmarks& detected, Landmarks& moved) {
-  // Upper and lower lid points facing each other (iBUG 37-41, 38-40, 43-47, 44-46).
-  constexpr int kLids[4][2] = {{37, 41}, {38, 40}, {43, 47}, {44, 46}};
-  constexpr double kLeast = 0.7, kMost = 1.3;
-  for (const auto& lid : kLids) {
-    const cv::Point2f across = detected[lid[1]] - detected[lid[0]];
-    const double before = cv::norm(across);
-    if (before <= 0) continue;
-    // The opening along the detected upper-to-lower direction: negative once the lids cross.
-    clamp_opening(moved, lid, across * static_cast<float>(1.0 / before), kLeast * before, kMost * before);
-  }
-}
-
-void keep_lips_apart(const Landmarks& detected, Landmarks& moved) {
-  // Upper and lower inner-lip points facing each other (iBUG 61-67, 62-66, 63-65).
-  constexpr int kLips[3][2] = {{61, 67}, {62, 66}, {63, 65}};
-  // Down the face, perpendicular to the eye line: a closed mouth has no direction of its own.
-  const FaceFrame frame = face_frame(detected);
-  const cv::Point2f down(static_cast<float>(-frame.sin_angle), static_cast<float>(frame.cos_angle));
-  for (const auto& lip : kLips) {
-    const double before = (detected[lip[1]] - detected[lip[0]]).dot(down);
-    clamp_opening(moved, lip, down, std::min(before, 0.0), std::numeric_limits<double>::infinity());
-  }
-}
-
-void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved) {
-  // Facing lip points: inner (61-67, 62-66, 63-65) and outer (50-58, 51-57, 52-56).
-  constexpr int kLips[6][2] = {{61, 67}, {62, 66}, {63, 65}, {50, 58}, {51, 57}, {52, 56}};
-  const FaceFrame frame = face_frame(detected);
-  const cv::Point2f across(static_cast<float>(frame.cos_angle), static_cast<float>(frame.sin_angle));
-  const cv::Point2f down(-across.y, across.x);
-  for (const auto& lip : kLips) {
-    const double before = (detected[lip[1]] - detected[lip[0]]).dot(down);
-    clamp_opening(moved, lip, down, -std::numeric_limits<double>::infinity(), before);
-  }
-  const auto shift = [&](int i, const cv::Point2f& axis) { return (moved[i] - detected[i]).dot(axis); };
-  // No corner rises above the lips' middle (where the regressor's curve turns back, its
-  // less happy displacement lifts them); the outer lip points beside it follow half way.
-  constexpr int kCorners[2][3] = {{48, 49, 59}, {54, 53, 55}};
-  const double middle = 0.5 * (shift(51, down) + shift(57, down));
-  for (const auto& corner : kCorners) {
-    const double rise = middle - shift(corner[0], down);
-    if (rise <= 0) continue;
-    moved[corner[0]] += down * static_cast<float>(rise);
-    for (int i : {corner[1], corner[2]}) moved[i] += down * static_cast<float>(0.5 * rise);
-  }
-  // How far the corners drop below the lips' middle, and how much narrower the mouth gets.
-  const double drop = 0.5 * (shift(48, down) + shift(54, down)) - 0.5 * (shift(51, down) + shift(57, down));
-  const double loss = shift(48, across) - shift(54, across);  // how much narrower
-  // Twice the drop, the proportion of the model's own smiles (wider by about twice as much
-  // as the corners rise): at once the drop, the D = -2 ratio fell by 0.03 (docs/design/closed-loop-calibration.md).
-  const double allowed = 2.0 * std::max(drop, 0.0);
-  if (loss <= allowed && loss >= 0) return;
-  // The mouth points' motion across the face, about its mean, scaled by `keep`.
-  const double keep = loss > 0 ? allowed / loss : 0.0;
-  double mean = 0;
-  for (int i = 48; i <= 67; ++i) mean += shift(i, across) / 20.0;
-  for (int i = 48; i <= 67; ++i)
-    moved[i] -= across * static_cast<float>((1.0 - keep) * (shift(i, across) - mean));
-}
-
-void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved) {
-  // Each lip column, inner and outer points: upper inner, lower inner, upper outer, lower outer.
-  constexpr int kColumns[3][4] = {{61, 67, 50, 58}, {62, 66, 51, 57}, {63, 65, 52, 56}};
-  // In eye distances: closed below kClosed, open from kOpen on, parted by at most kParted when closed.
-  constexpr double kClosed = 0.03, kOpen = 0.20, kParted = 0.02;
-  const FaceFrame frame = face_frame(detected);
-  const cv::Point2f down(static_cast<float>(-frame.sin_angle), static_cast<float>(frame.cos_angle));
-  for (const auto& column : kColumns) {
-    const double before = (detected[column[1]] - detected[column[0]]).dot(down);
-    const double wider = (moved[column[1]] - moved[column[0]]).dot(down) - before;
-    if (wider <= 0) continue;
-    const double t = std::clamp((before / frame.scale - kClosed) / (kOpen - kClosed), 0.0, 1.0);
-    const double open = t * t * (3 - 2 * t);
-    const double excess = wider - std::min(wider, kParted * frame.scale + open * wider);
-    if (excess <= 0) continue;
-    // Both lips move back about their middle, keeping their thickness.
-    const cv::Point2f half = down * static_cast<float>(0.5 * excess);
-    moved[column[0]] += half, moved[column[2]] += half;
-    moved[column[1]] -= half, moved[column[3]] -= half;
-  }
 }
 
 cv::Mat detection_image(const cv::Mat& image) {

@@ -8,6 +8,7 @@
 
 #include "emotune/face/face_editor.h"
 #include "emotune/face/flow_warp.h"
+#include "emotune/face/landmark_plausibility.h"
 #include "face_edit_support.h"
 
 using namespace emotune;

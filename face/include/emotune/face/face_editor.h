@@ -35,40 +35,6 @@ namespace emotune {
 // face_warp_region(all 68 points) clipped to `image_size`.
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size);
 
-// Keeps each eye's opening (facing lid points, measured along their detected direction)
-// within 0.7-1.3 times its `detected` opening by moving both lid points of `moved` along
-// that direction about their middle: the
-// models' happiest faces squint, which a warp can only render as crushed eyes.
-void keep_eyes_open(const Landmarks& detected, Landmarks& moved);
-
-// Keeps the inner lips (61-67, 62-66, 63-65) of `moved` from crossing: each pair's
-// opening down the face (perpendicular to the eye line) stays >= 0, or >= the `detected`
-// one when that is negative, by moving both points about their middle. Crossed lips would
-// make the warp fold, and then be damped away.
-void keep_lips_apart(const Landmarks& detected, Landmarks& moved);
-
-// For a less happy edit: keeps the mouth of `moved` from rounding into an "o" (the model's
-// low tail, learnt from talking faces, narrows the mouth and opens it down the face). Each
-// facing pair of inner (61-67, 62-66, 63-65) and outer (50-58, 51-57, 52-56) lip points
-// opens down the face (perpendicular to the eye line) at most as far as `detected`, both
-// points moved about their middle; and the mouth narrows (48-54 across the face) by at
-// most twice as much as its corners drop below the lips' middle (51, 57), never widens: the
-// mouth points' motion across the face, about its mean, is scaled down to that. No corner
-// (48, 54) ends above the lips' middle (51, 57) down the face: a corner that would is moved
-// down to it, the outer lip points beside it (49, 59; 53, 55) half as far. Every
-// constraint is on the displacement's direction, so it holds alike at any gain.
-void keep_mouth_from_rounding(const Landmarks& detected, Landmarks& moved);
-
-// For a happier edit: a mouth closed in `detected` stays closed in `moved`, wider and with
-// its corners up as the model asks, but parted by at most 0.02 eye distances. Per lip
-// column (inner 61-67, 62-66, 63-65 with the outer 50-58, 51-57, 52-56), the widening of
-// the inner opening down the face is kept whole from a detected opening of 0.20 eye
-// distances on (teeth showing), cut to 0.02 below 0.03, smoothly in between; both lips
-// move back about their middle, inner and outer points alike, so they keep their
-// thickness. A warp cannot show teeth the photo does not have: it stretches the closed
-// lips into a flat patch.
-void keep_closed_mouth_closed(const Landmarks& detected, Landmarks& moved);
-
 // An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
 cv::Mat detection_image(const cv::Mat& image);
 
@@ -151,7 +117,8 @@ class FaceEditor {
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
   // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
-  // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed).
+  // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed):
+  // the rules of landmark_plausibility.h.
   // delta = 0 gives the detected landmarks.
   Landmarks moved_landmarks(int face, double delta) const;
   // The factor on the model's displacement for `delta` (1 when calibration is off, there
