@@ -12,6 +12,7 @@
 #include "emotune/face/edit_obstacle.h"
 #include "emotune/face/face_editor.h"
 #include "emotune/face/face_features.h"
+#include "emotune/face/ibug68.h"
 #include "emotune/face/photo_io.h"
 
 namespace emotune {
@@ -20,7 +21,8 @@ cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& l, Occluder occluder)
   cv::Mat covered = photo.clone();
   const float eyes = static_cast<float>(face_frame(l).scale);
   cv::Point2f mouth(0, 0);
-  for (int i = 48; i < 60; ++i) mouth += l[static_cast<std::size_t>(i)] * (1.0f / 12);
+  constexpr ibug68::Range kLips = ibug68::kOuterLips;
+  for (int i = kLips.first; i <= kLips.last; ++i) mouth += l[static_cast<std::size_t>(i)] * (1.0f / kLips.size());
   if (occluder == Occluder::kMicrophone) {
     cv::circle(covered, mouth + cv::Point2f(0, 0.15f * eyes), cvRound(0.4 * eyes), cv::Scalar(50, 50, 55), cv::FILLED);
   } else {

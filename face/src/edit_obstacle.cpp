@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/face_features.h"
+#include "emotune/face/ibug68.h"
 
 namespace emotune {
 
@@ -42,8 +43,10 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   const float half = static_cast<float>(0.07 * eyes);
   const cv::Point2f down = cv::Point2f(0, static_cast<float>(0.22 * eyes));
   const cv::Point2f up = cv::Point2f(0, static_cast<float>(-0.12 * eyes));
-  for (const cv::Point2f& centre : {0.5f * (l[40] + l[41]) + down, 0.5f * (l[46] + l[47]) + down,
-                                    0.5f * (l[21] + l[22]) + up}) {
+  using ibug68::kLeftLowerLid, ibug68::kRightLowerLid;
+  for (const cv::Point2f& centre : {0.5f * (l[kRightLowerLid.first] + l[kRightLowerLid.last]) + down,
+                                    0.5f * (l[kLeftLowerLid.first] + l[kLeftLowerLid.last]) + down,
+                                    0.5f * (l[ibug68::kRightBrowInnerEnd] + l[ibug68::kLeftBrowInnerEnd]) + up}) {
     const cv::Point2f c = centre - origin;
     const cv::Rect square = cv::Rect(to_pixel(c - cv::Point2f(half, half)), to_pixel(c + cv::Point2f(half, half))) & inside;
     for (int y = square.y; y < square.br().y; ++y)
@@ -63,7 +66,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   // The lips' polygon, and the mouth window: the lips' box grown by a fifth of the eye
   // distance on every side.
   std::vector<cv::Point> lips;
-  for (int i = 48; i <= 59; ++i) lips.push_back(to_pixel(l[static_cast<std::size_t>(i)] - origin));
+  for (int i = ibug68::kOuterLips.first; i <= ibug68::kOuterLips.last; ++i) lips.push_back(to_pixel(l[static_cast<std::size_t>(i)] - origin));
   cv::Mat lip_mask(lab.size(), CV_8U, cv::Scalar(0));
   cv::fillPoly(lip_mask, std::vector<std::vector<cv::Point>>{lips}, cv::Scalar(255));
   const int margin = static_cast<int>(std::lround(0.2 * eyes));
@@ -125,7 +128,7 @@ std::string edit_obstacle(const cv::Mat& image, const DetectedFace& face) {
     return reason;
   }
   const cv::Rect2f photo(0.f, 0.f, static_cast<float>(image.cols), static_cast<float>(image.rows));
-  for (int i = 17; i < kLandmarkCount; ++i)
+  for (int i = ibug68::kBrowsToMouth.first; i <= ibug68::kBrowsToMouth.last; ++i)
     if (!photo.contains(face.landmarks[static_cast<std::size_t>(i)]))
       return "partial: part of the face is outside the photo";
   const MouthCover cover = mouth_cover(image, face.landmarks);

@@ -2,15 +2,19 @@
 
 #include <cmath>
 
+#include "emotune/face/ibug68.h"
+
 namespace emotune {
 
 namespace {
-// Regions: 0 = brow 17-21 + eye 36-41, 1 = brow 22-26 + eye 42-47, 2 = nose 27-35,
-// 3 = outer lips 48-59 + inner lips 61-63, 65-67.
+using ibug68::Range;
+
+// Regions: 0 = right brow + eye, 1 = left brow + eye, 2 = nose, 3 = the lips.
 int region_of(int landmark) {
-  if ((landmark >= 17 && landmark <= 21) || (landmark >= 36 && landmark <= 41)) return 0;
-  if ((landmark >= 22 && landmark <= 26) || (landmark >= 42 && landmark <= 47)) return 1;
-  if (landmark >= 27 && landmark <= 35) return 2;
+  using namespace ibug68;
+  if (kRightBrow.contains(landmark) || kRightEye.contains(landmark)) return 0;
+  if (kLeftBrow.contains(landmark) || kLeftEye.contains(landmark)) return 1;
+  if (kNose.contains(landmark)) return 2;
   return 3;
 }
 
@@ -18,8 +22,8 @@ struct InnerPoints {
   std::array<int, kInnerPointCount> index{}, region{};
   InnerPoints() {
     int n = 0;
-    for (int i = 17; i < kLandmarkCount; ++i) {
-      if (i == 60 || i == 64) continue;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      if (!ibug68::is_inner_point(i)) continue;
       index[n] = i;
       region[n] = region_of(i);
       ++n;
@@ -31,10 +35,10 @@ const InnerPoints& inner_points() {
   return points;
 }
 
-cv::Point2d mean_of(const Landmarks& lm, int first, int last) {
+cv::Point2d mean_of(const Landmarks& lm, Range range) {
   cv::Point2d sum(0, 0);
-  for (int i = first; i <= last; ++i) sum += cv::Point2d(lm[i]);
-  return sum / double(last - first + 1);
+  for (int i = range.first; i <= range.last; ++i) sum += cv::Point2d(lm[i]);
+  return sum / double(range.size());
 }
 }  // namespace
 
@@ -52,7 +56,7 @@ cv::Point2d FaceFrame::to_image(const cv::Point2d& d) const {
 FaceFrame face_frame(const Landmarks& landmarks) {
   for (const auto& p : landmarks)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw InvalidArgument("face_frame: non-finite landmark");
-  const cv::Point2d eye_line = mean_of(landmarks, 42, 47) - mean_of(landmarks, 36, 41);
+  const cv::Point2d eye_line = mean_of(landmarks, ibug68::kLeftEye) - mean_of(landmarks, ibug68::kRightEye);
   const double distance = std::hypot(eye_line.x, eye_line.y);
   if (!(distance > 1e-6)) throw InvalidArgument("face_frame: the eye centres coincide");
   FaceFrame frame;
@@ -83,9 +87,9 @@ Vector face_features(const Landmarks& landmarks) {
 
 Vector pose_features(const Landmarks& landmarks) {
   const FaceFrame frame = face_frame(landmarks);
-  const cv::Point2d centre = mean_of(landmarks, 0, kLandmarkCount - 1);
+  const cv::Point2d centre = mean_of(landmarks, Range{0, kLandmarkCount - 1});
   Vector x(kPoseFeatureDimension);
-  for (int i = 0; i < 17; ++i) {
+  for (int i = ibug68::kJaw.first; i <= ibug68::kJaw.last; ++i) {
     const cv::Point2d p = frame.to_frame(cv::Point2d(landmarks[i]) - centre);
     x[2 * i] = p.x;
     x[2 * i + 1] = p.y;

@@ -10,6 +10,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "emotune/face/face_features.h"
+#include "emotune/face/ibug68.h"
 
 namespace emotune {
 
@@ -22,10 +23,10 @@ const std::array<cv::Point2f, 3> kAlignedPoints = {cv::Point2f(30.0f, 36.0f) - k
                                                    cv::Point2f(48.0f, 72.0f) - kCropOrigin};
 const cv::Size kGreySize(24, 16);
 
-cv::Point2f mean_of(const Landmarks& lm, int first, int last) {
+cv::Point2f mean_of(const Landmarks& lm, ibug68::Range range) {
   cv::Point2f sum(0, 0);
-  for (int i = first; i <= last; ++i) sum += lm[static_cast<std::size_t>(i)];
-  return sum / static_cast<float>(last - first + 1);
+  for (int i = range.first; i <= range.last; ++i) sum += lm[static_cast<std::size_t>(i)];
+  return sum / static_cast<float>(range.size());
 }
 
 cv::Point2d apply(const cv::Matx23d& a, const cv::Point2d& p) {
@@ -39,8 +40,9 @@ const char* mouth_appearance_layout() {
 
 cv::Matx23d mouth_crop_transform(const Landmarks& landmarks) {
   face_frame(landmarks);  // the same checks as the geometry: finite points, distinct eyes
-  const std::array<cv::Point2f, 3> source = {mean_of(landmarks, 36, 41), mean_of(landmarks, 42, 47),
-                                             mean_of(landmarks, 48, 59)};
+  const std::array<cv::Point2f, 3> source = {mean_of(landmarks, ibug68::kRightEye),
+                                             mean_of(landmarks, ibug68::kLeftEye),
+                                             mean_of(landmarks, ibug68::kOuterLips)};
   const cv::Point2f eyes = source[1] - source[0], mouth = source[2] - source[0];
   // A real face has its mouth about one eye distance below the eye line.
   if (!(std::abs(eyes.cross(mouth)) > 0.05 * eyes.dot(eyes)))

@@ -1,6 +1,7 @@
 #include "emotune/face/mouth_texture.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -8,12 +9,22 @@
 #include <opencv2/shape/shape_transformer.hpp>
 
 #include "emotune/core/parallel.h"
+#include "emotune/face/ibug68.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
 namespace {
-constexpr int kTextureLandmarks[kTexturePointCount] = {31, 32, 33, 34, 35, 48, 49, 50, 51, 52, 53, 54,
-                                                       55, 56, 57, 58, 59, 61, 62, 63, 65, 66, 67};
+// The nostrils, the outer lips and the inner lips without their corners.
+constexpr std::array<int, kTexturePointCount> texture_landmarks() {
+  std::array<int, kTexturePointCount> points{};
+  std::size_t n = 0;
+  for (int i = ibug68::kNostrils.first; i <= ibug68::kNostrils.last; ++i) points[n++] = i;
+  for (int i = ibug68::kMouth.first; i <= ibug68::kMouth.last; ++i)
+    if (ibug68::is_inner_point(i)) points[n++] = i;
+  return points;
+}
+constexpr std::array<int, kTexturePointCount> kTextureLandmarks = texture_landmarks();
+static_assert(kTextureLandmarks.back() == ibug68::kInnerLips.last, "every texture point filled in");
 // Smoothing of the crop splines (OpenCV's regularization, crop pixels): the inner lips of
 // a closed mouth coincide, which an exact spline cannot interpolate.
 constexpr double kSplineRegularization = 1.0;
@@ -116,7 +127,7 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   cv::remap(change, change_in_crop, crop_spline_map(texture_points(landmarks), mean_shape), cv::noArray(),
             cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   std::vector<cv::Point> inner_lips;  // in 1/16 crop pixels: fillPoly's 4 fractional bits
-  for (int i = 60; i <= 67; ++i) {
+  for (int i = ibug68::kInnerLips.first; i <= ibug68::kInnerLips.last; ++i) {
     const cv::Point2d p = apply_affine(to_crop, landmarks[static_cast<std::size_t>(i)]) * 16.0;
     inner_lips.emplace_back(cvRound(p.x), cvRound(p.y));
   }

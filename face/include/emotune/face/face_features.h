@@ -7,8 +7,9 @@
 
 namespace emotune {
 
-// 49 inner points: iBUG 17-67 without the inner mouth corners 60 and 64, grouped in four
-// regions (left brow + eye, right brow + eye, nose, mouth).
+// 49 inner points (ibug68::is_inner_point: iBUG 17-67 without the inner mouth corners 60
+// and 64), grouped in four regions (the person's right brow + eye, left brow + eye, nose,
+// mouth).
 constexpr int kInnerPointCount = 49;
 constexpr int kFaceFeatureDimension = 2 * kInnerPointCount;  // 98
 constexpr int kPoseFeatureDimension = 2 * 17;                // jaw points 0-16: 34
