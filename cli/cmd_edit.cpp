@@ -298,7 +298,7 @@ FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, 
   const double eyes = face_frame(face.detected.landmarks).scale;  // eye distance in pixels
   for (int d = 0; d < 4; ++d) {
     const Landmarks targeted = editor.moved_landmarks(0, kEvalDeltas[d]);
-    r.gain[d] = editor.gain(0, kEvalDeltas[d]);
+    r.gain[d] = editor.calibrate(0, kEvalDeltas[d]);
     const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
     r.intended[d] = model.score(edited, targeted).strength - before;
     const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it

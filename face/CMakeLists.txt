@@ -23,6 +23,7 @@ add_library(emotune_face
   src/edit_obstacle.cpp
   src/landmark_plausibility.cpp
   src/detection_evaluation.cpp
+  src/closed_loop_calibration.cpp
   src/face_editor.cpp
   src/batch_editor.cpp
 )

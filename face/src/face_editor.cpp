@@ -31,16 +31,17 @@ cv::Mat detection_image(const cv::Mat& image) {
 }
 
 FaceEditor::FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, LandmarkDetector& detector)
-    : photo_(std::move(photo)), model_(std::move(model)), verifier_(detector), cache_(std::make_unique<GainCache>()) {
-  detection_ = detection_image(photo_.pixels);
+    : photo_(std::move(photo)), model_(std::move(model)), detection_(detection_image(photo_.pixels)),
+      loop_(std::make_unique<ClosedLoopCalibration>(detection_, model_, detector)),
+      reached_(std::make_unique<ReachedCache>()) {
   score_faces(detector.detect(detection_));
 }
 
 FaceEditor::FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces,
                        std::optional<LandmarkDetector> verifier)
-    : photo_(std::move(photo)), model_(std::move(model)), verifier_(std::move(verifier)),
-      cache_(std::make_unique<GainCache>()) {
-  detection_ = detection_image(photo_.pixels);
+    : photo_(std::move(photo)), model_(std::move(model)), detection_(detection_image(photo_.pixels)),
+      loop_(std::make_unique<ClosedLoopCalibration>(detection_, model_, std::move(verifier))),
+      reached_(std::make_unique<ReachedCache>()) {
   score_faces(std::move(faces));
 }
 
@@ -72,7 +73,10 @@ void FaceEditor::score_faces(std::vector<DetectedFace> faces) {
     f.detected = std::move(face);
     faces_.push_back(std::move(f));
   }
-  forget_gains();
+  std::vector<ClosedLoopCalibration::Face> calibrated;
+  for (const EditorFace& f : faces_) calibrated.push_back({f.detected.box, f.score.strength});
+  loop_->set_faces(std::move(calibrated));
+  reached_->strengths.assign(faces_.size(), {});
 }
 
 // A gain below 1 (the face over-reacts) scales the texture down with the geometry.
@@ -89,9 +93,8 @@ void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, d
 }
 
 void FaceEditor::forget_gains() {
-  cache_->nodes.assign(faces_.size(), {});
-  cache_->reached.assign(faces_.size(), {});
-  cache_->strengths.assign(faces_.size(), {});
+  loop_->forget();
+  reached_->strengths.assign(faces_.size(), {});
 }
 
 void FaceEditor::set_warp_settings(const FlowWarpSettings& settings) {
@@ -110,11 +113,18 @@ void FaceEditor::set_texture_weight(double weight) {
 }
 
 void FaceEditor::set_calibration(const EditCalibration& calibration) {
-  calibration_ = calibration;
-  std::sort(calibration_.nodes.begin(), calibration_.nodes.end());
-  calibration_.nodes.erase(std::remove(calibration_.nodes.begin(), calibration_.nodes.end(), 0.0),
-                           calibration_.nodes.end());
-  forget_gains();
+  loop_->set_settings(calibration);
+  reached_->strengths.assign(faces_.size(), {});
+}
+
+bool FaceEditor::can_verify() const { return loop_->has_verifier(); }
+
+const EditCalibration& FaceEditor::calibration() const { return loop_->settings(); }
+
+double FaceEditor::calibrate(int face, double delta) const {
+  return loop_->calibrate(face, delta, [this](int f, double d, double g) {
+    return edited_crop(f, scaled_landmarks(f, d, g), texture_change(d, g));
+  });
 }
 
 Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) const {
@@ -142,15 +152,13 @@ Landmarks FaceEditor::scaled_landmarks(int face, double delta, double gain) cons
 
 Landmarks FaceEditor::moved_landmarks(int face, double delta) const {
   if (delta == 0.0) return scaled_landmarks(face, 0.0, 1.0);
-  return scaled_landmarks(face, delta, gain(face, delta));
+  return scaled_landmarks(face, delta, calibrate(face, delta));
 }
 
 double FaceEditor::verified_change(int face, const Landmarks& moved, double texture_change, bool redetect) const {
-  if (!verifier_) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
+  if (!loop_->has_verifier()) throw std::logic_error("FaceEditor: no landmark detector to verify the edit with");
   if (!model_) throw std::logic_error("FaceEditor: no face model to score the edit with");
-  const EditedCrop edited = edited_crop(face, moved, texture_change);
-  const cv::Rect& box = faces_.at(static_cast<std::size_t>(face)).detected.box;
-  return change_in(face, edited, redetect ? redetected_box(face, edited) : box);
+  return loop_->verified_change(face, edited_crop(face, moved, texture_change), redetect);
 }
 
 bool FaceEditor::edits(int face) const {
@@ -160,34 +168,32 @@ bool FaceEditor::edits(int face) const {
 
 std::optional<double> FaceEditor::reached_strength(int face, double delta, bool redetect) const {
   if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
-  if (!verifier_ || !model_) return std::nullopt;
+  if (!loop_->has_verifier() || !model_) return std::nullopt;
   const double before = faces_[static_cast<std::size_t>(face)].score.strength;
   if (delta == 0.0 || !edits(face)) return before;
   const std::pair<double, bool> key(delta, redetect);
   {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    const auto& strengths = cache_->strengths[static_cast<std::size_t>(face)];
+    std::lock_guard<std::mutex> lock(reached_->mutex);
+    const auto& strengths = reached_->strengths[static_cast<std::size_t>(face)];
     if (const auto it = strengths.find(key); it != strengths.end()) return it->second;
-    // A calibrated node's own check, when it fitted in the face's box (re-detection there
-    // recalibrates only when the box moved, so a node that re-detects is measured again).
-    if (!redetect && calibration_.enabled && !redetects(delta)) {
-      const auto& nodes = cache_->nodes[static_cast<std::size_t>(face)];
-      if (const auto it = nodes.find(delta); it != nodes.end()) return before + it->second.change;
-    }
   }
-  const double g = gain(face, delta);  // outside the lock: it may calibrate
+  // A calibrated node's own check, when it fitted in the face's box (re-detection there
+  // recalibrates only when the box moved, so a node that re-detects is measured again).
+  if (!redetect)
+    if (const std::optional<double> change = loop_->calibrated_change(face, delta)) return before + *change;
+  const double g = calibrate(face, delta);  // outside the lock: it may calibrate
   std::optional<double> reached;
   try {
     reached = before + verified_change(face, scaled_landmarks(face, delta, g), texture_change(delta, g), redetect);
   } catch (const InvalidArgument&) {
     // the re-fit has no eyes apart or no mouth to crop: nothing the model can score
   }
-  std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->strengths[static_cast<std::size_t>(face)][key] = reached;
+  std::lock_guard<std::mutex> lock(reached_->mutex);
+  reached_->strengths[static_cast<std::size_t>(face)][key] = reached;
   return reached;
 }
 
-FaceEditor::EditedCrop FaceEditor::edited_crop(int face, const Landmarks& moved, double texture_change) const {
+EditedCrop FaceEditor::edited_crop(int face, const Landmarks& moved, double texture_change) const {
   const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
   const cv::Rect bounds(0, 0, detection_.cols, detection_.rows);
   FaceWarp warp = landmark_warp(f.detected.landmarks, moved, detection_.size());
@@ -206,210 +212,6 @@ FaceEditor::EditedCrop FaceEditor::edited_crop(int face, const Landmarks& moved,
   for (cv::Point2f& p : shifted) p -= origin;
   add_texture(edited.pixels, face, shifted, texture_change, warp.region);
   return edited;
-}
-
-cv::Mat FaceEditor::edited_grey(const EditedCrop& edited) const {
-  std::call_once(cache_->grey_once, [this] { cache_->grey = landmark_grey(detection_).clone(); });
-  cv::Mat whole = cache_->grey.clone();
-  landmark_grey(edited.pixels).copyTo(whole(edited.crop));
-  return whole;
-}
-
-cv::Rect FaceEditor::redetected_box(int face, const EditedCrop& edited) const {
-  const cv::Rect& box = faces_.at(static_cast<std::size_t>(face)).detected.box;
-  const cv::Mat whole = edited_grey(edited);  // the whole photo: the HOG pyramid depends on its size
-  LandmarkDetector detector = take_detector();
-  const std::vector<cv::Rect> found = detector.boxes_nearby(whole, box);
-  give_back(std::move(detector));
-  const cv::Rect* again = overlapping_box(found, box);
-  return again ? *again : box;
-}
-
-double FaceEditor::change_in(int face, const EditedCrop& edited, const cv::Rect& box) const {
-  const EditorFace& f = faces_.at(static_cast<std::size_t>(face));
-  Landmarks fitted;
-  if (box == f.detected.box) {
-    fitted = verifier_->fit(edited.pixels, box - edited.crop.tl());
-  } else {  // another box may read pixels beyond the crop: fitted on the whole photo
-    fitted = verifier_->fit(edited_grey(edited), box);
-    const cv::Point2f origin(static_cast<float>(edited.crop.x), static_cast<float>(edited.crop.y));
-    for (cv::Point2f& p : fitted) p -= origin;
-  }
-  return model_->score(edited.pixels, fitted).strength - f.score.strength;
-}
-
-LandmarkDetector FaceEditor::take_detector() const {
-  std::lock_guard<std::mutex> lock(cache_->mutex);
-  if (cache_->detectors.empty()) return *verifier_;
-  LandmarkDetector d = std::move(cache_->detectors.back());
-  cache_->detectors.pop_back();
-  return d;
-}
-
-void FaceEditor::give_back(LandmarkDetector detector) const {
-  std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->detectors.push_back(std::move(detector));
-}
-
-bool FaceEditor::redetects(double node) const {
-  const double from = node < 0 ? calibration_.redetect_from_less_happy : calibration_.redetect_from;
-  return from > 0 && std::abs(node) >= from;
-}
-
-// The re-fitted change is a jumpy, roughly linear function of the gain (the predictor's
-// regression trees respond in steps): from first_gain, fit achieved = k * g by least
-// squares through the origin (an unwarped face re-fits to itself) over the gains tried so
-// far, try delta / k next, and keep the tried gain whose verified change came closest:
-// what the editor returns is always a gain it has checked. A face that falls short even
-// at max_gain tries halved gains next (its change often peaks below max_gain), up to
-// max_steps re-fits.
-FaceEditor::Calibrated FaceEditor::calibrate(int face, double delta, double target, double ceiling) const {
-  EditedCrop edited;  // the edit at the gain kept
-  Calibrated c = calibrate_with(face, delta, target, ceiling, false, &edited);
-  if (!redetects(delta) || edited.pixels.empty()) return c;
-  // The final check with the HOG detector run again: a moved HOG box re-fits the edit
-  // differently (the same box re-fits it exactly as the calibration saw).
-  const cv::Rect& box = faces_[static_cast<std::size_t>(face)].detected.box;
-  cv::Rect found = box;
-  try {
-    found = redetected_box(face, edited);
-  } catch (const std::exception&) {
-    return c;  // degenerate: keep what the box re-fit saw
-  }
-  return found == box ? c : calibrate_with(face, delta, target, ceiling, true);
-}
-
-FaceEditor::Calibrated FaceEditor::calibrate_with(int face, double delta, double target, double ceiling,
-                                                  bool redetect, EditedCrop* kept) const {
-  const double max_gain = delta < 0 ? calibration_.max_gain_less_happy : calibration_.max_gain;
-  double g = std::clamp(calibration_.first_gain, 0.25, max_gain);
-  Calibrated best{g, 0.0};
-  double best_error = std::numeric_limits<double>::infinity();
-  bool best_acceptable = false;
-  // Tries the gain g; false when the re-fit came out degenerate (no eyes apart, no mouth to
-  // crop: warp no further). An acceptable change (the sign of target, below the ceiling)
-  // beats any other, then the closest wins.
-  double a = 0;
-  const cv::Rect& box = faces_[static_cast<std::size_t>(face)].detected.box;
-  const auto try_gain = [&] {
-    EditedCrop edited;
-    try {
-      edited = edited_crop(face, scaled_landmarks(face, delta, g), texture_change(delta, g));
-      a = change_in(face, edited, redetect ? redetected_box(face, edited) : box);
-    } catch (const std::exception&) {
-      return false;
-    }
-    const double error = std::abs(a - target);
-    const bool acceptable = a * target > 0 && std::abs(a) < ceiling;
-    if (acceptable > best_acceptable || (acceptable == best_acceptable && error < best_error)) {
-      best_error = error, best = {g, a}, best_acceptable = acceptable;
-      if (kept) *kept = std::move(edited);
-    }
-    return true;
-  };
-  double sum_ag = 0, sum_gg = 0, lowest = g;
-  bool halving = false;
-  for (int step = 0; step < std::max(calibration_.max_steps, 1); ++step) {
-    if (!try_gain()) return best;
-    if (best_acceptable && best_error <= calibration_.tolerance * std::abs(target)) return best;
-    sum_ag += a * g;
-    sum_gg += g * g;
-    const double slope = sum_ag / sum_gg;
-    // A slope of the wrong sign or tiny: the face barely responds; try more displacement.
-    double next = std::clamp(slope * target > 0 ? target / slope : 2.0 * g, 0.25, max_gain);
-    // The same gain again (short even at max_gain): the re-fitted change often falls again
-    // at large gains (the predictor loses the mouth), so try half the smallest gain tried,
-    // and halve on only while that came closer.
-    lowest = std::min(lowest, g);
-    if (halving && best.gain != g) break;  // the last halving did not come closer
-    halving = std::abs(next - g) < 0.02 || halving;
-    if (halving) next = 0.5 * lowest;
-    if (next < 0.25) break;
-    g = next;
-  }
-  // Nothing acceptable (every change of the wrong sign, or beyond what the face reaches
-  // at the outer node): smaller warps, which such faces often see the right way.
-  lowest = std::min(lowest, g);
-  for (int extra = 0; extra < calibration_.extra_steps && !best_acceptable; ++extra) {
-    g = 0.5 * lowest;
-    if (g < 0.05 || !try_gain()) break;
-    lowest = g;
-  }
-  return best;
-}
-
-FaceEditor::Calibrated FaceEditor::node_result(int face, double node) const {
-  {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    const auto& nodes = cache_->nodes.at(static_cast<std::size_t>(face));
-    if (const auto it = nodes.find(node); it != nodes.end()) return it->second;
-  }
-  // A node inside the reach node aims below what the face reaches there, so a face that
-  // cannot reach the reach node still changes more for a larger request (monotone)
-  // instead of reaching its limit already at the inner nodes.
-  double target = node, ceiling = std::numeric_limits<double>::infinity();
-  const double reach_node = calibration_.reach_node;
-  if (reach_node > 0 && std::abs(node) < reach_node) {
-    const double reached = reach(face, node > 0 ? reach_node : -reach_node);
-    if (reached * node > 0 && std::abs(reached) < reach_node) {
-      target = std::copysign(std::min(std::abs(node), std::abs(reached) * std::sqrt(std::abs(node) / reach_node)), node);
-      ceiling = std::abs(reached);
-    }
-  }
-  // Calibrated outside the lock (other faces and nodes go on); two threads asking for the
-  // same node compute the same result.
-  const Calibrated c = calibrate(face, node, target, ceiling);
-  std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->nodes[static_cast<std::size_t>(face)][node] = c;
-  return c;
-}
-
-double FaceEditor::node_gain(int face, double node) const { return node_result(face, node).gain; }
-
-double FaceEditor::reach(int face, double node) const {
-  {
-    std::lock_guard<std::mutex> lock(cache_->mutex);
-    const auto& reached = cache_->reached.at(static_cast<std::size_t>(face));
-    if (const auto it = reached.find(node); it != reached.end()) return it->second;
-  }
-  // One re-fit at the first gain: a lower bound of what the node's own calibration reaches
-  // when the face falls short there (it keeps the closest gain tried, this one included).
-  // Never the node's calibration itself, even when cached: the inner nodes' gains must not
-  // depend on which node a slider visited first. Re-detected as the node's own check is
-  // (redetect_from): a box re-fit's reach that the re-detected box does not see let the
-  // inner nodes aim beyond what the outer one ends at.
-  const double g = std::clamp(calibration_.first_gain, 0.25, calibration_.max_gain);
-  double change = 0.0;
-  try {
-    change = verified_change(face, scaled_landmarks(face, node, g), texture_change(node, g), redetects(node));
-  } catch (const std::exception&) {
-    // degenerate re-fit: no reach known, the inner nodes aim at themselves
-  }
-  std::lock_guard<std::mutex> lock(cache_->mutex);
-  cache_->reached[static_cast<std::size_t>(face)][node] = change;
-  return change;
-}
-
-double FaceEditor::gain(int face, double delta) const {
-  if (face < 0 || face >= face_count()) throw std::out_of_range("FaceEditor: no face " + std::to_string(face));
-  if (!calibration_.enabled || !verifier_ || !model_ || delta == 0.0) return 1.0;
-  // The nodes on delta's side of zero, innermost first.
-  std::vector<double> side;
-  for (double n : calibration_.nodes)
-    if (n * delta > 0) side.push_back(n);
-  if (delta < 0) std::reverse(side.begin(), side.end());
-  if (side.empty()) return node_gain(face, delta);  // no nodes: every change calibrated exactly
-  const double magnitude = std::abs(delta);
-  if (magnitude <= std::abs(side.front())) return node_gain(face, side.front());
-  for (std::size_t k = 1; k < side.size(); ++k) {
-    const double inner = std::abs(side[k - 1]), outer = std::abs(side[k]);
-    if (magnitude <= outer) {
-      if (magnitude == outer) return node_gain(face, side[k]);
-      const double t = (magnitude - inner) / (outer - inner);
-      return (1 - t) * node_gain(face, side[k - 1]) + t * node_gain(face, side[k]);
-    }
-  }
-  return node_gain(face, side.back());
 }
 
 cv::Mat FaceEditor::render(double delta) const {
@@ -456,7 +258,7 @@ void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output)
   warp_faces_into(photo_.pixels, warps, warp_settings_, output);
   for (std::size_t i = 0; i < warps.size(); ++i)
     if (deltas[i] != 0.0 && edits(static_cast<int>(i)))
-      add_texture(output, static_cast<int>(i), moved[i], texture_change(deltas[i], gain(static_cast<int>(i), deltas[i])),
+      add_texture(output, static_cast<int>(i), moved[i], texture_change(deltas[i], calibrate(static_cast<int>(i), deltas[i])),
                   warps[i].region & cv::Rect(cv::Point(), output.size()));
 }
 

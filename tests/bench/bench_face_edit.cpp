@@ -95,7 +95,7 @@ void BM_CalibrateNode(benchmark::State& state) {
     state.PauseTiming();
     const FaceEditor editor = sample_editor(s);
     state.ResumeTiming();
-    gain = editor.gain(0, static_cast<double>(state.range(1)));
+    gain = editor.calibrate(0, static_cast<double>(state.range(1)));
   }
   state.counters["gain"] = gain;
 }

@@ -304,23 +304,23 @@ TEST(FaceEditor, LessHappyChangesHaveTheirOwnLargestGain) {
   calibration.max_gain = 1.0;
   calibration.max_gain_less_happy = 1.5;
   editor.set_calibration(calibration);
-  EXPECT_LE(editor.gain(0, 2.0), 1.0);
-  EXPECT_LE(editor.gain(0, -2.0), 1.5);
+  EXPECT_LE(editor.calibrate(0, 2.0), 1.0);
+  EXPECT_LE(editor.calibrate(0, -2.0), 1.5);
   // The predictor sees about half a warp's shift, so D = -2 wants more than 1.
-  EXPECT_GT(editor.gain(0, -2.0), 1.0);
+  EXPECT_GT(editor.calibrate(0, -2.0), 1.0);
 }
 
 TEST(FaceEditor, WithoutAVerifierOrWithCalibrationOffTheGainIsOne) {
   FaceEditor open_loop(astronaut_photo(), smile_model(), {astronaut_face()});
   EXPECT_FALSE(open_loop.can_verify());
-  EXPECT_EQ(open_loop.gain(0, 1.0), 1.0);
+  EXPECT_EQ(open_loop.calibrate(0, 1.0), 1.0);
   EXPECT_THROW(open_loop.verified_change(0, astronaut_landmarks()), std::logic_error);
   EMOTUNE_REQUIRE_LANDMARK_MODEL();
   FaceEditor editor(astronaut_photo(), smile_model(), {astronaut_face()}, LandmarkDetector());
   EditCalibration off;
   off.enabled = false;
   editor.set_calibration(off);
-  EXPECT_EQ(editor.gain(0, 1.0), 1.0);
+  EXPECT_EQ(editor.calibrate(0, 1.0), 1.0);
   EXPECT_EQ(editor.moved_landmarks(0, 1.0), open_loop.moved_landmarks(0, 1.0));
 }
 
@@ -377,7 +377,7 @@ TEST_F(ClosedLoop, RedetectionIsTheFullDetectorOnTheEditedPhoto) {
   LandmarkDetector full(*detector_);
   const FaceScore& before = editor_->faces()[0].score;
   for (double d : {-2.0, 2.0}) {
-    const double texture = editor_->texture_weight() * d * std::min(1.0, editor_->gain(0, d));
+    const double texture = editor_->texture_weight() * d * std::min(1.0, editor_->calibrate(0, d));
     const double checked = editor_->verified_change(0, editor_->moved_landmarks(0, d), texture, true);
     const cv::Mat edited = detection_image(editor_->render(d));
     const std::vector<DetectedFace> found = full.detect(edited);
@@ -398,21 +398,21 @@ TEST_F(ClosedLoop, MonotoneInTheRequest) {
 }
 
 TEST_F(ClosedLoop, GainsBetweenNodesAreInterpolated) {
-  const double g1 = editor_->gain(0, 1.0), g2 = editor_->gain(0, 1.5);  // neighbouring nodes
-  EXPECT_NEAR(editor_->gain(0, 1.125), 0.75 * g1 + 0.25 * g2, 1e-12);
-  EXPECT_EQ(editor_->gain(0, 7.0), editor_->gain(0, 3.0));  // beyond the outer node: its gain
-  EXPECT_EQ(editor_->gain(0, 0.1), editor_->gain(0, 0.5));  // inside the inner node: its gain
-  EXPECT_EQ(editor_->gain(0, 0.0), 1.0);
+  const double g1 = editor_->calibrate(0, 1.0), g2 = editor_->calibrate(0, 1.5);  // neighbouring nodes
+  EXPECT_NEAR(editor_->calibrate(0, 1.125), 0.75 * g1 + 0.25 * g2, 1e-12);
+  EXPECT_EQ(editor_->calibrate(0, 7.0), editor_->calibrate(0, 3.0));  // beyond the outer node: its gain
+  EXPECT_EQ(editor_->calibrate(0, 0.1), editor_->calibrate(0, 0.5));  // inside the inner node: its gain
+  EXPECT_EQ(editor_->calibrate(0, 0.0), 1.0);
 }
 
 TEST_F(ClosedLoop, GainsDoNotDependOnTheOrderOfTheNodesVisited) {
   // A slider that reaches +2 first and one that reaches +1 first give the same edits.
   FaceEditor outer_first(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
   FaceEditor inner_first(astronaut_photo(), smile_model(), {editor_->faces()[0].detected}, *detector_);
-  const double outer = outer_first.gain(0, 2.0), inner = outer_first.gain(0, 1.0);
-  EXPECT_EQ(inner_first.gain(0, 1.0), inner);
-  EXPECT_EQ(inner_first.gain(0, 2.0), outer);
-  for (double d : {-2.0, -1.0, -0.5}) EXPECT_EQ(outer_first.gain(0, d), inner_first.gain(0, d)) << d;
+  const double outer = outer_first.calibrate(0, 2.0), inner = outer_first.calibrate(0, 1.0);
+  EXPECT_EQ(inner_first.calibrate(0, 1.0), inner);
+  EXPECT_EQ(inner_first.calibrate(0, 2.0), outer);
+  for (double d : {-2.0, -1.0, -0.5}) EXPECT_EQ(outer_first.calibrate(0, d), inner_first.calibrate(0, d)) << d;
 }
 
 TEST_F(ClosedLoop, ZeroIsExactAndOnlyTheFaceChanges) {

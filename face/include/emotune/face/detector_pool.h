@@ -1,6 +1,7 @@
 #pragma once
 // Landmark detectors for worker threads: LandmarkDetector::detect is not thread safe
 // (dlib's detector keeps scratch state), so each worker borrows its own clone.
+// Thread safety: leases may be taken and returned from many threads at once.
 #include <mutex>
 #include <vector>
 
@@ -10,12 +11,13 @@ namespace emotune {
 
 class DetectorPool {
  public:
-  // `size` clones of `prototype` (cheap: they share the shape predictor).
+  // `size` clones of `prototype` (cheap: they share the shape predictor), at least one.
   DetectorPool(const LandmarkDetector& prototype, int size)
-      : free_(static_cast<std::size_t>(size > 0 ? size : 1), prototype) {}
+      : prototype_(prototype), free_(static_cast<std::size_t>(size > 0 ? size : 1), prototype) {}
 
-  // Borrows a detector for its lifetime and returns it however the scope ends. At most
-  // `size` leases may exist at once (one per worker thread).
+  // Borrows a detector for its lifetime and returns it however the scope ends. A lease
+  // when every clone is out makes another clone of the prototype (kept in the pool after),
+  // so `size` is the number of workers expected, not a limit.
   class Lease {
    public:
     explicit Lease(DetectorPool& pool) : pool_(pool), detector_(pool.take()) {}
@@ -32,6 +34,7 @@ class DetectorPool {
  private:
   LandmarkDetector take() {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return prototype_;
     LandmarkDetector d = std::move(free_.back());
     free_.pop_back();
     return d;
@@ -41,6 +44,7 @@ class DetectorPool {
     free_.push_back(std::move(d));
   }
 
+  const LandmarkDetector prototype_;
   std::mutex mutex_;
   std::vector<LandmarkDetector> free_;
 };

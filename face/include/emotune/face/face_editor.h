@@ -2,17 +2,15 @@
 // FaceEditor (DESIGN.md "FaceEditor"): one photo, decoded once, its faces detected and
 // scored once; a new slider value only recomputes the moved landmarks and the warp.
 //
-// Closed loop (docs/editing.md "Closed loop"): the model's landmark displacement is
-// scaled per face by a gain chosen so that the landmark detector, run again on the warped
-// pixels (its shape predictor, in the face's box), and FaceModel::score on them see the
-// requested change. dlib's predictor sees only about half of a warp's shift (its shape
-// prior pulls towards the mean), so the open-loop edit falls short by about half.
+// The editor orchestrates: the model's landmark displacement, scaled per face by the gain
+// of the closed loop (ClosedLoopCalibration, closed_loop_calibration.h) and kept plausible
+// (landmark_plausibility.h), is warped and shaded into the photo.
 //
 // Thread safety: construction does the slow work (decode, detect, score). After that,
 // every const member may be called from many threads at once (a GUI thread pool rendering
 // previews, say): they read the cached state and return fresh images; gains are
-// calibrated on first use and cached under a lock. The FaceModel is shared read-only.
-// Non-const members (the setters) must not race with renders.
+// calibrated on first use (calibrate()) and cached under a lock. The FaceModel is shared
+// read-only. Non-const members (the setters) must not race with renders.
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -22,6 +20,7 @@
 #include <vector>
 
 #include "emotune/core/errors.h"
+#include "emotune/face/closed_loop_calibration.h"
 #include "emotune/face/face_model.h"
 #include "emotune/face/flow_warp.h"
 #include "emotune/face/landmark_detector.h"
@@ -44,49 +43,6 @@ struct EditorFace {
   // Why the editor leaves this face as it is (edit_obstacle: too small, partial, mouth
   // covered); empty when it edits it. FaceEditor::set_force edits it anyway.
   std::string skipped;
-};
-
-// How the closed loop picks a face's gain for a change `delta`. Deltas on `nodes` are
-// calibrated exactly (a few re-fits, each a warp of the face's neighbourhood, the shape
-// predictor in its box and a re-score; docs/editing.md "Closed loop"); between nodes the gain is interpolated linearly, beyond the outer nodes the
-// outer gain is kept, so a slider calibrates each node once and then only interpolates.
-struct EditCalibration {
-  bool enabled = true;      // false: open loop (gain 1, the model's displacement as it is)
-  double tolerance = 0.1;   // stop when a gain's |achieved - delta| <= tolerance * |delta|
-  int max_steps = 4;        // re-fits per node at most
-  double max_gain = 2.0;    // the largest factor on the model's displacement for delta > 0 (more looks wrong)
-  // The same for less happy changes (delta < 0): keep_mouth_from_rounding takes away part of
-  // the model's displacement there (the "o"), so the rest, corners dropping and the mouth
-  // closing, may be scaled further.
-  double max_gain_less_happy = 2.5;
-  double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
-  // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
-  // exactly (and cached).
-  std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
-  // When the face's change `reached` at ±reach_node (one re-fit at first_gain: a lower
-  // bound of what that node's calibration reaches) falls short of reach_node, each node n inside it aims at
-  // sign(n) min(|n|, |reached| sqrt(|n| / reach_node)) instead of n: a face that cannot
-  // reach 2 still changes more from +1 to +2, and its gain is chosen among those whose
-  // change stays below |reached|. 0: every node aims at itself.
-  double reach_node = 2.0;
-  // A node's gain is chosen among the tried gains whose change has the node's sign (and
-  // stays below the reach, above); when none has, up to extra_steps halved gains (down to
-  // 0.05) are tried: faces that barely respond often see a small warp the right way.
-  int extra_steps = 2;
-  // Happier nodes with n >= redetect_from end with a check by the HOG detector run again
-  // on the edited photo (LandmarkDetector::boxes_nearby: the full detector's scan around
-  // the face's box, the box overlapping the face's most), as eval-edit measures: warps
-  // often move the HOG box, and a moved box re-fits the edit differently. 2 (so +2, +3):
-  // checking every node costs the LFW batch at D = +1 25 % more CPU, below its 120 photos/s
-  // (docs/design/hog-redetection.md). When the box found is not the face's, the node is
-  // calibrated again with that re-detection, and the predictor in the box found, at every
-  // re-fit. The reach of a reach node from redetect_from on is re-detected alike. 0: never
-  // (the box re-fit only).
-  double redetect_from = 2.0;
-  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node (seed
-  // 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %); a batch at D < 0
-  // pays for it (LFW at D = -1: about 118 photos/s against 133 at D = +1).
-  double redetect_from_less_happy = 0.5;
 };
 
 class FaceEditor {
@@ -115,16 +71,18 @@ class FaceEditor {
 
   // The landmarks the edit of face `face` by `delta` (cluster standard deviations) warps
   // to: the detected ones plus the model's displacement (FaceModel::moved_landmarks) times
-  // gain(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
+  // calibrate(face, delta), for delta < 0 kept from rounding the mouth (keep_mouth_from_rounding),
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
   // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed):
   // the rules of landmark_plausibility.h.
-  // delta = 0 gives the detected landmarks.
+  // delta = 0 gives the detected landmarks. Calibrates first (see calibrate()).
   Landmarks moved_landmarks(int face, double delta) const;
-  // The factor on the model's displacement for `delta` (1 when calibration is off, there
-  // is no verifier or delta = 0). The first call for a node calibrates it (slow: a few
-  // warps and re-fits of the face); later calls read the cache.
-  double gain(int face, double delta) const;
+  // Calibrates the factor on the model's displacement for `delta` and returns it (1 when
+  // calibration is off, there is no verifier or delta = 0): the first call for a node of
+  // EditCalibration calibrates it (slow: a few warps and re-fits of the face,
+  // ClosedLoopCalibration::calibrate); later calls read the cache. Thread safe like every
+  // const member. Throws std::out_of_range for a face that does not exist.
+  double calibrate(int face, double delta) const;
   // The strength change the landmark detector finds when face `face` alone is warped to
   // `moved` (and, with the model's MouthTexture, shaded for a strength change of
   // `texture_change`): the shape predictor re-fitted in the face's box on the edited 8-bit
@@ -133,7 +91,7 @@ class FaceEditor {
   // face (LandmarkDetector::detect_nearby, then overlapping_face of the face's box; the
   // face's box when it finds none). Needs a verifier (std::logic_error otherwise).
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
-  bool can_verify() const { return verifier_.has_value(); }
+  bool can_verify() const;
 
   // What the edit of face `face` by `delta` reaches: the face's strength as the landmark
   // detector and the model see it in the edited photo, for a front end to show beside (or
@@ -143,8 +101,8 @@ class FaceEditor {
   // there), the shape predictor fitted in that box and the result scored with
   // FaceModel::score: what `eval-edit` measures, face by face. delta = 0 gives
   // score.strength exactly.
-  // Cost: gain(face, delta) first (the first visit of a calibration node calibrates it,
-  // see gain()); then one warp of the face's neighbourhood, one nearby HOG scan and one
+  // Cost: calibrate(face, delta) first (the first visit of a calibration node calibrates
+  // it); then one warp of the face's neighbourhood, one nearby HOG scan and one
   // predictor fit (the cost of one re-detected calibration step), cached per (face, delta):
   // cheap enough to call on every slider step.
   // std::nullopt when the editor cannot verify (no verifier or no model) or the re-fit on
@@ -157,8 +115,8 @@ class FaceEditor {
 
   // The photo's pixels with every face that edits() changed by `delta`: warped to moved_landmarks and,
   // when the model has a MouthTexture, the lower face shaded for the strength change
-  // texture_weight() * delta * min(1, gain(face, delta)) (MouthTexture::apply).
-  // delta = 0 returns the pixels exactly.
+  // texture_weight() * delta * min(1, calibrate(face, delta)) (MouthTexture::apply).
+  // delta = 0 returns the pixels exactly. Calibrates first (see calibrate()).
   cv::Mat render(double delta) const;
   // One change per face (deltas.size() == face_count(), else InvalidArgument).
   cv::Mat render(const std::vector<double>& deltas) const;
@@ -193,60 +151,22 @@ class FaceEditor {
   bool force() const { return force_; }
   void set_force(bool force) { force_ = force; }  // edit the skipped faces too
 
-  const EditCalibration& calibration() const { return calibration_; }
+  const EditCalibration& calibration() const;
   // Forgets every calibrated gain.
   void set_calibration(const EditCalibration& calibration);
 
  private:
-  struct Calibrated {
-    double gain = 1.0;    // the factor kept for a node
-    double change = 0.0;  // its verified change
-  };
-  struct GainCache {
+  // reached_strength's measurements, per face: (delta, redetect) -> the strength reached.
+  struct ReachedCache {
     std::mutex mutex;
-    std::vector<std::map<double, Calibrated>> nodes;  // per face: node -> its calibration
-    std::vector<std::map<double, double>> reached;    // per face: reach node -> its change at first_gain
-    // per face: (delta, redetect) -> reached_strength
     std::vector<std::map<std::pair<double, bool>, std::optional<double>>> strengths;
-    std::vector<LandmarkDetector> detectors;          // idle clones of the verifier for redetection
-    std::once_flag grey_once;
-    cv::Mat grey;  // the photo as the detector reads it, for redetection (made on its first use)
   };
   // Face `face` alone warped to `moved` and shaded, in its neighbourhood of detection_.
-  struct EditedCrop {
-    cv::Rect crop;   // in the photo
-    cv::Mat pixels;  // detection_(crop), edited
-  };
   EditedCrop edited_crop(int face, const Landmarks& moved, double texture_change) const;
-  // The whole photo in grey with `edited` in place.
-  cv::Mat edited_grey(const EditedCrop& edited) const;
-  // The box the HOG detector finds again for the face on the photo with `edited` in place
-  // (LandmarkDetector::boxes_nearby, overlapping_box), or the face's box when it finds none.
-  cv::Rect redetected_box(int face, const EditedCrop& edited) const;
-  // The verified change of `edited` with the shape predictor fitted in `box`.
-  double change_in(int face, const EditedCrop& edited, const cv::Rect& box) const;
-  // A clone of the verifier for one redetection (detect() is not thread safe), and back.
-  LandmarkDetector take_detector() const;
-  void give_back(LandmarkDetector detector) const;
   void score_faces(std::vector<DetectedFace> faces);
   void forget_gains();  // the calibrated gains depend on the faces and every setting
   std::vector<Landmarks> all_moved_landmarks(const std::vector<double>& deltas) const;
   Landmarks scaled_landmarks(int face, double delta, double gain) const;
-  Calibrated node_result(int face, double node) const;
-  double node_gain(int face, double node) const;
-  // The verified change at the reach node `node`: one re-fit at first_gain (cached).
-  double reach(int face, double node) const;
-  // Whether the calibration of `node` (or its reach) ends with the HOG re-detection's
-  // check: |node| >= redetect_from (redetect_from_less_happy for node < 0), when positive.
-  bool redetects(double node) const;
-  // The gain for the model's displacement for `delta` whose verified change comes closest
-  // to `target` among those of target's sign below `ceiling` (any, if none is), with the
-  // HOG re-detection's final check from redetect_from on.
-  Calibrated calibrate(int face, double delta, double target, double ceiling) const;
-  // The same with the box re-fit, or the HOG re-detection at every re-fit (`redetect`);
-  // the edit at the gain kept into `kept` when given (empty when no gain re-fitted).
-  Calibrated calibrate_with(int face, double delta, double target, double ceiling, bool redetect,
-                            EditedCrop* kept = nullptr) const;
   // The strength change the texture is applied for, for a change `delta` at `gain`.
   static double texture_change(double delta, double gain);
   // The model's texture change for `delta` on face `face` warped to `moved`, inside `region`.
@@ -255,15 +175,14 @@ class FaceEditor {
   Photo photo_;
   std::shared_ptr<const FaceModel> model_;
   std::vector<EditorFace> faces_;
-  std::optional<LandmarkDetector> verifier_;
   cv::Mat detection_;  // detection_image(photo_.pixels): what the verifier fits and scores
   std::vector<double> contrast_;  // per face: its mouth crop's grey spread (0: no texture change)
   FlowWarpSettings warp_settings_;
   double max_shift_ = 0.25;
   double texture_weight_ = 1.0;
   bool force_ = false;
-  EditCalibration calibration_;
-  std::unique_ptr<GainCache> cache_;
+  std::unique_ptr<ClosedLoopCalibration> loop_;  // held apart: it is not movable
+  std::unique_ptr<ReachedCache> reached_;
 };
 
 }  // namespace emotune
