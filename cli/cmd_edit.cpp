@@ -19,7 +19,7 @@
 #include "commands.h"
 #include "emotune/face/batch_editor.h"
 #include "emotune/face/detection_evaluation.h"
-#include "emotune/face/detector_pool.h"
+#include "emotune/face/edit_evaluation.h"
 #include "emotune/face/face_editor.h"
 #include "emotune/face/face_training.h"
 #include "emotune/face/lfw_dataset.h"
@@ -266,94 +266,22 @@ struct EvalEditOptions {
   bool json = false, overwrite = false;
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-// Inner points that the edit moves (as landmark_warp): iBUG 17-67 without 60 and 64.
-bool is_moved_point(int i) { return i >= 17 && i != 60 && i != 64; }
-
-constexpr double kEvalDeltas[] = {-2.0, -1.0, 1.0, 2.0};
-
-// One face's figures for one way of editing (closed or open loop).
-struct FaceFidelity {
-  bool measured = false;                    // all four edits re-detected
-  double achieved[4] = {0, 0, 0, 0};        // re-detected strength - before, per kEvalDeltas
-  double landmark_error[4] = {0, 0, 0, 0};  // median |re-detected - targeted| / eye distance
-  double intended[4] = {0, 0, 0, 0};        // strength of the targeted landmarks - before
-  double gain[4] = {1, 1, 1, 1};            // the editor's factor on the model's displacement
-  int nearby_agrees = 0;                    // edits whose nearby re-detection (the editor's check) found the ruler's box
-};
-
-// Edits face 0 of `editor` by each of kEvalDeltas, re-detects the edited photo with the
-// full detector (HOG and shape predictor: the ruler) and re-scores it. Also counts the
-// edits where the editor's own check, detect_nearby, finds the ruler's box (not a figure
-// of the issue's: how well the editor predicts the ruler).
-FaceFidelity measure_fidelity(const FaceEditor& editor, const FaceModel& model, LandmarkDetector& detector) {
-  FaceFidelity r;
-  const EditorFace& face = editor.faces()[0];
-  const double before = face.score.strength;
-  const double eyes = face_frame(face.detected.landmarks).scale;  // eye distance in pixels
-  for (int d = 0; d < 4; ++d) {
-    const Landmarks targeted = editor.moved_landmarks(0, kEvalDeltas[d]);
-    r.gain[d] = editor.calibrate(0, kEvalDeltas[d]);
-    const cv::Mat edited = detection_image(editor.render({kEvalDeltas[d]}));
-    r.intended[d] = model.score(edited, targeted).strength - before;
-    const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it
-    const DetectedFace* again = overlapping_face(found, face.detected.box);
-    if (!again) return r;  // lost: the face is left out of the figures (counted below)
-    // How often the editor's cheaper check (LandmarkDetector::detect_nearby) sees the ruler's box.
-    const std::vector<DetectedFace> near = detector.detect_nearby(edited, face.detected.box);
-    const DetectedFace* seen = overlapping_face(near, face.detected.box);
-    r.nearby_agrees += seen && seen->box == again->box;
-    r.achieved[d] = model.score(edited, again->landmarks).strength - before;
-    std::vector<double> errors;
-    for (int i = 0; i < kLandmarkCount; ++i)
-      if (is_moved_point(i)) errors.push_back(cv::norm(again->landmarks[i] - targeted[i]) / eyes);
-    r.landmark_error[d] = median(errors);
-  }
-  r.measured = true;
-  return r;
-}
-
-// The figures over the faces measured in both loops (the same faces for both).
-nlohmann::json fidelity_summary(const std::vector<FaceFidelity>& results, const std::vector<bool>& use) {
-  std::size_t measured = 0, monotonic = 0, sign_ok = 0, nearby_agrees = 0;
-  std::vector<double> ratio[4], error[4], intended[4], gain[4], all_ratio, all_error, all_intended;
-  for (std::size_t k = 0; k < results.size(); ++k) {
-    if (!use[k]) continue;
-    const FaceFidelity& r = results[k];
-    ++measured;
-    nearby_agrees += static_cast<std::size_t>(r.nearby_agrees);
-    const double s[5] = {r.achieved[0], r.achieved[1], 0.0, r.achieved[2], r.achieved[3]};
-    monotonic += s[0] < s[1] && s[1] < s[2] && s[2] < s[3] && s[3] < s[4];
-    for (int d = 0; d < 4; ++d) {
-      sign_ok += r.achieved[d] * kEvalDeltas[d] > 0;
-      ratio[d].push_back(r.achieved[d] / kEvalDeltas[d]);
-      error[d].push_back(r.landmark_error[d]);
-      intended[d].push_back(r.intended[d] / kEvalDeltas[d]);
-      gain[d].push_back(r.gain[d]);
-      all_intended.push_back(intended[d].back());
-      all_ratio.push_back(ratio[d].back());
-      all_error.push_back(error[d].back());
-    }
-  }
+// The figures of `f` as eval-edit reports them, rounded.
+nlohmann::json fidelity_json(const FidelitySummary& f) {
   nlohmann::json per_delta = nlohmann::json::array();
-  for (int d = 0; d < 4; ++d)
-    per_delta.push_back({{"delta", kEvalDeltas[d]},
-                         {"median_achieved_over_requested", rounded(median(ratio[d]), 3)},
-                         {"median_intended_over_requested", rounded(median(intended[d]), 3)},
-                         {"median_landmark_error", rounded(median(error[d]), 4)},
-                         {"median_gain", rounded(median(gain[d]), 3)}});
-  return {{"measured", measured},
-          {"sign_agreement", measured ? rounded(sign_ok / (4.0 * measured), 4) : 0.0},
-          {"median_achieved_over_requested", rounded(median(all_ratio), 3)},
-          {"median_intended_over_requested", rounded(median(all_intended), 3)},
-          {"monotonic", measured ? rounded(static_cast<double>(monotonic) / measured, 4) : 0.0},
-          {"median_landmark_error", rounded(median(all_error), 4)},
-          {"nearby_agreement", measured ? rounded(nearby_agrees / (4.0 * measured), 4) : 0.0},
+  for (const DeltaFidelity& row : f.per_delta)
+    per_delta.push_back({{"delta", row.delta},
+                         {"median_achieved_over_requested", rounded(row.median_achieved_over_requested, 3)},
+                         {"median_intended_over_requested", rounded(row.median_intended_over_requested, 3)},
+                         {"median_landmark_error", rounded(row.median_landmark_error, 4)},
+                         {"median_gain", rounded(row.median_gain, 3)}});
+  return {{"measured", f.measured},
+          {"sign_agreement", rounded(f.sign_agreement, 4)},
+          {"median_achieved_over_requested", rounded(f.median_achieved_over_requested, 3)},
+          {"median_intended_over_requested", rounded(f.median_intended_over_requested, 3)},
+          {"monotonic", rounded(f.monotonic, 4)},
+          {"median_landmark_error", rounded(f.median_landmark_error, 4)},
+          {"nearby_agreement", rounded(f.nearby_agreement, 4)},
           {"per_delta", per_delta}};
 }
 
@@ -445,42 +373,24 @@ int run_eval_edit(const EvalEditOptions& o) {
   for (std::size_t k = 0; k < n; ++k) sample.push_back(test_rows[k * test_rows.size() / n]);
   std::unordered_map<std::string, const LandmarkRecord*> records;
   for (std::size_t i = 0; i < cache.files.size(); ++i) records[cache.files[i]] = &cache.records[i];
+  std::vector<FidelityTestFace> test_faces;
+  for (int row : sample) {
+    const LandmarkRecord& record = *records.at(data.files[row]);
+    test_faces.push_back({fs::path(images) / data.files[row], DetectedFace{record.box, record.landmarks, 0.0}});
+  }
 
-  // Each face edited twice: closed loop (the editor's default) and open loop (no calibration).
-  std::vector<FaceFidelity> closed(sample.size()), open(sample.size());
-  const int jobs = resolve_jobs(o.jobs);
-  DetectorPool pool(detector, jobs);
   ProgressBar bar("edits");
-  parallel_for(
-      sample.size(), jobs,
-      [&](std::size_t k) {
-        const std::string& file = data.files[sample[k]];
-        const LandmarkRecord& record = *records.at(file);
-        FaceEditor editor(read_photo(fs::path(images) / file), model, {DetectedFace{record.box, record.landmarks, 0.0}},
-                          detector);
-        configure(editor, o);
-        DetectorPool::Lease lease(pool);
-        try {
-          closed[k] = measure_fidelity(editor, *model, lease.detector());
-          EditCalibration off = editor.calibration();
-          off.enabled = false;
-          editor.set_calibration(off);
-          open[k] = measure_fidelity(editor, *model, lease.detector());
-        } catch (const std::exception& e) {  // counted as lost, like a face not found again
-          std::fprintf(stderr, "%s: %s\n", file.c_str(), e.what());
-          closed[k].measured = open[k].measured = false;
-        }
-      },
+  const EditFidelity fidelity = evaluate_edit_fidelity(
+      test_faces, model, detector, [&o](FaceEditor& editor) { configure(editor, o); }, o.jobs,
       [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   bar.finish();
+  for (const std::string& failure : fidelity.failures) std::fprintf(stderr, "%s\n", failure.c_str());
 
-  std::vector<bool> use(sample.size());
-  for (std::size_t k = 0; k < sample.size(); ++k) use[k] = closed[k].measured && open[k].measured;
-  nlohmann::json summary = fidelity_summary(closed, use);
-  const std::size_t measured = summary["measured"].get<std::size_t>();
-  summary["test_faces"] = sample.size();
-  summary["lost"] = sample.size() - measured;
-  summary["open_loop"] = fidelity_summary(open, use);
+  nlohmann::json summary = fidelity_json(fidelity.closed_loop);
+  const std::size_t measured = fidelity.closed_loop.measured;
+  summary["test_faces"] = fidelity.test_faces;
+  summary["lost"] = fidelity.test_faces - measured;
+  summary["open_loop"] = fidelity_json(fidelity.open_loop);
   summary["seconds"] = rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1);
   if (o.json) {
     std::cout << summary.dump(2) << "\n";

@@ -25,6 +25,7 @@ add_library(emotune_face
   src/detection_evaluation.cpp
   src/closed_loop_calibration.cpp
   src/face_editor.cpp
+  src/edit_evaluation.cpp
   src/batch_editor.cpp
 )
 target_include_directories(emotune_face PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
