@@ -7,6 +7,9 @@ emotune_add_test(emotune_face_edit_tests
     test_jpeg_coding.cpp
     test_flow_warp.cpp
     test_face_editor.cpp
+    test_landmark_plausibility.cpp
+    test_closed_loop_calibration.cpp
+    test_edit_evaluation.cpp
     test_batch_editor.cpp
     test_faces_in_the_wild.cpp
   # opencv_shape: the reference spline of test_flow_warp; libjpeg: the JPEG fixtures
