@@ -2,8 +2,8 @@
 // The closed loop's gain calibration (docs/editing.md "Closed loop"): for a face and a
 // change `delta`, the factor on the model's displacement ("gain") whose edit the landmark
 // detector, run again on the edited pixels, sees closest to the request. dlib's predictor
-// sees only about half of a warp's shift (its shape prior pulls towards the mean), so the
-// open-loop edit falls short by about half.
+// sees only part of a warp's shift (its shape prior pulls towards the mean), so the
+// open-loop edit falls short of the request.
 //
 // ClosedLoopCalibration owns its settings (EditCalibration), the cache of calibrated nodes
 // and reaches, and the verifier with the clones of it that re-detect (a DetectorPool).
@@ -37,7 +37,7 @@ struct EditCalibration {
   // the model's displacement there (the "o"), so the rest, corners dropping and the mouth
   // closing, may be scaled further.
   double max_gain_less_happy = 2.5;
-  double first_gain = 2.0;  // the first gain tried (the predictor sees about half of a shift)
+  double first_gain = 2.0;  // the first gain tried (the predictor sees part of a shift: docs/editing.md "Closed loop")
   // Sorted, non-zero. With no node on a change's side of zero, each change is calibrated
   // exactly (and cached).
   std::vector<double> nodes = {-3, -2, -1.5, -1, -0.5, 0.5, 1, 1.5, 2, 3};
@@ -55,15 +55,15 @@ struct EditCalibration {
   // on the edited photo (LandmarkDetector::boxes_nearby: the full detector's scan around
   // the face's box, the box overlapping the face's most), as eval-edit measures: warps
   // often move the HOG box, and a moved box re-fits the edit differently. 2 (so +2, +3):
-  // checking every node costs the LFW batch at D = +1 25 % more CPU, below its 120 photos/s
+  // checking every node costs the LFW batch too much time for its throughput goal
   // (docs/design/hog-redetection.md). When the box found is not the face's, the node is
   // calibrated again with that re-detection, and the predictor in the box found, at every
   // re-fit. The reach of a reach node from redetect_from on is re-detected alike. 0: never
   // (the box re-fit only).
   double redetect_from = 2.0;
-  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node (seed
-  // 3's monotonicity rose from 97.5 to 98.5 %, seed 2's stayed 97.7 %); a batch at D < 0
-  // pays for it (LFW at D = -1: about 118 photos/s against 133 at D = +1).
+  // The same for less happy nodes (n <= -redetect_from_less_happy): 0.5, every node, for
+  // the monotonicity of less happy edits (docs/design/hog-redetection.md); a batch at
+  // D < 0 pays for it in throughput (docs/BENCHMARKS.md "Face editing").
   double redetect_from_less_happy = 0.5;
 };
 

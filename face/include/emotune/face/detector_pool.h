@@ -1,7 +1,9 @@
 #pragma once
 // Landmark detectors for worker threads: LandmarkDetector::detect is not thread safe
 // (dlib's detector keeps scratch state), so each worker borrows its own clone.
-// Thread safety: leases may be taken and returned from many threads at once.
+//
+// Thread safety: a Lease may be taken and returned from many threads at once (the pool
+// locks); each Lease and its detector belong to one thread. The pool must outlive its leases.
 #include <mutex>
 #include <vector>
 
@@ -11,13 +13,13 @@ namespace emotune {
 
 class DetectorPool {
  public:
-  // `size` clones of `prototype` (cheap: they share the shape predictor), at least one.
+  // max(size, 1) clones of `prototype` (cheap: they share the shape predictor).
   DetectorPool(const LandmarkDetector& prototype, int size)
       : prototype_(prototype), free_(static_cast<std::size_t>(size > 0 ? size : 1), prototype) {}
 
   // Borrows a detector for its lifetime and returns it however the scope ends. A lease
   // when every clone is out makes another clone of the prototype (kept in the pool after),
-  // so `size` is the number of workers expected, not a limit.
+  // so `size` is the number of leases expected at once, not a limit: nothing waits.
   class Lease {
    public:
     explicit Lease(DetectorPool& pool) : pool_(pool), detector_(pool.take()) {}

@@ -1,6 +1,7 @@
 #pragma once
-// FaceEditor (DESIGN.md "FaceEditor"): one photo, decoded once, its faces detected and
-// scored once; a new slider value only recomputes the moved landmarks and the warp.
+// FaceEditor (docs/editing.md "Using the library (GUI, tools)"): one photo, decoded once,
+// its faces detected and scored once; a new slider value only recomputes the moved
+// landmarks and the warp.
 //
 // The editor orchestrates: the model's landmark displacement, scaled per face by the gain
 // of the closed loop (ClosedLoopCalibration, closed_loop_calibration.h) and kept plausible
@@ -10,7 +11,9 @@
 // every const member may be called from many threads at once (a GUI thread pool rendering
 // previews, say): they read the cached state and return fresh images; gains are
 // calibrated on first use (calibrate()) and cached under a lock. The FaceModel is shared
-// read-only. Non-const members (the setters) must not race with renders.
+// read-only. Non-const members (the setters) must not race with renders. Movable, not
+// copyable. The free functions below touch only their arguments and may be called from
+// many threads at once.
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -34,7 +37,8 @@ namespace emotune {
 // face_warp_region(all 68 points) clipped to `image_size`.
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size);
 
-// An 8-bit copy of `image` the landmark detector accepts (16-bit scaled by 1/257).
+// `image` at 8 bits, as the landmark detector accepts it: 8-bit images are returned as
+// they are (sharing pixels), 16-bit ones scaled by 1/257, float ones (0..1) by 255.
 cv::Mat detection_image(const cv::Mat& image);
 
 struct EditorFace {
@@ -51,10 +55,12 @@ class FaceEditor {
   // scores each with `model`; a clone of `detector` verifies edits (closed loop). A photo
   // without a face is valid: it has face_count() == 0 and renders unchanged. With a null
   // model the faces are not scored and only render_landmarks works (moved_landmarks/render
-  // throw std::logic_error).
+  // throw std::logic_error). Throws what detector.detect and FaceModel::score throw
+  // (InvalidArgument).
   FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, LandmarkDetector& detector);
   // With faces found elsewhere (a landmark cache, another detector run): scores them.
   // Without `verifier` there is nothing to close the loop with: edits are open loop.
+  // Throws what FaceModel::score throws.
   FaceEditor(Photo photo, std::shared_ptr<const FaceModel> model, std::vector<DetectedFace> faces,
              std::optional<LandmarkDetector> verifier = std::nullopt);
   FaceEditor(FaceEditor&&) noexcept;
@@ -75,7 +81,8 @@ class FaceEditor {
   // bounded softly by max_shift(), eyes kept open (keep_eyes_open), inner lips uncrossed
   // (keep_lips_apart), for delta > 0 a closed mouth kept closed (keep_closed_mouth_closed):
   // the rules of landmark_plausibility.h.
-  // delta = 0 gives the detected landmarks. Calibrates first (see calibrate()).
+  // delta = 0 gives the detected landmarks. Calibrates first (see calibrate()). Throws
+  // std::logic_error without a model and std::out_of_range for a face that does not exist.
   Landmarks moved_landmarks(int face, double delta) const;
   // Calibrates the factor on the model's displacement for `delta` and returns it (1 when
   // calibration is off, there is no verifier or delta = 0): the first call for a node of
@@ -89,7 +96,8 @@ class FaceEditor {
   // pixels, scored with FaceModel::score, minus the face's score. With `redetect`, the
   // predictor fits in the box the HOG detector finds again on the edited photo around the
   // face (LandmarkDetector::detect_nearby, then overlapping_face of the face's box; the
-  // face's box when it finds none). Needs a verifier (std::logic_error otherwise).
+  // face's box when it finds none). Needs a verifier and a model (std::logic_error
+  // otherwise).
   double verified_change(int face, const Landmarks& moved, double texture_change = 0.0, bool redetect = false) const;
   bool can_verify() const;
 
@@ -118,10 +126,12 @@ class FaceEditor {
   // texture_weight() * delta * min(1, calibrate(face, delta)) (MouthTexture::apply).
   // delta = 0 returns the pixels exactly. Calibrates first (see calibrate()).
   cv::Mat render(double delta) const;
-  // One change per face (deltas.size() == face_count(), else InvalidArgument).
+  // One change per face (deltas.size() == face_count(), else InvalidArgument). Both forms
+  // throw std::logic_error without a model when an edited face gets a non-zero change.
   cv::Mat render(const std::vector<double>& deltas) const;
   // Each face warped from its detected landmarks to `moved` (one set per face), geometry
   // only: for displacements that do not come from the model (tests, manual tools).
+  // requires: moved.size() == face_count() (else InvalidArgument).
   cv::Mat render_landmarks(const std::vector<Landmarks>& moved) const;
   // render(deltas) into `output`, reusing its buffer: when `output` already has the
   // photo's size and type, only the face regions are rewritten, so everything else must
@@ -147,6 +157,7 @@ class FaceEditor {
 
   // Whether render() edits face `face`: its `skipped` reason is empty, or force() is on.
   // A face not edited renders as it is for every change, and reaches its own strength.
+  // Throws std::out_of_range for a face that does not exist.
   bool edits(int face) const;
   bool force() const { return force_; }
   void set_force(bool force) { force_ = force; }  // edit the skipped faces too
