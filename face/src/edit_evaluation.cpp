@@ -28,7 +28,7 @@ FaceFidelity measure_edit_fidelity(const FaceEditor& editor, const FaceModel& mo
     const double delta = kEditFidelityDeltas[static_cast<std::size_t>(d)];
     const Landmarks targeted = editor.moved_landmarks(0, delta);
     r.gain[d] = editor.calibrate(0, delta);
-    const cv::Mat edited = detection_image(editor.render({delta}));
+    const cv::Mat edited = detection_image(editor.render(delta));
     r.intended[d] = model.score(edited, targeted).strength - before;
     const std::vector<DetectedFace> found = detector.detect(edited);  // kept: `again` points into it
     const DetectedFace* again = overlapping_face(found, face.detected.box);
