@@ -5,6 +5,9 @@
 // kEditFidelityDeltas, closed loop (the editor's default) and open loop (calibration off);
 // every edited photo is run through the full detector again (HOG and shape predictor: the
 // ruler) and re-scored.
+//
+// Thread safety: summarize_fidelity reads only its arguments; evaluate_edit_fidelity runs
+// its own worker threads (one detector clone each) and may be called from any thread.
 #include <array>
 #include <cstddef>
 #include <filesystem>
