@@ -88,12 +88,10 @@ FaceModel load_face_model(const std::string& path);
 // picks the parser as for a file (core's parse_model_text). Throws ModelFormatError.
 FaceModel parse_face_model(const std::string& text, const std::string& name);
 
-// The shipped happiness model, looked up beside the running executable:
-// <exe dir>/../../resources/face/happiness.yml (build tree), then
-// <exe dir>/../share/emotune/face/happiness.yml (installed), then the source tree's
-// resources/face/happiness.yml (builds outside the source tree). $EMOTUNE_FACE_MODEL wins
-// when set (returned even if missing). Returns the first existing path, or an empty
-// string. Reads the environment and the file system; safe from any thread.
+// The shipped happiness model: $EMOTUNE_FACE_MODEL when set, else face/happiness.yml in
+// the resources folder (the one lookup of emotune/core/resources.h); empty when neither.
+// The variable's value is returned even if no such file exists (the reader says so).
+// Reads the environment and the file system; safe from any thread.
 std::string default_face_model_path();
 
 }  // namespace emotune
