@@ -22,8 +22,11 @@ add_library(emotune_face
   src/flow_warp.cpp
   src/lab_colour.cpp
   src/edit_obstacle.cpp
+  src/landmark_plausibility.cpp
   src/detection_evaluation.cpp
+  src/closed_loop_calibration.cpp
   src/face_editor.cpp
+  src/edit_evaluation.cpp
   src/batch_editor.cpp
 )
 target_include_directories(emotune_face PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
