@@ -79,7 +79,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   constexpr double kRedder = 4.0, kForeign = 12.0;
   const double skin_hue_a = (a0 - 128.0), skin_hue_b = (b0 - 128.0);
   const double skin_chroma = std::hypot(skin_hue_a, skin_hue_b);
-  int window_count = 0, foreign = 0, lip_count = 0, red = 0;
+  int window_count = 0, foreign = 0, lip_count = 0, red = 0, lip_foreign = 0;
   for (int y = window.y; y < window.br().y; ++y)
     for (int x = window.x; x < window.br().x; ++x) {
       const cv::Vec3b v = lab.at<cv::Vec3b>(y, x);
@@ -95,6 +95,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
       if (lip_mask.at<unsigned char>(y, x)) {
         ++lip_count;
         red += da > kRedder;
+        lip_foreign += is_foreign;
       }
     }
   cv::Mat ring;
@@ -118,6 +119,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   }
   cover.foreign = window_count ? static_cast<double>(foreign) / window_count : 0.0;
   cover.lip_red = lip_count ? static_cast<double>(red) / lip_count : 0.0;
+  cover.lip_foreign = lip_count ? static_cast<double>(lip_foreign) / lip_count : 0.0;
   return cover;
 }
 
@@ -134,13 +136,15 @@ std::string edit_obstacle(const cv::Mat& image, const DetectedFace& face) {
       return "partial: part of the face is outside the photo";
   const MouthCover cover = mouth_cover(image, face.landmarks);
   if (!cover.colour) return {};
-  // Chosen on 150 LFW faces with a mask, a flat patch, a hand and a microphone pasted over
-  // the mouth (docs/EVALUATION.md "Face detection and editing"): 0.35 is about the 99th
-  // percentile of the unoccluded faces' foreign fraction; lips that are neither redder
-  // than the skin nor stand out from the skin around them are not lips.
-  constexpr double kMostForeign = 0.35, kLeastLipRed = 0.02, kLeastLipContrast = 2.0;
-  if (cover.foreign > kMostForeign) {
-    std::snprintf(reason, sizeof reason, "mouth covered (foreign colour over %.0f %% of it)", 100.0 * cover.foreign);
+  // Chosen on 400 LFW faces with a flat patch and a microphone pasted over the mouth
+  // (eval-detect) and checked on 400 others: a cover takes over the lips themselves, while
+  // beards, stubble and dark or grey skin around the mouth leave the lips' own colour. A
+  // foreign share of the window above 0.3 alone flagged 1.75 % of the uncovered faces;
+  // with most of the lips foreign too, 0.25 %. Lips that are neither redder than the skin
+  // nor stand out from the skin around them (a hand of the skin's colour) are not lips.
+  constexpr double kMostForeign = 0.3, kMostLipForeign = 0.6, kLeastLipRed = 0.02, kLeastLipContrast = 2.0;
+  if (cover.foreign > kMostForeign && cover.lip_foreign > kMostLipForeign) {
+    std::snprintf(reason, sizeof reason, "mouth covered (foreign colour over %.0f %% of the lips)", 100.0 * cover.lip_foreign);
     return reason;
   }
   if (cover.lip_red < kLeastLipRed && cover.lip_contrast < kLeastLipContrast) return "mouth covered (no lips seen)";

@@ -189,6 +189,34 @@ TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
   EXPECT_LE(missed, 1);
 }
 
+TEST(EditObstacle, ABeardAroundVisibleLipsIsNoCover) {
+  LandmarkDetector detector;
+  cv::RNG rng(7);
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat photo = lfw_photo(i);
+    const std::vector<DetectedFace> faces = detector.detect(photo);
+    ASSERT_FALSE(faces.empty()) << kFaces[i];
+    const Landmarks& l = faces[0].landmarks;
+    // A grey, textured beard and moustache from the nose to below the chin, the lips
+    // themselves left as they are.
+    std::vector<cv::Point> lips, jaw;
+    for (int k = 48; k <= 59; ++k) lips.push_back(cv::Point(cvRound(l[k].x), cvRound(l[k].y)));
+    for (int k = 3; k <= 13; ++k) jaw.push_back(cv::Point(cvRound(l[k].x), cvRound(l[k].y + 6)));
+    jaw.push_back(cv::Point(cvRound(l[35].x + 4), cvRound(l[33].y)));
+    jaw.push_back(cv::Point(cvRound(l[31].x - 4), cvRound(l[33].y)));
+    cv::Mat beard(photo.size(), CV_8U, cv::Scalar(0));
+    cv::fillPoly(beard, std::vector<std::vector<cv::Point>>{jaw}, cv::Scalar(255));
+    cv::fillPoly(beard, std::vector<std::vector<cv::Point>>{lips}, cv::Scalar(0));
+    cv::Mat bearded = photo.clone();
+    for (int y = 0; y < photo.rows; ++y)
+      for (int x = 0; x < photo.cols; ++x)
+        if (beard.at<unsigned char>(y, x)) bearded.at<cv::Vec3b>(y, x) = cv::Vec3b::all(static_cast<unsigned char>(rng.uniform(40, 140)));
+    const MouthCover cover = mouth_cover(bearded, l);
+    EXPECT_GT(cover.foreign, 0.35) << kFaces[i] << ": the beard should fill most of the mouth window";
+    EXPECT_EQ(edit_obstacle(bearded, faces[0]), "") << kFaces[i];
+  }
+}
+
 TEST(EditObstacle, TooSmallAndPartialFacesAreNamed) {
   const cv::Mat photo = lfw_photo(0);
   DetectedFace face;

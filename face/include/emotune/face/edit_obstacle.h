@@ -30,6 +30,9 @@ struct MouthCover {
   // How far the lips' median colour lies from that of a ring of skin around them (Lab,
   // lightness at half weight): lips stand out, a hand laid over the mouth does not.
   double lip_contrast = 0.0;
+  // The fraction of the lips' own polygon whose colour is foreign (as for `foreign`): a
+  // cover takes over the lips, a beard or stubble around them does not.
+  double lip_foreign = 0.0;
 };
 
 // Measures MouthCover for a face with these landmarks in `image` (8-bit BGR or BGRA;
@@ -41,8 +44,9 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& landmarks);
 // The reason a face should be left unedited, or an empty string: "too small to edit
 // (N px wide, at least 32)"; "partial: part of the face is outside the photo" (an inner
 // landmark, iBUG 17-67, outside the image: the warp would move points it cannot see);
-// "mouth covered (foreign colour over F % of it)" or "mouth covered (no lips seen)" from
-// mouth_cover (lip_red < 0.02 and lip_contrast < 2 together). `image` is the 8-bit photo the face was found in (detection_image).
+// "mouth covered (foreign colour over F % of the lips)" (foreign > 0.3 and lip_foreign >
+// 0.6 together) or "mouth covered (no lips seen)" (lip_red < 0.02 and lip_contrast < 2
+// together) from mouth_cover. `image` is the 8-bit photo the face was found in (detection_image).
 // Throws as mouth_cover (only when the first two checks pass).
 std::string edit_obstacle(const cv::Mat& image, const DetectedFace& face);
 
