@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "emotune/face/face_features.h"
+#include "emotune/face/ibug68.h"
+#include "emotune/face/lab_colour.h"
 
 namespace emotune {
 
@@ -33,7 +35,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   if (around.width < 4 || around.height < 4) return cover;
   cv::Mat bgr = image(around), lab;
   if (image.channels() == 4) cv::cvtColor(bgr, bgr, cv::COLOR_BGRA2BGR);
-  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  lab = bgr_to_lab8(bgr);
   const cv::Point2f origin(static_cast<float>(around.x), static_cast<float>(around.y));
   const cv::Rect inside(0, 0, lab.cols, lab.rows);
 
@@ -42,8 +44,10 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   const float half = static_cast<float>(0.07 * eyes);
   const cv::Point2f down = cv::Point2f(0, static_cast<float>(0.22 * eyes));
   const cv::Point2f up = cv::Point2f(0, static_cast<float>(-0.12 * eyes));
-  for (const cv::Point2f& centre : {0.5f * (l[40] + l[41]) + down, 0.5f * (l[46] + l[47]) + down,
-                                    0.5f * (l[21] + l[22]) + up}) {
+  using ibug68::kLeftLowerLid, ibug68::kRightLowerLid;
+  for (const cv::Point2f& centre : {0.5f * (l[kRightLowerLid.first] + l[kRightLowerLid.last]) + down,
+                                    0.5f * (l[kLeftLowerLid.first] + l[kLeftLowerLid.last]) + down,
+                                    0.5f * (l[ibug68::kRightBrowInnerEnd] + l[ibug68::kLeftBrowInnerEnd]) + up}) {
     const cv::Point2f c = centre - origin;
     const cv::Rect square = cv::Rect(to_pixel(c - cv::Point2f(half, half)), to_pixel(c + cv::Point2f(half, half))) & inside;
     for (int y = square.y; y < square.br().y; ++y)
@@ -63,7 +67,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   // The lips' polygon, and the mouth window: the lips' box grown by a fifth of the eye
   // distance on every side.
   std::vector<cv::Point> lips;
-  for (int i = 48; i <= 59; ++i) lips.push_back(to_pixel(l[static_cast<std::size_t>(i)] - origin));
+  for (int i = ibug68::kOuterLips.first; i <= ibug68::kOuterLips.last; ++i) lips.push_back(to_pixel(l[static_cast<std::size_t>(i)] - origin));
   cv::Mat lip_mask(lab.size(), CV_8U, cv::Scalar(0));
   cv::fillPoly(lip_mask, std::vector<std::vector<cv::Point>>{lips}, cv::Scalar(255));
   const int margin = static_cast<int>(std::lround(0.2 * eyes));
@@ -75,7 +79,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   constexpr double kRedder = 4.0, kForeign = 12.0;
   const double skin_hue_a = (a0 - 128.0), skin_hue_b = (b0 - 128.0);
   const double skin_chroma = std::hypot(skin_hue_a, skin_hue_b);
-  int window_count = 0, foreign = 0, lip_count = 0, red = 0;
+  int window_count = 0, foreign = 0, lip_count = 0, red = 0, lip_foreign = 0;
   for (int y = window.y; y < window.br().y; ++y)
     for (int x = window.x; x < window.br().x; ++x) {
       const cv::Vec3b v = lab.at<cv::Vec3b>(y, x);
@@ -91,6 +95,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
       if (lip_mask.at<unsigned char>(y, x)) {
         ++lip_count;
         red += da > kRedder;
+        lip_foreign += is_foreign;
       }
     }
   cv::Mat ring;
@@ -114,6 +119,7 @@ MouthCover mouth_cover(const cv::Mat& image, const Landmarks& l) {
   }
   cover.foreign = window_count ? static_cast<double>(foreign) / window_count : 0.0;
   cover.lip_red = lip_count ? static_cast<double>(red) / lip_count : 0.0;
+  cover.lip_foreign = lip_count ? static_cast<double>(lip_foreign) / lip_count : 0.0;
   return cover;
 }
 
@@ -125,18 +131,20 @@ std::string edit_obstacle(const cv::Mat& image, const DetectedFace& face) {
     return reason;
   }
   const cv::Rect2f photo(0.f, 0.f, static_cast<float>(image.cols), static_cast<float>(image.rows));
-  for (int i = 17; i < kLandmarkCount; ++i)
+  for (int i = ibug68::kBrowsToMouth.first; i <= ibug68::kBrowsToMouth.last; ++i)
     if (!photo.contains(face.landmarks[static_cast<std::size_t>(i)]))
       return "partial: part of the face is outside the photo";
   const MouthCover cover = mouth_cover(image, face.landmarks);
   if (!cover.colour) return {};
-  // Chosen on 150 LFW faces with a mask, a flat patch, a hand and a microphone pasted over
-  // the mouth (docs/EVALUATION.md "Face detection and editing"): 0.35 is about the 99th
-  // percentile of the unoccluded faces' foreign fraction; lips that are neither redder
-  // than the skin nor stand out from the skin around them are not lips.
-  constexpr double kMostForeign = 0.35, kLeastLipRed = 0.02, kLeastLipContrast = 2.0;
-  if (cover.foreign > kMostForeign) {
-    std::snprintf(reason, sizeof reason, "mouth covered (foreign colour over %.0f %% of it)", 100.0 * cover.foreign);
+  // Chosen on 400 LFW faces with a flat patch and a microphone pasted over the mouth
+  // (eval-detect) and checked on 400 others: a cover takes over the lips themselves, while
+  // beards, stubble and dark or grey skin around the mouth leave the lips' own colour. A
+  // foreign share of the window above 0.3 alone flagged 1.75 % of the uncovered faces;
+  // with most of the lips foreign too, 0.25 %. Lips that are neither redder than the skin
+  // nor stand out from the skin around them (a hand of the skin's colour) are not lips.
+  constexpr double kMostForeign = 0.3, kMostLipForeign = 0.6, kLeastLipRed = 0.02, kLeastLipContrast = 2.0;
+  if (cover.foreign > kMostForeign && cover.lip_foreign > kMostLipForeign) {
+    std::snprintf(reason, sizeof reason, "mouth covered (foreign colour over %.0f %% of the lips)", 100.0 * cover.lip_foreign);
     return reason;
   }
   if (cover.lip_red < kLeastLipRed && cover.lip_contrast < kLeastLipContrast) return "mouth covered (no lips seen)";

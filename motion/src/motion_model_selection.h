@@ -1,6 +1,8 @@
 #pragma once
 // The trainer's model selection (internal to the motion library): the choices
 // MotionModelTrainer::train makes by measuring candidates on the action's own takes.
+// Thread safety: each function changes only the model it is given; safe from many threads
+// on different models.
 #include <cstdint>
 #include <optional>
 #include <vector>

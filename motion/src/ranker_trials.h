@@ -2,6 +2,7 @@
 // Held-out ranker trials: the pairs a ranker trained on some takes orders among others.
 // Shared by the trainer's choice of a pooled ranker's scaling (choose_ranker_scaling) and
 // the evaluation's ranking protocols; internal to the motion library.
+// Thread safety: functions of their arguments; safe from many threads at once.
 #include <cmath>
 #include <cstdint>
 #include <string>

@@ -14,6 +14,8 @@
 //   6. with a registered pose vector: those root-relative poses, decoded likewise to the
 //      same duration with the detail, on this vector's root path;
 //   7. a walk's feet planted (plant_walking_feet), when asked and with a floor.
+// Thread safety: functions of their arguments (the model is read only); safe from many
+// threads at once.
 #include <vector>
 
 #include "emotune/motion/motion_features.h"

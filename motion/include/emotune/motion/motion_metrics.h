@@ -4,6 +4,7 @@
 // long the motion lasts and how many hand cycles it holds. They say whether a synthesized
 // motion is as expressive as the takes of the class it should reproduce; they depend on
 // no model, so the model and the evaluation both build on them.
+// Thread safety: pure functions of their arguments; safe from many threads at once.
 #include <string>
 #include <vector>
 

@@ -3,7 +3,9 @@
 // strength, a regressor maps a strength back to a motion vector, and synthesis turns that
 // vector into frames on the source skeleton (paper section 4; the decoder's stages are in
 // motion_decoder.h). Training is motion_model_trainer.h, files motion_model_io.h.
-// Thread safety: a const MotionModel may be used from many threads at once.
+// Thread safety: MotionModel is a value (it holds its PCA bases, regressors and detail
+// residuals: copying one costs their size); every const member may be called from many
+// threads at once.
 #include <optional>
 #include <string>
 #include <vector>

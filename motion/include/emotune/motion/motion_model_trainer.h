@@ -40,14 +40,14 @@ struct MotionModelTrainer {
   double ranker_C = 0.1;
   // The paper's MLP (10 tanh units, Levenberg-Marquardt) with weight decay 1 on the
   // standardized data: nearly unregularized, it overfits between the ~30 takes of an
-  // action and synthesized motions fly off (measured: held-out DTW error 2-10x worse).
+  // action and synthesized motions fly off (held-out DTW error far worse).
   emotune::MlpRegressorTrainer regressor = regularized_mlp();
   int min_samples_for_mlp = 12;
   // The MLP's weight decay: the one of these with the least motion-vector error over
   // `regressor_folds` folds of the action's takes (stratified by class; the ranker's
   // strengths as they are). How much an action's within-class strengths say about its
   // motion differs: a pooled ranker spreads them more, and an MLP at weight decay 1 then
-  // fits that spread (held-out synthesis of run 27 cm against 21 for the class mean).
+  // fits that spread (a run's held-out synthesis then loses to the class mean).
   // Empty: regressor.weight_decay as is.
   std::vector<double> weight_decays = {1, 3, 10, 30};
   int regressor_folds = 5;

@@ -3,6 +3,7 @@
 // speed and duration against strength, bones, peak joint speed; and how expressive it is
 // against the takes of the classes it should reproduce. Used by the trainer (the tempo's
 // choice, the held-out warning) and by the evaluation.
+// Thread safety: functions of their arguments; safe from many threads at once.
 #include <string>
 #include <vector>
 
