@@ -3,8 +3,10 @@
 #include <exception>
 
 #include "commands.h"
+#include "emotune/core/process_memory.h"
 
 int main(int argc, char** argv) {
+  emotune::reuse_freed_memory();
   CLI::App app{
       "Emotune: change how happy a face looks in a photo and synthesize body motions at a "
       "chosen emotion strength (after Chan et al., CAVW 2019)."};

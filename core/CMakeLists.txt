@@ -10,6 +10,7 @@ add_library(emotune_core
   src/errors.cpp
   src/safe_file.cpp
   src/resources.cpp
+  src/process_memory.cpp
 )
 target_include_directories(emotune_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -7,12 +7,14 @@
 #include <QTabWidget>
 #include <cstdio>
 
+#include "emotune/core/process_memory.h"
 #include "main_window.h"
 #include "photo_tab.h"
 
 int main(int argc, char** argv) {
   QElapsedTimer since_main;
   since_main.start();
+  emotune::reuse_freed_memory();
   QApplication app(argc, argv);
   QApplication::setOrganizationName("Emotune");
   QApplication::setApplicationName("Emotune Studio");

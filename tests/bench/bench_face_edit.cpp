@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "emotune/core/process_memory.h"
 #include "emotune/face/batch_editor.h"
 #include "emotune/face/face_editor.h"
 #include "face/face_edit_support.h"
@@ -251,4 +252,12 @@ BENCHMARK(BM_Batch)->Arg(0)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As the programs do (emotune/core/process_memory.h).
+int main(int argc, char** argv) {
+  emotune::reuse_freed_memory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
