@@ -317,6 +317,10 @@ cv::FileStorage open_model_text(const std::string& text, const std::string& name
     // OpenCV's parsers put "<file>(<line>): <problem>" into func and a short tag into err.
     const std::string detail = e.func.find("): ") != std::string::npos ? e.func : e.err;
     throw ModelFormatError(name, "", "not a readable model file (" + detail + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets standard exceptions through (std::length_error for a string
+    // longer than it can hold): a file it cannot read, whatever the reason.
+    throw ModelFormatError(name, "", std::string("not a readable model file (") + e.what() + ")");
   }
   if (!fs.isOpened()) throw ModelFormatError(name, "", "not a readable model file");
   return fs;

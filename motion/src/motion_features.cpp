@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "emotune/motion/monotone_spline.h"
 
@@ -105,6 +106,11 @@ DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, i
 
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate) {
   const double end = keys.times[keys.times.size() - 1];
+  // A damaged model can ask for any length; an hour is far beyond any take.
+  constexpr double kLongestSeconds = 3600.0;
+  if (!(end >= 0 && end <= kLongestSeconds) || !(frame_rate > 0 && frame_rate <= 1000))
+    throw InvalidArgument("frames_from_keyframes: a motion of " + std::to_string(end) + " s at " +
+                          std::to_string(frame_rate) + " frames/s (at most an hour at 1000 frames/s)");
   const int frames = static_cast<int>(std::floor(end * frame_rate + 1e-9)) + 1;
   return MonotoneSpline(keys.times, keys.poses).evaluate(Vector::LinSpaced(frames, 0.0, (frames - 1) / frame_rate));
 }

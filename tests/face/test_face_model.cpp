@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <thread>
 
@@ -536,6 +537,21 @@ void expect_face_model_refused(const std::string& text, const std::string& field
     EXPECT_EQ(e.file(), "edited.yml");
     EXPECT_NE(e.field().find(field), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+  }
+}
+
+// A file OpenCV's parser gives up on with a standard exception (std::length_error) is a
+// bad model file like any other.
+TEST(FaceModelFile, AStringTheParserCannotHoldIsRefused) {
+  std::ifstream in(emotune::test::fixture("face/unreadable_string.yml"), std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  try {
+    parse_face_model(text, "edited.yml");
+    ADD_FAILURE() << "accepted an unreadable face model";
+  } catch (const ModelFormatError& e) {
+    EXPECT_EQ(e.file(), "edited.yml");
+    EXPECT_NE(std::string(e.what()).find("not a readable model file"), std::string::npos) << e.what();
   }
 }
 

@@ -60,6 +60,12 @@ TEST(Features, DecodeRecoversKeyframeTimesAndPoses) {
   const Matrix frames = frames_from_keyframes(decoded, m.frame_rate);
   EXPECT_EQ(frames.rows(), m.frame_count());
   EXPECT_LT(mean_joint_error(frames, m.positions), 0.06);
+  // A damaged model's keyframes can end at any time: refused, not sampled.
+  DecodedKeyframes endless = decoded;
+  endless.times[12] = 3.3e36;
+  EXPECT_THROW(frames_from_keyframes(endless, m.frame_rate), emotune::InvalidArgument);
+  endless.times[12] = std::nan("");
+  EXPECT_THROW(frames_from_keyframes(endless, m.frame_rate), emotune::InvalidArgument);
   const Vector stats = motion_statistics(m.positions, m.frame_rate, root);
   EXPECT_EQ(stats.size(), 7 * m.joint_count());
   EXPECT_GT(stats[root], 0.9);  // the hips travel at about 1.4 m/s
