@@ -6,19 +6,56 @@
 #include <utility>
 
 #include "emotune/face/edit_obstacle.h"
+#include "emotune/face/ibug68.h"
 #include "emotune/face/landmark_plausibility.h"
 #include "emotune/face/mouth_appearance.h"
 
 namespace emotune {
 
+namespace {
+
+// Teeth are rigid: the middle of each inner lip column open by at least this many eye
+// distances, before and after the edit, is held to the open columns' mean motion, so the
+// lips slide over the teeth instead of stretching them with the mouth. A narrower opening
+// shows no teeth worth keeping, and an anchor there would sit on the lips.
+constexpr double kTeethOpening = 0.10;
+
+void add_teeth_anchors(const Landmarks& detected, const Landmarks& moved, FaceWarp& warp) {
+  auto eye_centre = [](const Landmarks& l, ibug68::Range eye) {
+    cv::Point2f sum(0.f, 0.f);
+    for (int i = eye.first; i <= eye.last; ++i) sum += l[static_cast<std::size_t>(i)];
+    return sum / static_cast<float>(eye.size());
+  };
+  const double eye_distance = cv::norm(eye_centre(detected, ibug68::kRightEye) - eye_centre(detected, ibug68::kLeftEye));
+  std::vector<cv::Point2f> middles, motions;
+  for (const ibug68::FacingPair pair : ibug68::kInnerLipPairs) {
+    const auto upper = static_cast<std::size_t>(pair.upper), lower = static_cast<std::size_t>(pair.lower);
+    const double opening = std::min(cv::norm(detected[upper] - detected[lower]), cv::norm(moved[upper] - moved[lower]));
+    if (!(opening >= kTeethOpening * eye_distance)) continue;
+    middles.push_back(0.5f * (detected[upper] + detected[lower]));
+    motions.push_back(0.5f * (moved[upper] + moved[lower]) - middles.back());
+  }
+  if (middles.size() < 2) return;  // one anchor keeps no width
+  cv::Point2f mean_motion(0.f, 0.f);
+  for (const cv::Point2f& m : motions) mean_motion += m;
+  mean_motion /= static_cast<float>(motions.size());
+  for (const cv::Point2f& middle : middles) {
+    warp.source.push_back(middle);
+    warp.target.push_back(middle + mean_motion);
+  }
+}
+
+}  // namespace
+
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size) {
   FaceWarp warp;
   warp.region = face_warp_region(std::vector<cv::Point2f>(detected.begin(), detected.end()), image_size);
   for (int i = 0; i < kLandmarkCount; ++i) {
-    if (i == 60 || i == 64) continue;
+    if (i == ibug68::kRightInnerMouthCorner || i == ibug68::kLeftInnerMouthCorner) continue;
     warp.source.push_back(detected[static_cast<std::size_t>(i)]);
-    warp.target.push_back(i <= 16 ? detected[static_cast<std::size_t>(i)] : moved[static_cast<std::size_t>(i)]);
+    warp.target.push_back(ibug68::kJaw.contains(i) ? detected[static_cast<std::size_t>(i)] : moved[static_cast<std::size_t>(i)]);
   }
+  add_teeth_anchors(detected, moved, warp);
   return warp;
 }
 

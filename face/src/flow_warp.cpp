@@ -177,12 +177,22 @@ cv::Mat edge_aware_flow(const Controls& c, const CoarseGrid& grid, const cv::Mat
   return flow;
 }
 
-// The smallest Jacobian determinant of each bilinear cell of the map through the grid's
-// nodes (p -> p + scale * flow): the determinant of a bilinear patch is affine in each
-// coordinate, so its corners bound it. Returns the smallest over all cells; `cells`, when
-// given, receives each cell's (rows - 1 x cols - 1, CV_32F).
-double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double scale, cv::Mat* cells = nullptr) {
-  double lowest = 1.0;
+// The smaller singular value of the 2x2 Jacobian [a b; c d]: 1 / how much the warp
+// magnifies the photo there, in its most stretched direction.
+double smaller_singular_value(double a, double b, double c, double d) {
+  const double sum = a * a + b * b + c * c + d * d, det = a * d - b * c;
+  return std::sqrt(std::max(0.0, 0.5 * (sum - std::sqrt(std::max(0.0, sum * sum - 4 * det * det)))));
+}
+
+// How far each bilinear cell of the map through the grid's nodes (p -> p + scale * flow)
+// keeps inside the settings' limits, as the smaller of det J - min_jacobian and (smaller
+// singular value of J) - 1 / max_stretch, at the cell's corners: >= 0 keeps both. The
+// determinant of a bilinear patch is affine in each coordinate, so its corners bound it;
+// the singular value is taken at the same corners. Returns the lowest over all cells;
+// `cells`, when given, receives each cell's (rows - 1 x cols - 1, CV_32F).
+double grid_margin(const cv::Mat& flow, const CoarseGrid& grid, const FlowWarpSettings& settings, double scale,
+                    cv::Mat* cells = nullptr) {
+  double lowest = DBL_MAX;
   const float s = static_cast<float>(scale);
   auto position = [&](int i, int j) {
     const cv::Vec2f f = flow.at<cv::Vec2f>(j, i);
@@ -190,51 +200,54 @@ double min_grid_jacobian(const cv::Mat& flow, const CoarseGrid& grid, double sca
     return cv::Point2f(n.x + s * f[0], n.y + s * f[1]);
   };
   if (cells) cells->create(flow.rows - 1, flow.cols - 1, CV_32F);
-  const double area = grid.step_x * grid.step_y;
   for (int j = 0; j + 1 < flow.rows; ++j)
     for (int i = 0; i + 1 < flow.cols; ++i) {
       const cv::Point2f p00 = position(i, j), p10 = position(i + 1, j);
       const cv::Point2f p01 = position(i, j + 1), p11 = position(i + 1, j + 1);
       const cv::Point2f du0 = p10 - p00, du1 = p11 - p01, dv0 = p01 - p00, dv1 = p11 - p10;
-      double cell = 1.0;
+      double cell = DBL_MAX;
       for (const auto& [du, dv] : {std::pair{du0, dv0}, std::pair{du0, dv1},
-                                   std::pair{du1, dv0}, std::pair{du1, dv1}})
-        cell = std::min(cell, (du.x * dv.y - du.y * dv.x) / area);
+                                   std::pair{du1, dv0}, std::pair{du1, dv1}}) {
+        const double a = du.x / grid.step_x, c = du.y / grid.step_x, b = dv.x / grid.step_y, d = dv.y / grid.step_y;
+        cell = std::min(cell, a * d - b * c - settings.min_jacobian);
+        if (settings.max_stretch > 0) cell = std::min(cell, smaller_singular_value(a, b, c, d) - 1 / settings.max_stretch);
+      }
       if (cells) cells->at<float>(j, i) = static_cast<float>(cell);
       lowest = std::min(lowest, cell);
     }
   return lowest;
 }
 
-// Damps the flow only around the cells that would fold: the nodes of each such cell and
-// their neighbours are scaled down a little, the scale map smoothed (so the damping leaves
-// no step that folds in turn), and again, until no cell folds. A fold is usually a few
-// cells (the inner lips of a closed mouth, points a pixel apart moving against each
-// other); scaling the whole field for it would throw away most of the edit. Returns false,
-// with `flow` unchanged, if kRounds rounds did not suffice.
-bool damp_locally(cv::Mat& flow, const CoarseGrid& grid, double min_jacobian) {
+// Damps the flow only around the cells that fold or stretch too far (grid_margin < 0):
+// the nodes of each such cell and their neighbours are scaled down a little, the scale map
+// smoothed (so the damping leaves no step that fails in turn), and again, until every
+// cell keeps the limits. A failing cell is usually one of a few (the inner lips of a
+// closed mouth, points a pixel apart moving against each other); scaling the whole field
+// for it would throw away most of the edit. Returns false, with `flow` unchanged, if
+// kRounds rounds did not suffice.
+bool damp_locally(cv::Mat& flow, const CoarseGrid& grid, const FlowWarpSettings& settings) {
   constexpr int kRounds = 40;
   constexpr double kShrink = 0.8;
   const cv::Mat original = flow.clone();
   const cv::Mat neighbourhood = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::Mat scale(flow.size(), CV_32F, cv::Scalar(1.0)), cells;
   for (int round = 0; round < kRounds; ++round) {
-    if (min_grid_jacobian(flow, grid, 1.0, &cells) >= min_jacobian) return true;
+    if (grid_margin(flow, grid, settings, 1.0, &cells) >= 0) return true;
     // Cell (i, j) has the nodes i..i+1, j..j+1.
-    const cv::Mat bad = cells < min_jacobian;
-    cv::Mat folding = cv::Mat::zeros(flow.size(), CV_8U);
+    const cv::Mat bad = cells < 0;
+    cv::Mat failing = cv::Mat::zeros(flow.size(), CV_8U);
     for (const cv::Point corner : {cv::Point(0, 0), cv::Point(1, 0), cv::Point(0, 1), cv::Point(1, 1)}) {
-      cv::Mat part = folding(cv::Rect(corner, bad.size()));
+      cv::Mat part = failing(cv::Rect(corner, bad.size()));
       cv::bitwise_or(part, bad, part);
     }
-    cv::dilate(folding, folding, neighbourhood);
+    cv::dilate(failing, failing, neighbourhood);
     const cv::Mat shrunk = scale * kShrink;
-    shrunk.copyTo(scale, folding);
+    shrunk.copyTo(scale, failing);
     cv::GaussianBlur(scale, scale, cv::Size(3, 3), 0, 0, cv::BORDER_REPLICATE);
     for (int j = 0; j < flow.rows; ++j)
       for (int i = 0; i < flow.cols; ++i) flow.at<cv::Vec2f>(j, i) = original.at<cv::Vec2f>(j, i) * scale.at<float>(j, i);
   }
-  if (min_grid_jacobian(flow, grid, 1.0) >= min_jacobian) return true;
+  if (grid_margin(flow, grid, settings, 1.0) >= 0) return true;
   flow = original;
   return false;
 }
@@ -276,13 +289,13 @@ cv::Mat coarse_backward_flow(const FaceWarp& warp, cv::Size image_size,
   flow.col(0).setTo(cv::Scalar::all(0));
   flow.col(flow.cols - 1).setTo(cv::Scalar::all(0));
 
-  // Never fold: damp around the folding cells, and if that does not do, scale the whole
-  // field down (bisection on the scale) until it keeps min_jacobian.
-  if (!damp_locally(flow, grid, settings.min_jacobian)) {
+  // Never fold nor stretch too far: damp around the failing cells, and if that does not
+  // do, scale the whole field down (bisection on the scale) until it keeps the limits.
+  if (!damp_locally(flow, grid, settings)) {
     double good = 0.0, bad = 1.0;
     for (int iteration = 0; iteration < 12; ++iteration) {
       const double mid = 0.5 * (good + bad);
-      (min_grid_jacobian(flow, grid, mid) >= settings.min_jacobian ? good : bad) = mid;
+      (grid_margin(flow, grid, settings, mid) >= 0 ? good : bad) = mid;
     }
     flow *= good;
   }
@@ -308,6 +321,21 @@ double min_flow_jacobian(const cv::Mat& flow) {
     }
   }
   return lowest;
+}
+
+double max_flow_stretch(const cv::Mat& flow) {
+  CV_Assert(flow.empty() || flow.type() == CV_32FC2);
+  double largest = 1.0;
+  for (int y = 0; y + 1 < flow.rows; ++y) {
+    const cv::Vec2f* row = flow.ptr<cv::Vec2f>(y);
+    const cv::Vec2f* below = flow.ptr<cv::Vec2f>(y + 1);
+    for (int x = 0; x + 1 < flow.cols; ++x) {
+      const double a = 1.0 + row[x + 1][0] - row[x][0], c = row[x + 1][1] - row[x][1];
+      const double b = below[x][0] - row[x][0], d = 1.0 + below[x][1] - row[x][1];
+      largest = std::max(largest, 1.0 / std::max(smaller_singular_value(a, b, c, d), 1e-9));
+    }
+  }
+  return largest;
 }
 
 void apply_backward_flow(const cv::Mat& source, const cv::Mat& flow, cv::Mat& destination, int interpolation) {

@@ -233,8 +233,8 @@ TEST(EditObstacle, TooSmallAndPartialFacesAreNamed) {
 namespace emotune {
 namespace {
 
-// The edited mouth keeps its fine detail: bicubic resampling (an option, not the default)
-// holds the Laplacian variance of the mouth region at >= 0.9 of the photo's, above bilinear.
+// The edited mouth keeps its fine detail: the default (bicubic) resampling holds the
+// Laplacian variance of the mouth region at >= 0.9 of the photo's, above bilinear.
 TEST(NaturalMouths, TheEditedMouthStaysSharp) {
   Photo photo;
   photo.pixels = test::astronaut_image();
@@ -246,10 +246,9 @@ TEST(NaturalMouths, TheEditedMouthStaysSharp) {
   const cv::Rect mouth = mouth_region(face.landmarks);
   const double before = laplacian_variance(photo.pixels, mouth);
   ASSERT_GT(before, 0.0);
-  FlowWarpSettings warp = editor.warp_settings();
-  warp.interpolation = cv::INTER_CUBIC;
-  editor.set_warp_settings(warp);
+  ASSERT_EQ(editor.warp_settings().interpolation, cv::INTER_CUBIC);
   const double cubic = laplacian_variance(editor.render(1.5), mouth) / before;
+  FlowWarpSettings warp = editor.warp_settings();
   warp.interpolation = cv::INTER_LINEAR;
   editor.set_warp_settings(warp);
   const double bilinear = laplacian_variance(editor.render(1.5), mouth) / before;

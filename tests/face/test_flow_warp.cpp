@@ -11,6 +11,7 @@
 
 #include "emotune/face/face_editor.h"
 #include "emotune/face/flow_warp.h"
+#include "emotune/face/ibug68.h"
 #include "face_edit_support.h"
 
 using namespace emotune;
@@ -68,7 +69,8 @@ TEST(FlowWarp, MovedPointsSampleTheirSources) {
   const FaceWarp warp = smile_warp(image, 2.0);
   const cv::Point2f origin(warp.region.tl());
   FlowWarpSettings exact;
-  exact.spline_regularization = 0.0;  // an interpolating spline: each point exactly
+  exact.spline_regularization = 0.0;  // an interpolating spline: each point exactly ...
+  exact.max_stretch = 0;              // ... where no stretch bound damps it
   for (const FlowWarpSettings& settings : {exact, FlowWarpSettings{}}) {
     const cv::Mat flow = dense_flow(coarse_backward_flow(warp, image.size(), settings), warp.region.size());
     double total_error = 0;
@@ -111,6 +113,65 @@ TEST(FlowWarp, NeverFoldsForStrongChanges) {
   }
 }
 
+// A mouth pulled open by half an eye distance: without a bound its inside would be
+// magnified more than four times (smeared); the warp holds it to max_stretch.
+TEST(FlowWarp, LocalStretchIsBounded) {
+  const cv::Mat image = astronaut_image();
+  const Landmarks detected = astronaut_landmarks();
+  const float quarter = static_cast<float>(0.25 * face_frame(detected).scale);
+  Landmarks moved = detected;
+  for (const ibug68::FacingPair pair : ibug68::kInnerLipPairs) {
+    moved[pair.upper].y -= quarter;
+    moved[pair.lower].y += quarter;
+  }
+  const FaceWarp warp = landmark_warp(detected, moved, image.size());
+  FlowWarpSettings unbounded;
+  unbounded.max_stretch = 0;
+  const auto stretch = [&](const FlowWarpSettings& settings) {
+    return max_flow_stretch(dense_flow(coarse_backward_flow(warp, image.size(), settings), warp.region.size()));
+  };
+  const FlowWarpSettings bounded;
+  EXPECT_GT(stretch(unbounded), 1.2 * bounded.max_stretch);
+  EXPECT_LE(stretch(bounded), 1.1 * bounded.max_stretch);
+  EXPECT_GT(min_flow_jacobian(dense_flow(coarse_backward_flow(warp, image.size(), bounded), warp.region.size())), 0.05);
+}
+
+// An open mouth widened by a fifth: the lips move, the teeth between them keep their size.
+TEST(FlowWarp, TeethKeepTheirSizeWhenTheMouthWidens) {
+  Landmarks detected = astronaut_landmarks();
+  const double eye_distance = face_frame(detected).scale;
+  const float half_open = static_cast<float>(0.15 * eye_distance);  // an opening of 0.3 eye distances
+  for (const ibug68::FacingPair pair : ibug68::kInnerLipPairs) {
+    const cv::Point2f middle = 0.5f * (detected[pair.upper] + detected[pair.lower]);
+    detected[pair.upper] = middle - cv::Point2f(0, half_open);
+    detected[pair.lower] = middle + cv::Point2f(0, half_open);
+  }
+  // Grey skin, two red teeth marks a tenth of the mouth's width either side of its middle.
+  cv::Mat image(astronaut_image().size(), CV_8UC3, cv::Scalar(150, 150, 150));
+  const cv::Point2f centre = 0.5f * (detected[62] + detected[66]);
+  const float offset = 0.1f * static_cast<float>(cv::norm(detected[54] - detected[48]));
+  for (float side : {-1.f, 1.f})
+    cv::circle(image, centre + cv::Point2f(side * offset, 0), 2, cv::Scalar(0, 0, 255), cv::FILLED);
+  Landmarks moved = detected;
+  for (int i = ibug68::kMouth.first; i <= ibug68::kMouth.last; ++i)
+    moved[i].x = centre.x + 1.2f * (detected[i].x - centre.x);
+  const cv::Mat out = warp_faces(image, {landmark_warp(detected, moved, image.size())});
+  // The marks' centroids left and right of the middle, after the warp.
+  cv::Mat red;
+  cv::inRange(out, cv::Scalar(0, 0, 128), cv::Scalar(100, 100, 255), red);
+  cv::Moments left = cv::moments(red(cv::Rect(0, 0, cvRound(centre.x), red.rows)), true);
+  cv::Moments right = cv::moments(red(cv::Rect(cvRound(centre.x), 0, red.cols - cvRound(centre.x), red.rows)), true);
+  ASSERT_GT(left.m00, 0);
+  ASSERT_GT(right.m00, 0);
+  const double spacing = centre.x + right.m10 / right.m00 - left.m10 / left.m00;
+  EXPECT_NEAR(spacing / (2 * offset), 1.0, 0.05) << "the mouth widened by 1.2";
+  // A closed mouth gets no anchors: its lips are all there is to move.
+  Landmarks closed = detected;
+  for (const ibug68::FacingPair pair : ibug68::kInnerLipPairs)
+    closed[pair.upper] = closed[pair.lower] = 0.5f * (detected[pair.upper] + detected[pair.lower]);
+  EXPECT_EQ(landmark_warp(closed, closed, image.size()).source.size(), std::size_t{kLandmarkCount - 2});
+}
+
 TEST(FlowWarp, AFoldIsDampedWhereItIsNotEverywhere) {
   // Two inner-lip points a pixel apart cross each other (a fold there), while the brows
   // move far from them: only the lips' neighbourhood may lose its motion.
@@ -123,6 +184,7 @@ TEST(FlowWarp, AFoldIsDampedWhereItIsNotEverywhere) {
   for (int i = 17; i <= 26; ++i) moved[i].y -= 8;  // brows up
   FlowWarpSettings exact;
   exact.spline_regularization = 0.0;
+  exact.max_stretch = 0;  // the fold is the subject: an exact spline stretches near the brows
   const FaceWarp warp = landmark_warp(detected, moved, image.size());
   const cv::Mat flow = dense_flow(coarse_backward_flow(warp, image.size(), exact), warp.region.size());
   EXPECT_GT(min_flow_jacobian(flow), 0.05);
@@ -243,6 +305,7 @@ double spline_difference(const FaceWarp& warp, cv::Size image_size, double regul
   FlowWarpSettings settings;
   settings.anchors_per_side = 2;
   settings.min_jacobian = -1e9;
+  settings.max_stretch = 0;
   settings.spline_regularization = regularization;
   const cv::Mat flow = coarse_backward_flow(warp, image_size, settings);
   const cv::Mat reference = opencv_spline_flow(warp, flow.size(), regularization);

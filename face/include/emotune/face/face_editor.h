@@ -34,7 +34,9 @@ namespace emotune {
 // The warp that takes a face from `detected` to `moved` landmarks: the inner points move
 // (iBUG 17-67 without the inner mouth corners 60 and 64, which would pin the mouth
 // corners 48 and 54 a few pixels away), the jaw points 0-16 stay, inside
-// face_warp_region(all 68 points) clipped to `image_size`.
+// face_warp_region(all 68 points) clipped to `image_size`. In a mouth open by at least
+// 0.1 eye distances (before and after) the middles of the inner lip columns move
+// together, by their mean motion, so the teeth between them keep their size.
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size);
 
 // `image` at 8 bits, as the landmark detector accepts it: 8-bit images are returned as

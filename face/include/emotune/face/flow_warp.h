@@ -6,8 +6,9 @@
 // (fixed-point maps) inside that region only: output(p) = input(p + flow(p)). A ring of
 // anchors on the region border is held fixed and the flow is exactly zero on the border,
 // so pixels outside the region are never touched and the edit has no seam. The flow is
-// damped (scaled towards zero) where needed so that it never folds: the Jacobian
-// determinant of p -> p + flow(p) stays >= FlowWarpSettings::min_jacobian everywhere.
+// damped (scaled towards zero) where needed so that it never folds nor smears: the
+// Jacobian determinant of p -> p + flow(p) stays >= FlowWarpSettings::min_jacobian and
+// its magnification <= FlowWarpSettings::max_stretch everywhere (at the coarse nodes).
 //
 // Thread safety: pure functions; safe to call from many threads at once.
 #include <vector>
@@ -36,16 +37,19 @@ struct FlowWarpSettings {
   int grid_size = 40;         // nodes along the region's longer side (coarse flow grid)
   int anchors_per_side = 8;   // fixed points along each side of the region border
   double min_jacobian = 0.1;  // the flow is damped until det J >= this everywhere (0..1)
+  // ... and until no pixel is magnified more than this in any direction (1 / the smaller
+  // singular value of J; 0: no bound): a warp that pulls a few pixels over many smears
+  // them, whatever the resampling.
+  double max_stretch = 3.0;
   // Smoothing of the thin-plate spline (OpenCV's regularization parameter, for a region
   // scaled to 150 units; 0 interpolates exactly): averages the conflicting motions of
   // points a few pixels apart (the inner lips) instead of folding there, so that the
   // whole field needs damping far less often (docs/editing.md).
   double spline_regularization = 30.0;
-  // How the warp resamples the pixels (cv::InterpolationFlags). cv::INTER_CUBIC keeps more
-  // of the texture of stretched lips (docs/editing.md "Sharpness") but moves the closed
-  // loop's re-fit at D = +2 on the sample photo below the open loop's, so bilinear stays
-  // the default until the calibration is checked with it.
-  int interpolation = cv::INTER_LINEAR;
+  // How the warp resamples the pixels (cv::InterpolationFlags): bicubic, because bilinear
+  // averages neighbours wherever the flow is not whole-pixel and so softens the lips
+  // (docs/editing.md "Sharpness, stretch and teeth").
+  int interpolation = cv::INTER_CUBIC;
 };
 
 // The region a face's warp may change: the bounding box of `points` grown by `margin`
@@ -57,7 +61,8 @@ cv::Rect face_warp_region(const std::vector<cv::Point2f>& points, cv::Size image
 // sits at region pixel ((i + 0.5) * w / cols - 0.5, (j + 0.5) * h / rows - 0.5), the
 // positions cv::resize(INTER_LINEAR) interpolates between, so that resizing it to the
 // region size gives the dense flow. The outermost ring of nodes is exactly zero; the
-// field is damped to keep min_jacobian. `image` guides kEdgeAware (ignored otherwise).
+// field is damped to keep min_jacobian and max_stretch. `image` guides kEdgeAware
+// (ignored otherwise).
 // Requires source.size() == target.size(), and `image` for kEdgeAware (else
 // InvalidArgument); an empty region gives an empty matrix. kEdgeAware throws
 // std::runtime_error when OpenCV's ximgproc library cannot be loaded (it is loaded on use).
@@ -70,6 +75,11 @@ cv::Mat dense_flow(const cv::Mat& coarse, cv::Size region_size);
 // The smallest Jacobian determinant of p -> p + flow(p) over a dense CV_32FC2 flow, by
 // forward differences (1 for an empty or zero flow).
 double min_flow_jacobian(const cv::Mat& flow);
+
+// The largest magnification of p -> p + flow(p) over a dense CV_32FC2 flow: 1 / the
+// smaller singular value of its Jacobian, by forward differences (1 for an empty or zero
+// flow; a fold's magnification is large, not negative).
+double max_flow_stretch(const cv::Mat& flow);
 
 // destination(p) = source(p + flow(p)) for every pixel p, with cv::remap through
 // fixed-point maps (CV_16SC2), `interpolation` (cv::INTER_LINEAR or INTER_CUBIC) and
