@@ -106,11 +106,12 @@ DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, i
 
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate) {
   const double end = keys.times[keys.times.size() - 1];
-  // A damaged model can ask for any length; an hour is far beyond any take.
-  constexpr double kLongestSeconds = 3600.0;
-  if (!(end >= 0 && end <= kLongestSeconds) || !(frame_rate > 0 && frame_rate <= 1000))
+  // A damaged model can ask for any length; the frame count must stay an int. (Training
+  // meets candidates of some 2 million frames, which its selection then rejects.)
+  constexpr double kMostFrames = 1 << 22;
+  if (!(end >= 0 && frame_rate > 0 && end * frame_rate <= kMostFrames))
     throw InvalidArgument("frames_from_keyframes: a motion of " + std::to_string(end) + " s at " +
-                          std::to_string(frame_rate) + " frames/s (at most an hour at 1000 frames/s)");
+                          std::to_string(frame_rate) + " frames/s (at most 2^22 frames)");
   const int frames = static_cast<int>(std::floor(end * frame_rate + 1e-9)) + 1;
   return MonotoneSpline(keys.times, keys.poses).evaluate(Vector::LinSpaced(frames, 0.0, (frames - 1) / frame_rate));
 }

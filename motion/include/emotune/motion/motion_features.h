@@ -57,8 +57,8 @@ DecodedKeyframes decode_keyframes(const Matrix& features, double min_duration, i
 
 // Frames at `frame_rate` from 0 to the last keyframe time along the monotone cubic
 // (MonotoneSpline: no overshoot between keyframes, so synthesized limbs do not whip).
-// Throws InvalidArgument unless the last time is within 0-3600 s and the frame rate
-// within 0-1000 (above 0), as a damaged model's may not be.
+// Throws InvalidArgument unless the last time is >= 0, the frame rate > 0 and the frames
+// at most 2^22 (a damaged model's may be anything).
 Matrix frames_from_keyframes(const DecodedKeyframes& keys, double frame_rate);
 
 }  // namespace emotune::motion
