@@ -177,6 +177,7 @@ struct TrainOptions {
   int jobs = 0, pca = 40;
   bool json = false, overwrite = false;
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
+  MotionModelTrainer::Synthesis synthesis = MotionModelTrainer::Synthesis::Exemplars;
   ReadingOptions reading;
 };
 
@@ -197,6 +198,7 @@ int run_train(const TrainOptions& o) {
   MotionModelTrainer trainer;
   trainer.pca_components = o.pca;
   trainer.keyframe_choice = o.keyframes;
+  trainer.synthesis = o.synthesis;
   {
     std::error_code ec;
     if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
@@ -319,6 +321,7 @@ struct EvalOptions {
   int jobs = 0, repeats = 3;
   bool json = false, expressiveness_only = false;
   MotionModelTrainer::KeyframeChoice keyframes = MotionModelTrainer::KeyframeChoice::Chosen;
+  MotionModelTrainer::Synthesis synthesis = MotionModelTrainer::Synthesis::Exemplars;
   ReadingOptions reading;
 };
 
@@ -360,6 +363,7 @@ int run_eval(const EvalOptions& o) {
   if (!unevaluable.empty()) throw std::runtime_error(o.data + ": nothing to evaluate: " + unevaluable);
   MotionModelTrainer trainer;
   trainer.keyframe_choice = o.keyframes;
+  trainer.synthesis = o.synthesis;
   const std::vector<Matrix> features = trainer.features(takes);
   json report = {{"data", o.data}, {"takes", takes.size()}, {"failures", failures.size()}};
   if (!o.models.empty()) {
@@ -575,8 +579,9 @@ int run_synth(const SynthOptions& o, CLI::App& command) {
                  {"synthesis_seconds", synth_seconds}};
   const std::string beyond = model.beyond_training_note(o.strength);
   if (!beyond.empty()) result["beyond_training"] = beyond;
-  // Which training take's detail plays (it switches where a slider crosses between donors).
-  const DetailDonor* donor = model.detail.nearest(o.strength);
+  // Which training take's detail plays (it switches where a slider crosses between donors);
+  // none where the model's exemplars play.
+  const DetailDonor* donor = model.exemplars.empty() ? model.detail.nearest(o.strength) : nullptr;
   result["detail_donor_strength"] = donor ? json(donor->strength) : json(nullptr);
   char detail[64] = "";
   if (donor) std::snprintf(detail, sizeof detail, "; detail of the take at strength %.2f", donor->strength);
@@ -688,6 +693,17 @@ void add_keyframes_option(CLI::App* command, MotionModelTrainer::KeyframeChoice&
                                                                          {"chosen", Choice::Chosen}}));
 }
 
+// --synthesis: what a model's synthesis plays.
+void add_synthesis_option(CLI::App* command, MotionModelTrainer::Synthesis& synthesis) {
+  using Synthesis = MotionModelTrainer::Synthesis;
+  command
+      ->add_option("--synthesis", synthesis,
+                   "What synthesis plays: exemplars (one real take per class, blended in strength; default) or "
+                   "keyframes (the regressor's motion vector through its keyframes, with tempo and detail)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Synthesis>{{"exemplars", Synthesis::Exemplars}, {"keyframes", Synthesis::Keyframes}}));
+}
+
 }  // namespace
 
 void add_motion_commands(CLI::App& app, int& exit_code) {
@@ -702,6 +718,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   t->add_flag("--json", train->json, "Machine-readable report on stdout");
   t->add_flag("--overwrite", train->overwrite, "Replace existing model files");
   add_keyframes_option(t, train->keyframes);
+  add_synthesis_option(t, train->synthesis);
   add_reading_options(t, train->reading, true);
   t->callback([train, &exit_code] { exit_code = run_train(*train); });
 
@@ -716,6 +733,7 @@ void add_motion_commands(CLI::App& app, int& exit_code) {
   e->add_flag("--expressiveness-only", eval->expressiveness_only,
               "Only the expressiveness table (held-out, or of --models when given)");
   add_keyframes_option(e, eval->keyframes);
+  add_synthesis_option(e, eval->synthesis);
   add_reading_options(e, eval->reading, true);
   e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
 

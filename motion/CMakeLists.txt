@@ -20,6 +20,7 @@ add_library(emotune_motion
   src/floor_contact.cpp
   src/foot_plants.cpp
   src/motion_detail.cpp
+  src/motion_exemplars.cpp
   src/motion_features.cpp
   src/motion_metrics.cpp
   src/emotion_scale.cpp

@@ -6,6 +6,7 @@
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/foot_plants.h"
 #include "emotune/motion/keyframe_registration.h"
+#include "emotune/motion/motion_exemplars.h"
 #include "emotune/motion/motion_metrics.h"
 
 namespace emotune::motion {
@@ -250,6 +251,55 @@ Motion decode(const MotionModel& model, const Vector& vector, const DecodeOption
   if (model.floor && options.plant_feet)
     plant_walking_feet(motion, model.root_joint, model.floor->height, model.max_joint_speed);
   return motion;
+}
+
+namespace {
+// The fastest joint of `positions` (metres at the model's rate), m/s; 0 for one frame.
+double peak_joint_speed(const MotionModel& model, const Matrix& positions) {
+  Motion m;
+  m.skeleton = model.skeleton;
+  m.frame_rate = model.frame_rate;
+  m.positions = positions;
+  const Matrix speeds = joint_speeds(m);
+  return speeds.size() > 0 ? speeds.maxCoeff() : 0.0;
+}
+
+// How many times faster than its exemplar the motion at `strength` plays beyond the
+// outermost exemplar `edge`: the tempo's ratio (a duration the other way round), capped
+// where the take's fastest joint would outrun the fastest training joint.
+double rate_beyond(const MotionModel& model, const Exemplar& edge, double strength) {
+  const double at_edge = model.tempo_at(edge.strength), at = model.tempo_at(strength);
+  if (!(at_edge > 0) || !(at > 0)) return 1.0;
+  double rate = model.tempo.target == TempoTarget::Duration ? at_edge / at : at / at_edge;
+  const double peak = peak_joint_speed(model, edge.positions);
+  if (rate > 1.0 && model.max_joint_speed > 0 && peak > 0)
+    rate = std::min(rate, std::max(1.0, model.max_joint_speed / peak));
+  return rate;
+}
+}  // namespace
+
+Motion decode_exemplars(const MotionModel& model, double strength) {
+  const std::vector<Exemplar>& takes = model.exemplars.takes;
+  Matrix positions = blend_exemplars(model.exemplars, strength);
+  if (strength < takes.front().strength) positions = played_faster(positions, rate_beyond(model, takes.front(), strength));
+  if (strength > takes.back().strength) positions = played_faster(positions, rate_beyond(model, takes.back(), strength));
+  restore_bone_lengths(positions, model.skeleton, model.bone_lengths, model.rigid);
+  // A blend of two unlike poses can bring a joint near its parent, and the restored bone
+  // then whips round: where a joint outruns the fastest training joint, the whole motion
+  // plays slower by as much (the takes' own timing elsewhere).
+  const double peak = peak_joint_speed(model, positions);
+  if (model.max_joint_speed > 0 && peak > model.max_joint_speed) {
+    positions = played_faster(positions, model.max_joint_speed / peak);
+    restore_bone_lengths(positions, model.skeleton, model.bone_lengths, model.rigid);
+  }
+  if (model.floor) keep_feet_above_floor(positions, find_legs(model.skeleton), model.floor->height);
+  Motion m;
+  m.skeleton = model.skeleton;
+  m.frame_rate = model.frame_rate;
+  m.metres_per_unit = model.metres_per_unit;
+  m.positions = positions / model.metres_per_unit;
+  if (model.floor) plant_walking_feet(m, model.root_joint, model.floor->height, model.max_joint_speed);
+  return m;
 }
 
 }  // namespace emotune::motion

@@ -72,16 +72,22 @@ const char* keyframes_name(const MotionModel& model) {
 }
 
 std::string MotionModel::beyond_training_note(double strength) const {
-  const double nearest = std::clamp(strength, min_training_strength, max_training_strength);
+  // With exemplars the poses are held beyond the outermost ones.
+  const double low = exemplars.empty() ? min_training_strength : exemplars.takes.front().strength;
+  const double high = exemplars.empty() ? max_training_strength : exemplars.takes.back().strength;
+  const double nearest = std::clamp(strength, low, high);
   if (nearest == strength) return {};
   std::ostringstream note;
   note.setf(std::ios::fixed);
   note.precision(2);
-  note << "beyond the training strengths " << min_training_strength << ".." << max_training_strength << ": ";
-  if (tempo.held())
+  note << "beyond the " << (exemplars.empty() ? "training" : "exemplars'") << " strengths " << low << ".." << high
+       << ": ";
+  // A held tempo stops at the training strengths, which lie beyond the exemplars'.
+  const double timing = tempo.held() ? std::clamp(strength, min_training_strength, max_training_strength) : strength;
+  if (timing == nearest)
     note << "the motion is the one at " << nearest;
   else
-    note << "the poses are those at " << nearest << ", the timing " << strength << "'s";
+    note << "the poses are those at " << nearest << ", the timing " << timing << "'s";
   return note.str();
 }
 
@@ -96,6 +102,7 @@ Motion MotionModel::synthesize(double s) const {
 }
 
 Motion MotionModel::synthesize_unchecked(double s) const {
+  if (!exemplars.empty()) return decode_exemplars(*this, s);
   DecodeOptions options;
   options.tempo = tempo_at(s);
   const Vector poses = pose_vector_at(s);

@@ -11,7 +11,7 @@ namespace emotune::motion {
 namespace {
 
 constexpr const char* kModelFormat = "emotune-motion-model";
-constexpr int kModelVersion = 7;
+constexpr int kModelVersion = 8;
 
 std::string channel_list(const Joint& joint) {
   std::string s;
@@ -33,6 +33,15 @@ bool parse_ranker_input(const std::string& name, RankerInput* out) {
 }  // namespace
 
 namespace {
+// A matrix in metres as whole millimetres (what the detail and the exemplars keep): a
+// quarter of the text of 17-digit doubles.
+void write_millimetres(cv::FileStorage& fs, const char* key, const Matrix& metres) {
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mm = (metres * 1000.0).array().round();
+  fs << key << "{" << "rows" << static_cast<int>(mm.rows()) << "cols" << static_cast<int>(mm.cols()) << "data" << "[:";
+  for (Eigen::Index i = 0; i < mm.size(); ++i) fs << static_cast<int>(mm.data()[i]);
+  fs << "]" << "}";
+}
+
 // The detail with its residuals in whole millimetres (what detail_donor keeps): a quarter
 // of the text of 17-digit doubles.
 void write_detail(cv::FileStorage& fs, const MotionDetail& detail) {
@@ -40,13 +49,81 @@ void write_detail(cv::FileStorage& fs, const MotionDetail& detail) {
   for (const DetailDonor& d : detail.donors) {
     fs << "{" << "strength" << d.strength << "gain" << d.gain;
     emotune::write_vector(fs, "key_times", d.key_times);
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mm = (d.residual * 1000.0).array().round();
-    fs << "residual_mm" << "{" << "rows" << static_cast<int>(mm.rows()) << "cols" << static_cast<int>(mm.cols()) << "data"
-       << "[:";
-    for (Eigen::Index i = 0; i < mm.size(); ++i) fs << static_cast<int>(mm.data()[i]);
-    fs << "]" << "}" << "}";
+    write_millimetres(fs, "residual_mm", d.residual);
+    fs << "}";
   }
   fs << "]";
+}
+
+// Exemplar takes in whole micrometres, as motion_exemplars keeps them (whole millimetres
+// jitter a standing foot at several cm/s, more than it moves), each frame as its change
+// from the frame before (the first from 0): small numbers, and exact. Each registration as
+// its two frame lists.
+void write_exemplars(cv::FileStorage& fs, const MotionExemplars& exemplars) {
+  fs << "exemplars" << "[";
+  for (const Exemplar& e : exemplars.takes) {
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> um =
+        (e.positions * 1e6).array().round();
+    fs << "{" << "strength" << e.strength << "frames" << static_cast<int>(um.rows()) << "columns"
+       << static_cast<int>(um.cols()) << "positions_um_steps" << "[:";
+    for (Eigen::Index f = 0; f < um.rows(); ++f)
+      for (Eigen::Index c = 0; c < um.cols(); ++c) fs << static_cast<int>(um(f, c) - (f > 0 ? um(f - 1, c) : 0.0));
+    fs << "]" << "}";
+  }
+  fs << "]" << "exemplar_registration" << "[";
+  for (const auto& path : exemplars.registration) {
+    fs << "{" << "first" << "[:";
+    for (const auto& step : path) fs << step.first;
+    fs << "]" << "second" << "[:";
+    for (const auto& step : path) fs << step.second;
+    fs << "]" << "}";
+  }
+  fs << "]";
+}
+
+MotionExemplars read_exemplars(const emotune::ModelReader& r) {
+  MotionExemplars exemplars;
+  const emotune::ModelReader takes = r.child("exemplars");
+  for (int k = 0; k < takes.size(); ++k) {
+    const emotune::ModelReader e = takes.element(k);
+    Exemplar exemplar;
+    exemplar.strength = e.real("strength");
+    const int frames = e.integer("frames"), columns = e.integer("columns");
+    if (frames < 1 || columns < 3 || columns % 3 != 0 || std::int64_t{frames} * columns > (1 << 30))
+      e.fail("frames", "needs frames and 3 columns per joint");
+    const Vector steps = e.vector("positions_um_steps", frames * columns);
+    exemplar.positions.resize(frames, columns);
+    for (int f = 0; f < frames; ++f)
+      for (int c = 0; c < columns; ++c)
+        exemplar.positions(f, c) = steps[static_cast<Eigen::Index>(f) * columns + c] + (f > 0 ? exemplar.positions(f - 1, c) : 0.0);
+    exemplar.positions /= 1e6;
+    if (!exemplars.takes.empty() && exemplar.strength < exemplars.takes.back().strength)
+      e.fail("strength", "exemplars must come in increasing strength");
+    exemplars.takes.push_back(std::move(exemplar));
+  }
+  const emotune::ModelReader paths = r.child("exemplar_registration");
+  if (paths.size() + 1 != static_cast<int>(exemplars.takes.size()) && !exemplars.takes.empty())
+    r.fail("exemplar_registration", "needs one registration per two neighbouring exemplars");
+  for (int k = 0; k < paths.size() && k + 1 < static_cast<int>(exemplars.takes.size()); ++k) {
+    const emotune::ModelReader e = paths.element(k);
+    const Vector first = e.vector("first"), second = e.vector("second");
+    const Eigen::Index last_a = exemplars.takes[k].positions.rows() - 1,
+                       last_b = exemplars.takes[k + 1].positions.rows() - 1;
+    if (first.size() != second.size() || first.size() == 0) e.fail("first", "needs as many frames as second");
+    std::vector<std::pair<int, int>> path;
+    for (Eigen::Index p = 0; p < first.size(); ++p) {
+      const bool steps = p == 0 ? first[0] == 0 && second[0] == 0
+                                : first[p] - first[p - 1] >= 0 && first[p] - first[p - 1] <= 1 &&
+                                      second[p] - second[p - 1] >= 0 && second[p] - second[p - 1] <= 1 &&
+                                      first[p] + second[p] > first[p - 1] + second[p - 1];
+      if (!steps) e.fail("first", "not a warping path from (0, 0) in steps of one frame");
+      path.emplace_back(static_cast<int>(first[p]), static_cast<int>(second[p]));
+    }
+    if (first[first.size() - 1] != last_a || second[second.size() - 1] != last_b)
+      e.fail("first", "must end at both exemplars' last frames");
+    exemplars.registration.push_back(std::move(path));
+  }
+  return exemplars;
 }
 
 MotionDetail read_detail(const emotune::ModelReader& r, bool donor_gains) {
@@ -100,6 +177,7 @@ void save_motion_model(const std::string& path, const MotionModel& m) {
     fs << "feet_above_floor" << (m.floor ? 1 : 0) << "floor_height" << (m.floor ? m.floor->height : 0.0);
     fs << "neutral_hand_speed" << m.neutral_hand_speed << "strongest_hand_speed" << m.strongest_hand_speed;
     write_detail(fs, m.detail);
+    write_exemplars(fs, m.exemplars);
     emotune::write_vector(fs, "bone_lengths", m.bone_lengths);
     Vector rigid(m.rigid.size());
     for (std::size_t j = 0; j < m.rigid.size(); ++j) rigid[j] = m.rigid[j] ? 1.0 : 0.0;
@@ -124,12 +202,15 @@ namespace {
 // keeps MotionModel's defaults, which are the older behaviour: version 1 had no tempo
 // (Eq. 2's timing as is), version 2 no tempo_held / keyframes_registered (the tempo
 // extrapolates, keyframes per take), version 3 no registered poses, version 4 no floor,
-// version 5 no detail, version 6 no per-donor gains (each 1) nor class hand speeds (0).
+// version 5 no detail, version 6 no per-donor gains (each 1) nor class hand speeds (0),
+// version 7 no exemplars (synthesis through the keyframes).
 struct FileSections {
-  bool tempo, tempo_held_and_keyframe_source, registered_poses, floor, detail, donor_gains, class_hand_speeds;
+  bool tempo, tempo_held_and_keyframe_source, registered_poses, floor, detail, donor_gains, class_hand_speeds,
+      exemplars;
 };
 FileSections sections_of(int version) {
-  return {version >= 2, version >= 3, version >= 4, version >= 5, version >= 6, version >= 7, version >= 7};
+  return {version >= 2, version >= 3, version >= 4, version >= 5, version >= 6, version >= 7, version >= 7,
+          version >= 8};
 }
 
 MotionModelNames read_names(const emotune::ModelReader& r) {
@@ -187,6 +268,7 @@ MotionModel read_motion_model(const emotune::ModelReader& r, int version) {
     m.strongest_hand_speed = r.real("strongest_hand_speed");
   }
   if (has.detail) m.detail = read_detail(r, has.donor_gains);
+  if (has.exemplars) m.exemplars = read_exemplars(r);
   const emotune::ModelReader joints = r.child("joints");
   for (int j = 0; j < joints.size(); ++j) {
     const emotune::ModelReader e = joints.element(j);
@@ -236,6 +318,9 @@ MotionModel read_motion_model(const emotune::ModelReader& r, int version) {
     if (donor.key_times[m.keyframes - 1] * m.frame_rate > donor.residual.rows() - 1 + 1e-6)
       r.fail(field, "key times run past the residual's frames");
   }
+  for (std::size_t k = 0; k < m.exemplars.takes.size(); ++k)
+    if (m.exemplars.takes[k].positions.cols() != 3 * J)
+      r.fail("exemplars[" + std::to_string(k) + "]", "positions need 3 x " + std::to_string(J) + " columns");
   if (m.registered_poses &&
       m.registered_poses->regressor.output_dimension() !=
           m.keyframes * (m.use_pca ? m.registered_poses->pca.output_dimension() : std::int64_t{6} * J))

@@ -14,6 +14,7 @@
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_features.h"
+#include "emotune/motion/motion_exemplars.h"
 #include "emotune/motion/motion_metrics.h"
 #include "emotune/motion/motion_response.h"
 
@@ -183,6 +184,8 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
   for (int i : own) action_takes.push_back(takes[i]);
   MotionModelTrainer inner = trainer;
   inner.detail_gains = {1.0};
+  inner.synthesis = MotionModelTrainer::Synthesis::Keyframes;  // the detail is the keyframes'
+  std::optional<Expressiveness> exemplar_heldout;
   using Choice = MotionModelTrainer::KeyframeChoice;
   inner.keyframe_choice =
       model.registered_poses                               ? Choice::RegisteredPoses
@@ -223,14 +226,41 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
         m.detail.gain = gains[g] > 0 ? 1.0 : 0.0;
         first_split[g] = expressiveness(m, test, scale);
       });
+      if (trainer.synthesis == MotionModelTrainer::Synthesis::Exemplars) {
+        MotionModel m = half_model;
+        std::vector<int> half_levels;
+        Vector half_strengths(static_cast<Eigen::Index>(half.size()));
+        for (std::size_t i = 0; i < half.size(); ++i)
+          half_levels.push_back(scale.level(half[i].style)), half_strengths[i] = m.strength(half[i].motion);
+        m.exemplars = fit_exemplars(m, half, all, half_strengths, half_levels, scale.level(scale.neutral));
+        exemplar_heldout = expressiveness(m, test, scale);
+      }
     }
   }
   std::size_t best = 0;
   for (std::size_t g = 1; g < gains.size(); ++g)
     if (error[g] < error[best]) best = g;
   if (!(error[best] < (1.0 - kDetailGainFloor) * error[0])) best = 0;
-  if (heldout) *heldout = first_split[best];
+  if (heldout) *heldout = exemplar_heldout ? *exemplar_heldout : first_split[best];
   return gains[best];
+}
+
+MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>& takes,
+                              const std::vector<int>& selected, const Vector& strengths,
+                              const std::vector<int>& levels, int neutral) {
+  std::vector<int> kept, kept_levels;
+  std::vector<double> kept_strengths;
+  for (std::size_t k = 0; k < selected.size(); ++k)
+    if (levels[k] >= neutral)
+      kept.push_back(selected[k]), kept_levels.push_back(levels[k]), kept_strengths.push_back(strengths[k]);
+  MotionExemplars exemplars = motion_exemplars(
+      takes, kept, Eigen::Map<const Vector>(kept_strengths.data(), static_cast<Eigen::Index>(kept_strengths.size())),
+      kept_levels, model.root_joint);
+  for (Exemplar& e : exemplars.takes) {
+    restore_bone_lengths(e.positions, model.skeleton, model.bone_lengths, model.rigid);
+    e.positions = (e.positions * 1e6).array().round() / 1e6;
+  }
+  return exemplars;
 }
 
 void calibrate_donor_gains(MotionModel& model, const std::vector<double>& hand_speeds) {

@@ -16,6 +16,7 @@
 #include "emotune/motion/keyframes.h"
 #include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_features.h"
+#include "emotune/motion/motion_exemplars.h"
 #include "emotune/motion/motion_metrics.h"
 #include "motion_model_selection.h"
 
@@ -447,6 +448,8 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   const auto regressor_start = std::chrono::steady_clock::now();
   fit_poses(*this, takes, a, model);
   fit_detail(*this, takes, features, scale, a, model, times ? &times->heldout : nullptr);
+  if (synthesis == Synthesis::Exemplars)
+    model.exemplars = fit_exemplars(model, takes, a.own, a.strengths, a.own_levels, a.neutral);
   if (times) times->regressor = seconds_since(regressor_start);
   return model;
 }

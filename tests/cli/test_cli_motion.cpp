@@ -70,11 +70,12 @@ TEST(CliMotion, TrainListSynthesizeAndStats) {
   EXPECT_EQ(m.skeleton.joint_count(), 11);
   EXPECT_FALSE(result.contains("beyond_training")) << synth.output;
   EXPECT_TRUE(result.contains("detail_donor_strength")) << synth.output;  // a number, or null without detail
-  // Beyond the training strengths the output says what is held.
+  // Beyond the outermost exemplars (the normal and active classes' mean strengths, 0 and
+  // 1) the output says what is held.
   const std::string far = (root / "walk_far.bvh").string();
   CliRun beyond = run_emotune("synth --action walk --emotion energy --strength 1.5 -o " + far + models);
   ASSERT_EQ(beyond.exit_code, 0) << beyond.output;
-  EXPECT_NE(beyond.output.find("beyond the training strengths"), std::string::npos) << beyond.output;
+  EXPECT_NE(beyond.output.find("beyond the exemplars' strengths"), std::string::npos) << beyond.output;
   EXPECT_EQ(run_emotune("synth --action walk --emotion energy --strength 0.8 -o " + csv + models).exit_code, 0);
   EXPECT_TRUE(fs::exists(csv));
   // An existing output is kept unless --overwrite.

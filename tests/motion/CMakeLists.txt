@@ -9,6 +9,7 @@ emotune_add_test(emotune_motion_tests
     test_floor_contact.cpp
     test_foot_plants.cpp
     test_motion_detail.cpp
+    test_motion_exemplars.cpp
     test_motion_metrics.cpp
     test_motion_model.cpp
     test_motion_full_data.cpp

@@ -123,11 +123,13 @@ TEST(MotionDetail, NearestDonorAndBonesRestored) {
 
 // A wave in miniature: the shake is too fast for 13 keyframes, a blend of takes
 // averages what is left of it away, and the detail gives it back; the cross-validation
-// keeps it, the bones and the speed limit hold, and the model file keeps it (version 7),
+// keeps it, the bones and the speed limit hold, and the model file keeps it (version 8),
 // where a version-5 file has none.
 TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
   const std::vector<Take> takes = shaking_takes();
-  const TrainingResult result = train_motion_models(takes, MotionModelTrainer{});
+  MotionModelTrainer keyframes;  // the detail is the keyframe synthesis'
+  keyframes.synthesis = MotionModelTrainer::Synthesis::Keyframes;
+  const TrainingResult result = train_motion_models(takes, keyframes);
   ASSERT_EQ(result.models.size(), 1u);
   const MotionModel& model = result.models[0];
   ASSERT_GT(model.detail.gain, 0.0) << "the cross-validation did not keep the detail";
@@ -154,7 +156,7 @@ TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
 
   // Calibrated (a measured variant), each donor's own gain brings the hands at its
   // strength at least as near its class's mean hand speed as every donor at 1 would.
-  MotionModelTrainer calibrating;
+  MotionModelTrainer calibrating = keyframes;
   calibrating.calibrate_donor_gains = true;
   const MotionModel calibrated_model = train_motion_models(takes, calibrating).models.at(0);
   ASSERT_FALSE(calibrated_model.detail.empty());
@@ -186,13 +188,13 @@ TEST(MotionDetail, RestoresAShakeTheKeyframesDrop) {
   EXPECT_EQ(loaded.detail.donors[3].residual, model.detail.donors[3].residual);
   EXPECT_EQ(loaded.synthesize(0.4).positions, model.synthesize(0.4).positions);
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
-  ASSERT_NE(text.find("version: 7"), std::string::npos);
+  ASSERT_NE(text.find("version: 8"), std::string::npos);
   // A version-6 file has no donor gains: every donor at 1.
   std::string version6 = text;
-  version6.replace(version6.find("version: 7"), 10, "version: 6");
+  version6.replace(version6.find("version: 8"), 10, "version: 6");
   std::ofstream(path) << version6;
   for (const DetailDonor& d : load_motion_model(path.string()).detail.donors) EXPECT_EQ(d.gain, 1.0);
-  text.replace(text.find("version: 7"), 10, "version: 5");
+  text.replace(text.find("version: 8"), 10, "version: 5");
   std::ofstream(path) << text;
   const MotionModel version5 = load_motion_model(path.string());
   EXPECT_TRUE(version5.detail.empty());

@@ -168,7 +168,9 @@ TEST(MotionModel, ParsesFromMemoryAndRefusesCountsThatOverflowAndReversedRanges)
 // gives at every strength; beyond the training strengths the poses stay and only the
 // timing moves on.
 TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrengths) {
-  const TrainingResult result = train_motion_models(takes(), MotionModelTrainer{});
+  MotionModelTrainer keyframes;
+  keyframes.synthesis = MotionModelTrainer::Synthesis::Keyframes;
+  const TrainingResult result = train_motion_models(takes(), keyframes);
   const MotionModel& chosen = result.models[1].action == "walk" ? result.models[1] : result.models[0];
   // With registered poses the travel (the per-take vector) is what the tempo times, and
   // the poses follow over its duration, longer only where the speed limiter slows them.
@@ -224,9 +226,10 @@ TEST(MotionModel, SynthesisFollowsTheTempoAndKeepsPosesBeyondTheTrainingStrength
 
 // Keyframes registered across the action's takes: the trainer's registered features have
 // the per-take shape, a model forced onto them says so, synthesizes sanely and keeps it
-// through its file (version 7), with its tempo target and whether the tempo is held.
+// through its file (version 8), with its tempo target and whether the tempo is held.
 TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
   MotionModelTrainer trainer;
+  trainer.synthesis = MotionModelTrainer::Synthesis::Keyframes;
   std::vector<int> walk;
   for (int i = 0; i < static_cast<int>(takes().size()); ++i)
     if (takes()[i].action == "walk") walk.push_back(i);
@@ -264,8 +267,8 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
     ASSERT_NE(text.find(line), std::string::npos) << line;
     text.erase(text.find(line), line.size());
   }
-  ASSERT_NE(text.find("version: 7"), std::string::npos);
-  text.replace(text.find("version: 7"), 10, "version: 2");
+  ASSERT_NE(text.find("version: 8"), std::string::npos);
+  text.replace(text.find("version: 8"), 10, "version: 2");
   std::ofstream(path) << text;
   const MotionModel version2 = load_motion_model(path.string());
   EXPECT_FALSE(version2.tempo.held());
@@ -276,13 +279,14 @@ TEST(MotionModel, RegisteredKeyframesTrainSaveAndLoad) {
 
 // Registered poses with the travel per take: the synthesized root ends where the per-take
 // vector alone takes it, over the same duration, the root-relative poses are the
-// registered vector's, and the model keeps all of it through its file (version 7). No
+// registered vector's, and the model keeps all of it through its file (version 8). No
 // detail here, so that the poses are the registered vector's alone (test_motion_detail.cpp
 // tests the detail).
 TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   MotionModelTrainer trainer;
   trainer.keyframe_choice = MotionModelTrainer::KeyframeChoice::RegisteredPoses;
   trainer.detail_donors_per_class = 0;
+  trainer.synthesis = MotionModelTrainer::Synthesis::Keyframes;
   const TrainingResult result = train_motion_models(takes(), trainer);
   ASSERT_EQ(result.models.size(), 2u);
   const MotionModel& model = result.models[0];
@@ -323,7 +327,7 @@ TEST(MotionModel, RegisteredPosesKeepThePerTakeTravel) {
   EXPECT_LT((loaded.synthesize(1.2).positions - model.synthesize(1.2).positions).cwiseAbs().maxCoeff(), 1e-6);
   // A version-3 file has no registered poses.
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());
-  text.replace(text.find("version: 7"), 10, "version: 3");
+  text.replace(text.find("version: 8"), 10, "version: 3");
   std::ofstream(path) << text;
   EXPECT_FALSE(load_motion_model(path.string()).registered_poses.has_value());
   std::filesystem::remove(path);

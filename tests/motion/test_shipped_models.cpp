@@ -19,11 +19,11 @@ using namespace emotune::motion;
 namespace fs = std::filesystem;
 
 namespace {
-// A shipped (version-7) model file read as the older `version` says (its newer keys ignored).
+// A shipped (version-8) model file read as the older `version` says (its newer keys ignored).
 MotionModel load_as_version(const fs::path& file, int version) {
   std::string text((std::istreambuf_iterator<char>(std::ifstream(file).rdbuf())), std::istreambuf_iterator<char>());
-  const std::size_t at = text.find("version: 7");
-  if (at == std::string::npos) throw std::runtime_error(file.string() + " is not a version-7 file");
+  const std::size_t at = text.find("version: 8");
+  if (at == std::string::npos) throw std::runtime_error(file.string() + " is not a version-8 file");
   text.replace(at, 10, "version: " + std::to_string(version));
   const fs::path old_file =
       fs::temp_directory_path() / ("emotune_" + file.stem().string() + "_version" + std::to_string(version) + ".yml");

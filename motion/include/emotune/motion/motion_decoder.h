@@ -41,6 +41,14 @@ struct DecodeOptions {
 // (and *pose_vector) of the model's regressor's (pose regressor's) output size.
 Motion decode(const MotionModel& model, const Vector& motion_vector, const DecodeOptions& options = {});
 
+// The synthesis of a model with exemplars at `strength` (any finite strength): their
+// blend (blend_exemplars); beyond the outermost exemplars that take played faster or
+// slower as the tempo changes from its strength (tempo_at; none without a tempo), no
+// faster than keeps every joint under the fastest training joint; bones restored to the
+// model's lengths, the feet kept above the floor and a walk's feet planted (with a
+// floor). Frames in source units. requires: !model.exemplars.empty().
+Motion decode_exemplars(const MotionModel& model, double strength);
+
 // Keyframe poses -> frames (metres). Rigid bones are splined as rotations from their mean
 // direction and rebuilt with `lengths` down the hierarchy; other joints as positions;
 // joints above `root` stay at their first-frame position; a joint on a bone of no length

@@ -16,6 +16,7 @@
 #include "emotune/core/strength_regressor.h"
 #include "emotune/motion/motion.h"
 #include "emotune/motion/motion_detail.h"
+#include "emotune/motion/motion_exemplars.h"
 
 namespace emotune::motion {
 
@@ -107,6 +108,10 @@ struct MotionModel {
   // added after the spline: a faster tempo plays it faster, the bones, the speed limit and
   // the floor then hold as without it. Empty before version 6 and where it did not help.
   MotionDetail detail;
+  // One real take per class, blended in strength (motion_exemplars.h): what synthesis plays
+  // when there are any (decode_exemplars); the keyframes, tempo and detail above then only
+  // rank and time it. Empty before file version 8.
+  MotionExemplars exemplars;
 
   // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.
   double strength(const Motion& normalized) const;
@@ -124,14 +129,16 @@ struct MotionModel {
   // tempo.held()): a mean joint or wrist speed (m/s) or a duration (s) as tempo.target
   // says; 0 for a model without a tempo.
   double tempo_at(double strength) const;
-  // Empty within [min_training_strength, max_training_strength]; beyond it, a sentence
-  // saying what synthesis holds there (the poses at the nearest end, and the timing too
-  // when tempo.held()), so a user asking for 1.5 learns why it looks like 1.
+  // Empty within [min_training_strength, max_training_strength] (with exemplars: within
+  // their outermost strengths); beyond it, a sentence saying what synthesis holds there
+  // (the poses at the nearest end, and the timing too when tempo.held() stops it), so a
+  // user asking for 1.5 learns why it looks like 1.
   std::string beyond_training_note(double strength) const;
   // Frames at the source rate on the source skeleton, in source units, bone lengths
   // restored, placed as normalized (root starts at the origin facing +Z): the motion
   // vector at `strength` decoded (motion_decoder.h) at tempo_at(strength) with the detail
-  // donor nearest the strength. Throws as motion_vector_at.
+  // donor nearest the strength, or with exemplars their blend (decode_exemplars). Throws
+  // as motion_vector_at.
   Motion synthesize(double strength) const;
   // synthesize without the range check, for takes the ranker scores beyond it.
   Motion synthesize_unchecked(double strength) const;

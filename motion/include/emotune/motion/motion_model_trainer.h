@@ -92,6 +92,15 @@ struct MotionModelTrainer {
   // (docs/design/expressive-synthesis.md).
   bool calibrate_donor_gains = false;
 
+  // What synthesis plays: Exemplars, one real take per class of the action's takes,
+  // blended in strength (MotionModel::exemplars, motion_exemplars.h); Keyframes, the
+  // regressor's motion vector through its keyframes with the tempo and the detail (the
+  // paper's synthesis, a measured variant: it averages the takes' cycles and sway away,
+  // docs/design/expressive-synthesis.md). The keyframes, tempo and detail are trained
+  // either way (they rank, and time what lies beyond the exemplars).
+  enum class Synthesis { Keyframes, Exemplars };
+  Synthesis synthesis = Synthesis::Exemplars;
+
   // Keyframe features of every take (q x 6J each, keyframes per take), computed once and
   // shared by the calls below. Throws InvalidArgument naming a take with fewer than
   // q frames.
@@ -135,9 +144,9 @@ struct MotionModelTrainer {
   // ranker is always Global. Throws InvalidArgument when the action lacks the
   // neutral or the strongest class of `scale`.
   // `times`, when given, receives the seconds spent on PCA + ranker and on the regressor,
-  // and the held-out expressiveness the detail's cross-validation measured
-  // (cross_validated_detail_gain; empty where it did not run: one take per class, or a
-  // single detail gain).
+  // and the held-out expressiveness the detail's cross-validation measured on its first
+  // split (cross_validated_detail_gain, of the synthesis `synthesis` says; empty where it
+  // did not run: one take per class, or a single detail gain).
   struct Times {
     double ranker = 0.0, regressor = 0.0;
     std::optional<Expressiveness> heldout;
