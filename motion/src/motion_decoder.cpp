@@ -254,35 +254,44 @@ Motion decode(const MotionModel& model, const Vector& vector, const DecodeOption
 }
 
 namespace {
-// The fastest joint of `positions` (metres at the model's rate), m/s; 0 for one frame.
-double peak_joint_speed(const MotionModel& model, const Matrix& positions) {
+// `positions` (metres) as a motion of the model's skeleton and rate.
+Motion in_metres(const MotionModel& model, const Matrix& positions) {
   Motion m;
   m.skeleton = model.skeleton;
   m.frame_rate = model.frame_rate;
+  m.metres_per_unit = 1.0;
   m.positions = positions;
-  const Matrix speeds = joint_speeds(m);
+  return m;
+}
+
+double peak_joint_speed(const MotionModel& model, const Matrix& positions) {
+  const Matrix speeds = joint_speeds(in_metres(model, positions));
   return speeds.size() > 0 ? speeds.maxCoeff() : 0.0;
 }
 
-// How many times faster than its exemplar the motion at `strength` plays beyond the
-// outermost exemplar `edge`: the tempo's ratio (a duration the other way round), capped
-// where the take's fastest joint would outrun the fastest training joint.
-double rate_beyond(const MotionModel& model, const Exemplar& edge, double strength) {
-  const double at_edge = model.tempo_at(edge.strength), at = model.tempo_at(strength);
-  if (!(at_edge > 0) || !(at > 0)) return 1.0;
-  double rate = model.tempo.target == TempoTarget::Duration ? at_edge / at : at / at_edge;
-  const double peak = peak_joint_speed(model, edge.positions);
-  if (rate > 1.0 && model.max_joint_speed > 0 && peak > 0)
-    rate = std::min(rate, std::max(1.0, model.max_joint_speed / peak));
-  return rate;
+// How many times faster the blend `positions` at `strength` plays so that its timing (in
+// the tempo's units) is the motion's at `reference` times the tempo's ratio between the
+// two strengths; 1 without a tempo.
+double rate_to_tempo(const MotionModel& model, const Matrix& positions, double strength, double reference) {
+  const double at_reference = model.tempo_at(reference), at = model.tempo_at(strength);
+  if (!(at_reference > 0) || !(at > 0)) return 1.0;
+  const TempoTarget target = model.tempo.target;
+  const double now = timing(in_metres(model, positions), target);
+  const double wanted = timing(in_metres(model, blend_exemplars(model.exemplars, reference)), target) * at / at_reference;
+  if (!(now > 0) || !(wanted > 0)) return 1.0;
+  return target == TempoTarget::Duration ? now / wanted : wanted / now;
 }
 }  // namespace
 
 Motion decode_exemplars(const MotionModel& model, double strength) {
-  const std::vector<Exemplar>& takes = model.exemplars.takes;
   Matrix positions = blend_exemplars(model.exemplars, strength);
-  if (strength < takes.front().strength) positions = played_faster(positions, rate_beyond(model, takes.front(), strength));
-  if (strength > takes.back().strength) positions = played_faster(positions, rate_beyond(model, takes.back(), strength));
+  // Below strength 0 (the neutral class's mean) the poses are the blend's and the timing the
+  // tempo's from 0: the data's weaker classes may play shorter than the neutral one (an
+  // exhausted wave does), against a strength response the data's way; above the strongest
+  // exemplar the tempo goes on from it.
+  const double top = model.exemplars.takes.back().strength;
+  if (strength < 0.0 || strength > top)
+    positions = played_faster(positions, rate_to_tempo(model, positions, strength, strength < 0.0 ? 0.0 : top));
   restore_bone_lengths(positions, model.skeleton, model.bone_lengths, model.rigid);
   // A blend of two unlike poses can bring a joint near its parent, and the restored bone
   // then whips round: where a joint outruns the fastest training joint, the whole motion

@@ -232,7 +232,7 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
         Vector half_strengths(static_cast<Eigen::Index>(half.size()));
         for (std::size_t i = 0; i < half.size(); ++i)
           half_levels.push_back(scale.level(half[i].style)), half_strengths[i] = m.strength(half[i].motion);
-        m.exemplars = fit_exemplars(m, half, all, half_strengths, half_levels, scale.level(scale.neutral));
+        m.exemplars = fit_exemplars(m, half, all, half_strengths, half_levels);
         exemplar_heldout = expressiveness(m, test, scale);
       }
     }
@@ -247,15 +247,8 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
 
 MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>& takes,
                               const std::vector<int>& selected, const Vector& strengths,
-                              const std::vector<int>& levels, int neutral) {
-  std::vector<int> kept, kept_levels;
-  std::vector<double> kept_strengths;
-  for (std::size_t k = 0; k < selected.size(); ++k)
-    if (levels[k] >= neutral)
-      kept.push_back(selected[k]), kept_levels.push_back(levels[k]), kept_strengths.push_back(strengths[k]);
-  MotionExemplars exemplars = motion_exemplars(
-      takes, kept, Eigen::Map<const Vector>(kept_strengths.data(), static_cast<Eigen::Index>(kept_strengths.size())),
-      kept_levels, model.root_joint);
+                              const std::vector<int>& levels) {
+  MotionExemplars exemplars = motion_exemplars(takes, selected, strengths, levels, model.root_joint);
   for (Exemplar& e : exemplars.takes) {
     restore_bone_lengths(e.positions, model.skeleton, model.bone_lengths, model.rigid);
     e.positions = (e.positions * 1e6).array().round() / 1e6;

@@ -52,13 +52,11 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
                                    std::optional<Expressiveness>* heldout = nullptr);
 
 // The exemplars of `model` (complete but for them) from the `selected` takes at their
-// `strengths` and class `levels`: the classes from `neutral` up (below it synthesis plays
-// the neutral exemplar at the tempo: the data's weaker classes may be shorter, as an
-// exhausted wave is, which no strength response the way of the data allows), each take's
-// bones restored to the model's lengths (synthesis restores them again, a no-op then).
+// `strengths` and class `levels` (motion_exemplars), each take's bones restored to the
+// model's lengths (synthesis restores them again, a no-op then).
 MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>& takes,
                               const std::vector<int>& selected, const Vector& strengths,
-                              const std::vector<int>& levels, int neutral);
+                              const std::vector<int>& levels);
 
 // Each detail donor's own gain (DetailDonor::gain) such that synthesis at the donor's
 // strength moves the hands (motion_metrics.h) nearest `hand_speeds[d]` m/s (the mean of

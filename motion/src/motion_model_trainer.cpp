@@ -449,7 +449,7 @@ MotionModel MotionModelTrainer::train(const std::vector<Take>& takes, const std:
   fit_poses(*this, takes, a, model);
   fit_detail(*this, takes, features, scale, a, model, times ? &times->heldout : nullptr);
   if (synthesis == Synthesis::Exemplars)
-    model.exemplars = fit_exemplars(model, takes, a.own, a.strengths, a.own_levels, a.neutral);
+    model.exemplars = fit_exemplars(model, takes, a.own, a.strengths, a.own_levels);
   if (times) times->regressor = seconds_since(regressor_start);
   return model;
 }

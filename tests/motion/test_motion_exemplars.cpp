@@ -11,6 +11,7 @@
 #include "emotune/motion/motion_decoder.h"
 #include "emotune/motion/motion_exemplars.h"
 #include "emotune/motion/motion_model_io.h"
+#include "emotune/motion/motion_response.h"
 #include "emotune/motion/motion_training.h"
 #include "synthetic_motion.h"
 
@@ -156,14 +157,14 @@ TEST(MotionExemplars, ModelsSynthesizeKeepAndUpgradeThem) {
   const TrainingResult result = train_motion_models(takes, MotionModelTrainer{});
   ASSERT_EQ(result.models.size(), 1u);
   const MotionModel& model = result.models[0];
-  // The normal and active classes' (below neutral the normal take plays at the tempo).
-  ASSERT_EQ(model.exemplars.takes.size(), 2u);
-  EXPECT_NEAR(model.exemplars.takes[0].strength, 0.0, 1e-9);
-  EXPECT_NEAR(model.exemplars.takes[1].strength, 1.0, 1e-9);
+  ASSERT_EQ(model.exemplars.takes.size(), 3u);
+  EXPECT_LT(model.exemplars.takes[0].strength, 0.0);
+  EXPECT_NEAR(model.exemplars.takes[1].strength, 0.0, 1e-9);
+  EXPECT_NEAR(model.exemplars.takes[2].strength, 1.0, 1e-9);
   for (double s : {0.0, 1.0}) {
     Motion m = model.synthesize(s);
     m.positions *= m.metres_per_unit;
-    const Matrix& take = model.exemplars.takes[s == 0.0 ? 0 : 1].positions;
+    const Matrix& take = model.exemplars.takes[s == 0.0 ? 1 : 2].positions;
     ASSERT_EQ(m.positions.rows(), take.rows());
     // the root and the hands are the take's (its bones were restored in training, the
     // feet are planted after)
@@ -183,19 +184,21 @@ TEST(MotionExemplars, ModelsSynthesizeKeepAndUpgradeThem) {
   // Beyond the outermost exemplars the tempo plays the take faster, never past the training speed.
   Motion fastest = model.synthesize(1.5);
   fastest.positions *= fastest.metres_per_unit;
-  const double active_duration = (model.exemplars.takes[1].positions.rows() - 1) / model.frame_rate;
-  const double normal_duration = (model.exemplars.takes[0].positions.rows() - 1) / model.frame_rate;
+  const double active_duration = (model.exemplars.takes[2].positions.rows() - 1) / model.frame_rate;
   EXPECT_LE(fastest.duration(), active_duration);
   EXPECT_LE(joint_speeds(fastest).maxCoeff(), 1.2 * model.max_joint_speed);
-  EXPECT_GT(model.synthesize(-0.5).duration(), normal_duration);  // below neutral: slower
+  // Below strength 0 the timing is the tempo's from 0: the motion slows as strength falls.
+  const StrengthResponse r = strength_response(model);
+  EXPECT_GE(r.rho_wrist_speed, 0.9);
+  EXPECT_LE(r.rho_duration, -0.9);
   EXPECT_NE(model.beyond_training_note(1.5).find("exemplars' strengths"), std::string::npos);
   EXPECT_EQ(model.beyond_training_note(0.5), "");
 
   const auto path = std::filesystem::temp_directory_path() / "emotune_exemplar_model.yml";
   save_motion_model(path.string(), model);
   const MotionModel loaded = load_motion_model(path.string());
-  ASSERT_EQ(loaded.exemplars.takes.size(), 2u);
-  for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(loaded.exemplars.takes[k].positions, model.exemplars.takes[k].positions);
+  ASSERT_EQ(loaded.exemplars.takes.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(loaded.exemplars.takes[k].positions, model.exemplars.takes[k].positions);
   EXPECT_EQ(loaded.exemplars.registration, model.exemplars.registration);
   EXPECT_EQ(loaded.synthesize(0.4).positions, model.synthesize(0.4).positions);
   std::string text((std::istreambuf_iterator<char>(std::ifstream(path).rdbuf())), std::istreambuf_iterator<char>());

@@ -13,6 +13,7 @@
 #include "emotune/motion/floor_contact.h"
 #include "emotune/motion/motion_evaluation.h"
 #include "emotune/motion/motion_model.h"
+#include "emotune/motion/motion_response.h"
 #include "../test_support.h"
 
 using namespace emotune::motion;
@@ -90,4 +91,32 @@ TEST(ShippedModels, TheWaveWavesWithItsDetail) {
   waving.positions *= waving.metres_per_unit;
   holding.positions *= holding.metres_per_unit;
   EXPECT_GT(mean_wrist_speed(waving), 1.5 * mean_wrist_speed(holding));
+}
+
+// The expressiveness goal on the shipped energy models against all 240 takes they learned
+// from (docs/EVALUATION.md, Motion): at strengths 0 and 1 every joint group's mean speed,
+// the duration and the hand cycles within 15 % of the class means, each monotone from 0
+// to 1. Needs the data and the shipped models.
+TEST(ShippedModels, EnergySynthesisMeetsTheExpressivenessGoal) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap/bandai2-energy");
+  const fs::path dir = emotune::test::shipped("motion");
+  if (!fs::exists(dir / "energy_walk.yml")) GTEST_SKIP() << "SKIPPED: " << dir << " holds no shipped models";
+  std::vector<LoadFailure> failures;
+  const auto takes =
+      load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+  ASSERT_EQ(takes.size(), 240u);
+  int models = 0;
+  for (const char* action : {"raise-up-both-hands", "run", "walk", "wave-both-hands"}) {
+    const MotionModel model = load_motion_model((dir / (std::string("energy_") + action + ".yml")).string());
+    ASSERT_FALSE(model.exemplars.empty()) << action;
+    const Expressiveness e = expressiveness(model, takes, *find_emotion_scale("energy"));
+    ++models;
+    for (int q = 0; q < kExpressivenessQuantities; ++q) {
+      for (const ExpressivenessAt& at : e.at)
+        EXPECT_TRUE(at.within_goal(q)) << action << " " << expressiveness_quantity_name(q) << " at " << at.strength
+                                       << ": " << at.ratio(q) << " of the class mean";
+      EXPECT_TRUE(e.monotone[q]) << action << " " << expressiveness_quantity_name(q) << " not monotone";
+    }
+  }
+  EXPECT_EQ(models, 4);
 }

@@ -42,11 +42,12 @@ struct DecodeOptions {
 Motion decode(const MotionModel& model, const Vector& motion_vector, const DecodeOptions& options = {});
 
 // The synthesis of a model with exemplars at `strength` (any finite strength): their
-// blend (blend_exemplars); beyond the outermost exemplars that take played faster or
-// slower as the tempo changes from its strength (tempo_at; none without a tempo), no
-// faster than keeps every joint under the fastest training joint; bones restored to the
-// model's lengths, the feet kept above the floor and a walk's feet planted (with a
-// floor). Frames in source units. requires: !model.exemplars.empty().
+// blend (blend_exemplars); below strength 0 (the neutral class's mean) and above the
+// strongest exemplar its timing rescaled uniformly to the tempo's ratio to the motion at 0
+// or at that exemplar (tempo_at; none without a tempo); bones restored to the model's
+// lengths; where a joint then outruns the fastest training joint the whole motion slowed
+// by as much; the feet kept above the floor and a walk's feet planted (with a floor).
+// Frames in source units. requires: !model.exemplars.empty().
 Motion decode_exemplars(const MotionModel& model, double strength);
 
 // Keyframe poses -> frames (metres). Rigid bones are splined as rotations from their mean
