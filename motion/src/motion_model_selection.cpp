@@ -248,6 +248,10 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
 MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>& takes,
                               const std::vector<int>& selected, const Vector& strengths,
                               const std::vector<int>& levels) {
+  std::map<int, int> per_level;
+  for (int level : levels) ++per_level[level];
+  for (const auto& [level, count] : per_level)
+    if (count < kMinTakesPerExemplarClass) return {};
   MotionExemplars exemplars = motion_exemplars(takes, selected, strengths, levels, model.root_joint);
   for (Exemplar& e : exemplars.takes) {
     restore_bone_lengths(e.positions, model.skeleton, model.bone_lengths, model.rigid);

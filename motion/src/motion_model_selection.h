@@ -51,9 +51,16 @@ double cross_validated_detail_gain(const MotionModelTrainer& trainer, const Moti
                                    const EmotionScale& scale, const std::vector<int>& own,
                                    std::optional<Expressiveness>* heldout = nullptr);
 
+// Classes with fewer takes get no exemplars: the medoid of one or two takes is one take,
+// and where they disagree (bandai1's two walks per emotion: 1.0 and 6.5 s) it can run
+// against the class means' direction, which the keyframe blend and its tempo follow
+// (anger walk duration rho -0.97 against the data's +, bow and dash wrist |rho| 0.82-0.87).
+inline constexpr int kMinTakesPerExemplarClass = 3;
+
 // The exemplars of `model` (complete but for them) from the `selected` takes at their
 // `strengths` and class `levels` (motion_exemplars), each take's bones restored to the
-// model's lengths (synthesis restores them again, a no-op then).
+// model's lengths (synthesis restores them again, a no-op then); none when a class has
+// fewer than kMinTakesPerExemplarClass takes.
 MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>& takes,
                               const std::vector<int>& selected, const Vector& strengths,
                               const std::vector<int>& levels);
