@@ -680,28 +680,34 @@ int run_stats(const StatsOptions& o) {
   return failures ? kExitSomeFailed : kExitOk;
 }
 
+// An option that takes one of `choices` by name.
+template <typename T>
+void add_choice_option(CLI::App* command, const std::string& name, T& value, const std::string& help,
+                       const std::map<std::string, T>& choices) {
+  command->add_option(name, value, help)->transform(CLI::CheckedTransformer(choices));
+}
+
 // --keyframes: which keyframes the regressor and the tempo learn from.
 void add_keyframes_option(CLI::App* command, MotionModelTrainer::KeyframeChoice& choice) {
   using Choice = MotionModelTrainer::KeyframeChoice;
-  command
-      ->add_option("--keyframes", choice,
-                   "Keyframes for synthesis: per-take, registered (in phase across an action's takes), "
-                   "registered-poses (registered poses, travel and timing per take) or chosen per model (default)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, Choice>{{"per-take", Choice::PerTake},
-                                                                         {"registered", Choice::Registered},
-                                                                         {"registered-poses", Choice::RegisteredPoses},
-                                                                         {"chosen", Choice::Chosen}}));
+  add_choice_option(command, "--keyframes", choice,
+                    "Keyframes for synthesis: per-take, registered (in phase across an action's takes), "
+                    "registered-poses (registered poses, travel and timing per take) or chosen per model (default)",
+                    std::map<std::string, Choice>{{"per-take", Choice::PerTake},
+                                                  {"registered", Choice::Registered},
+                                                  {"registered-poses", Choice::RegisteredPoses},
+                                                  {"chosen", Choice::Chosen}});
 }
 
 // --synthesis: what a model's synthesis plays.
 void add_synthesis_option(CLI::App* command, MotionModelTrainer::Synthesis& synthesis) {
   using Synthesis = MotionModelTrainer::Synthesis;
-  command
-      ->add_option("--synthesis", synthesis,
-                   "What synthesis plays: exemplars (one real take per class, blended in strength; default) or "
-                   "keyframes (the regressor's motion vector through its keyframes, with tempo and detail)")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, Synthesis>{{"exemplars", Synthesis::Exemplars}, {"keyframes", Synthesis::Keyframes}}));
+  add_choice_option(command, "--synthesis", synthesis,
+                    "What synthesis plays: exemplars (one real take per class, blended in strength, for models "
+                    "whose classes have 3 or more takes; default) or keyframes (the regressor's motion vector "
+                    "through its keyframes, with tempo and detail)",
+                    std::map<std::string, Synthesis>{{"exemplars", Synthesis::Exemplars},
+                                                     {"keyframes", Synthesis::Keyframes}});
 }
 
 }  // namespace

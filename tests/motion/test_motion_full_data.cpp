@@ -12,6 +12,14 @@
 using namespace emotune::motion;
 namespace fs = std::filesystem;
 
+namespace {
+// The bandai2-energy takes (the caller has checked that the data are there).
+std::vector<Take> energy_takes() {
+  std::vector<LoadFailure> failures;
+  return load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+}
+}  // namespace
+
 TEST(MotionFullData, EveryBandaiFileRoundTripsThroughTheWriter) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
   const fs::path mocap = emotune::test::shared_data_dir() / "mocap";
@@ -75,9 +83,7 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
 // detail, 3.75).
 TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanWhereItCycles) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
-  std::vector<LoadFailure> failures;
-  const auto takes =
-      load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+  const std::vector<Take> takes = energy_takes();
   ASSERT_EQ(takes.size(), 240u);
   const MotionModelTrainer trainer;
   const auto errors = heldout_synthesis_error(takes, trainer.features(takes), *find_emotion_scale("energy"), trainer, 1);
@@ -98,9 +104,7 @@ TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanWhereItCycles) {
 // and 1, every quantity monotone between (docs/EVALUATION.md, Motion).
 TEST(MotionFullData, HeldOutSynthesisMeetsTheExpressivenessGoal) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
-  std::vector<LoadFailure> failures;
-  const auto takes =
-      load_takes({(emotune::test::shared_data_dir() / "mocap/bandai2-energy").string()}, 0, &failures);
+  const std::vector<Take> takes = energy_takes();
   ASSERT_EQ(takes.size(), 240u);
   const MotionModelTrainer trainer;
   const auto rows = heldout_expressiveness(takes, trainer.features(takes), *find_emotion_scale("energy"), trainer, 1);

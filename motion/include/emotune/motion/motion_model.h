@@ -110,7 +110,8 @@ struct MotionModel {
   MotionDetail detail;
   // One real take per class, blended in strength (motion_exemplars.h): what synthesis plays
   // when there are any (decode_exemplars); the keyframes, tempo and detail above then only
-  // rank and time it. Empty before file version 8.
+  // rank and time it. Empty before file version 8 and where a class has fewer than 3
+  // training takes.
   MotionExemplars exemplars;
 
   // Strength of a normalized motion (a Take's motion): 0 neutral, 1 strongest class.

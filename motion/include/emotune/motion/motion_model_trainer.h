@@ -93,7 +93,9 @@ struct MotionModelTrainer {
   bool calibrate_donor_gains = false;
 
   // What synthesis plays: Exemplars, one real take per class of the action's takes,
-  // blended in strength (MotionModel::exemplars, motion_exemplars.h); Keyframes, the
+  // blended in strength (MotionModel::exemplars, motion_exemplars.h), where every class
+  // has at least 3 takes (else as Keyframes: the medoid of one or two takes that
+  // disagree can run against the class means); Keyframes, the
   // regressor's motion vector through its keyframes with the tempo and the detail (the
   // paper's synthesis, a measured variant: it averages the takes' cycles and sway away,
   // docs/design/expressive-synthesis.md). The keyframes, tempo and detail are trained
