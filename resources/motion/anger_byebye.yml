@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: byebye
 emotion: anger
 ranker_scope: pooled
@@ -2313,6 +2313,10 @@ neutral_hand_speed: 4.1564914854199919e-01
 strongest_hand_speed: 1.6258371324911187e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 9.2524700768225088e-01, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000078e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: dash
 emotion: anger
 ranker_scope: pooled
@@ -2359,6 +2359,10 @@ neutral_hand_speed: 5.0598341165603795e+00
 strongest_hand_speed: 4.6709167053106455e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.9115447280938986e+00, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000072e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: guide
 emotion: anger
 ranker_scope: pooled
@@ -2313,6 +2313,10 @@ neutral_hand_speed: 2.9035960891672147e-01
 strongest_hand_speed: 5.1483002049925808e-01
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 9.2601781072058198e-01, 1.5735700000000838e-01,
     8.9937279717228036e-02, 1.6377300000000078e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: walk-left
 emotion: anger
 ranker_scope: pooled
@@ -2313,6 +2313,10 @@ neutral_hand_speed: 1.4957229808830348e+00
 strongest_hand_speed: 1.7047571431507129e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.5454507823137089e+00, 1.5735700000000841e-01,
     8.9937279717228036e-02, 1.6377300000000075e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: walk
 emotion: anger
 ranker_scope: pooled
@@ -7169,6 +7169,10 @@ neutral_hand_speed: 1.5060265424473234e+00
 strongest_hand_speed: 2.0441989260870654e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.9861761176564083e+00, 1.5735700000000841e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,

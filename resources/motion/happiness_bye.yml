@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: bye
 emotion: happiness
 ranker_scope: pooled
@@ -3404,6 +3404,10 @@ neutral_hand_speed: 1.6582969531443559e-01
 strongest_hand_speed: 2.0035465553421683e-01
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 9.2875260831784068e-01, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: dash
 emotion: happiness
 ranker_scope: pooled
@@ -3473,6 +3473,10 @@ neutral_hand_speed: 5.0598341165603795e+00
 strongest_hand_speed: 3.1033959413532455e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 2.2151680318916886e+00, 1.5735700000000838e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: guide
 emotion: happiness
 ranker_scope: pooled
@@ -3404,6 +3404,10 @@ neutral_hand_speed: 2.9035960891672147e-01
 strongest_hand_speed: 5.1331814975144174e-01
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 9.2510226436015230e-01, 1.5735700000000838e-01,
     8.9937279717228036e-02, 1.6377300000000081e-01,

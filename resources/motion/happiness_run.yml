@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: run
 emotion: happiness
 ranker_scope: pooled
@@ -3473,6 +3473,10 @@ neutral_hand_speed: 2.8862087049042371e+00
 strongest_hand_speed: 2.6207039002185857e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.8089439304462052e+00, 1.5735700000000838e-01,
     8.9937279717228077e-02, 1.6377300000000072e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: walk-back
 emotion: happiness
 ranker_scope: pooled
@@ -6823,6 +6823,10 @@ neutral_hand_speed: 1.2239097183595669e+00
 strongest_hand_speed: 2.0510544359618530e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.5938143871780350e+00, 1.5735700000000838e-01,
     8.9937279717228077e-02, 1.6377300000000075e-01,

@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: walk-left
 emotion: happiness
 ranker_scope: pooled
@@ -3404,6 +3404,10 @@ neutral_hand_speed: 1.4957229808830348e+00
 strongest_hand_speed: 2.2358340573520250e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.6075302697491904e+00, 1.5735700000000841e-01,
     8.9937279717228050e-02, 1.6377300000000075e-01,

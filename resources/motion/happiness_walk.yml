@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 format: emotune-motion-model
-version: 7
+version: 8
 action: walk
 emotion: happiness
 ranker_scope: pooled
@@ -3646,6 +3646,10 @@ neutral_hand_speed: 1.5060265424473234e+00
 strongest_hand_speed: 2.2245776492495160e+00
 detail_gain: 0.
 detail_donors:
+   []
+exemplars:
+   []
+exemplar_registration:
    []
 bone_lengths: [ 0., 1.9447339034125937e+00, 1.5735700000000835e-01,
     8.9937279717228064e-02, 1.6377300000000078e-01,
