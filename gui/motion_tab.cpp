@@ -89,6 +89,8 @@ MotionTab::MotionTab(QWidget* parent) : QWidget(parent) {
   range_label_ = new QLabel(this);
   range_label_->setToolTip(tr("The strengths this model was trained on; beyond them it would only hold the motion at the nearest end"));
   hand_speed_label_ = new QLabel(this);
+  hand_speed_label_->setObjectName("handSpeedLabel");
+  hand_speed_label_->setWordWrap(true);  // the class means do not fit the panel's width on one line
   hand_speed_label_->setToolTip(tr("Mean hand speed of the motion at the first strength, and of the training takes of "
                                    "the neutral and the strongest class"));
   compare_ = new QCheckBox(tr("Compare with a second strength"), this);

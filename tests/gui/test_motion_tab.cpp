@@ -2,6 +2,7 @@
 // playback advances, two strengths compare side by side, BVH and CSV export.
 #include <QCheckBox>
 #include <QComboBox>
+#include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
@@ -147,6 +148,21 @@ void MotionTabTest::shows_the_hand_speed_beside_the_class_means() {
     QTRY_COMPARE_WITH_TIMEOUT(tab_->hand_speed_text(), expected, kTimeoutMs);
     QVERIFY(model.strongest_hand_speed > model.neutral_hand_speed);
   }
+  // The whole line shows, at the default size and on an 800 x 600 screen: on one line
+  // within the label's width, or wrapped within its height.
+  const auto* label = tab_->findChild<QLabel*>("handSpeedLabel");
+  QVERIFY(label != nullptr);
+  for (const QSize size : {window_->size(), QSize(800, 600)}) {
+    window_->resize(size);
+    QApplication::processEvents();
+    const QRect shown = label->visibleRegion().boundingRect();  // the panel may clip the label
+    QVERIFY2(label->wordWrap() ? label->heightForWidth(shown.width()) <= shown.height()
+                               : label->sizeHint().width() <= shown.width(),
+             qPrintable(QString("%1 x %2 px shown for '%3' at %4 x %5").arg(shown.width()).arg(shown.height())
+                            .arg(label->text()).arg(size.width()).arg(size.height())));
+  }
+  window_->resize(1200, 820);
+  QApplication::processEvents();
 }
 
 void MotionTabTest::exports_bvh_and_csv() {
