@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "emotune/face/edit_obstacle.h"
+#include "emotune/face/face_features.h"
 #include "emotune/face/ibug68.h"
 #include "emotune/face/landmark_plausibility.h"
 #include "emotune/face/mouth_appearance.h"
@@ -21,12 +22,7 @@ namespace {
 constexpr double kTeethOpening = 0.10;
 
 void add_teeth_anchors(const Landmarks& detected, const Landmarks& moved, FaceWarp& warp) {
-  auto eye_centre = [](const Landmarks& l, ibug68::Range eye) {
-    cv::Point2f sum(0.f, 0.f);
-    for (int i = eye.first; i <= eye.last; ++i) sum += l[static_cast<std::size_t>(i)];
-    return sum / static_cast<float>(eye.size());
-  };
-  const double eye_distance = cv::norm(eye_centre(detected, ibug68::kRightEye) - eye_centre(detected, ibug68::kLeftEye));
+  const double eye_distance = face_frame(detected).scale;
   std::vector<cv::Point2f> middles, motions;
   for (const ibug68::FacingPair pair : ibug68::kInnerLipPairs) {
     const auto upper = static_cast<std::size_t>(pair.upper), lower = static_cast<std::size_t>(pair.lower);

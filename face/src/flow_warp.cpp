@@ -308,33 +308,33 @@ cv::Mat dense_flow(const cv::Mat& coarse, cv::Size region_size) {
   return dense;
 }
 
-double min_flow_jacobian(const cv::Mat& flow) {
+namespace {
+// Calls visit(a, b, c, d) with the Jacobian [a b; c d] of p -> p + flow(p) at every pixel
+// of a dense CV_32FC2 flow but its last row and column, by forward differences.
+template <typename Visit>
+void for_each_flow_jacobian(const cv::Mat& flow, Visit visit) {
   CV_Assert(flow.empty() || flow.type() == CV_32FC2);
-  double lowest = 1.0;
   for (int y = 0; y + 1 < flow.rows; ++y) {
     const cv::Vec2f* row = flow.ptr<cv::Vec2f>(y);
     const cv::Vec2f* below = flow.ptr<cv::Vec2f>(y + 1);
-    for (int x = 0; x + 1 < flow.cols; ++x) {
-      const double dxx = 1.0 + row[x + 1][0] - row[x][0], dyx = row[x + 1][1] - row[x][1];
-      const double dxy = below[x][0] - row[x][0], dyy = 1.0 + below[x][1] - row[x][1];
-      lowest = std::min(lowest, dxx * dyy - dxy * dyx);
-    }
+    for (int x = 0; x + 1 < flow.cols; ++x)
+      visit(1.0 + row[x + 1][0] - row[x][0], below[x][0] - row[x][0], row[x + 1][1] - row[x][1],
+            1.0 + below[x][1] - row[x][1]);
   }
+}
+}  // namespace
+
+double min_flow_jacobian(const cv::Mat& flow) {
+  double lowest = 1.0;
+  for_each_flow_jacobian(flow, [&](double a, double b, double c, double d) { lowest = std::min(lowest, a * d - b * c); });
   return lowest;
 }
 
 double max_flow_stretch(const cv::Mat& flow) {
-  CV_Assert(flow.empty() || flow.type() == CV_32FC2);
   double largest = 1.0;
-  for (int y = 0; y + 1 < flow.rows; ++y) {
-    const cv::Vec2f* row = flow.ptr<cv::Vec2f>(y);
-    const cv::Vec2f* below = flow.ptr<cv::Vec2f>(y + 1);
-    for (int x = 0; x + 1 < flow.cols; ++x) {
-      const double a = 1.0 + row[x + 1][0] - row[x][0], c = row[x + 1][1] - row[x][1];
-      const double b = below[x][0] - row[x][0], d = 1.0 + below[x][1] - row[x][1];
-      largest = std::max(largest, 1.0 / std::max(smaller_singular_value(a, b, c, d), 1e-9));
-    }
-  }
+  for_each_flow_jacobian(flow, [&](double a, double b, double c, double d) {
+    largest = std::max(largest, 1.0 / std::max(smaller_singular_value(a, b, c, d), 1e-9));
+  });
   return largest;
 }
 

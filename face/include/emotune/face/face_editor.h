@@ -36,7 +36,8 @@ namespace emotune {
 // corners 48 and 54 a few pixels away), the jaw points 0-16 stay, inside
 // face_warp_region(all 68 points) clipped to `image_size`. In a mouth open by at least
 // 0.1 eye distances (before and after) the middles of the inner lip columns move
-// together, by their mean motion, so the teeth between them keep their size.
+// together, by their mean motion, so the teeth between them keep their size. Throws
+// InvalidArgument as face_frame(detected) does (eyes that coincide, a non-finite point).
 FaceWarp landmark_warp(const Landmarks& detected, const Landmarks& moved, cv::Size image_size);
 
 // `image` at 8 bits, as the landmark detector accepts it: 8-bit images are returned as
