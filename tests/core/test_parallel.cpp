@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace emotune {
@@ -31,10 +34,14 @@ TEST(Parallel, ReportsProgressUpToTheTotal) {
 
 TEST(Parallel, RethrowsTheFirstExceptionAfterAllWorkersStop) {
   std::atomic<int> started{0};
+  // Each item takes a millisecond: were the throwing worker descheduled before its failure
+  // is recorded, the other could not run out the 1000 items meanwhile (it took trivial
+  // items faster than that on a loaded machine).
   EXPECT_THROW(parallel_for(1000, 2,
                             [&](std::size_t i) {
                               ++started;
                               if (i == 10) throw std::runtime_error("item 10");
+                              std::this_thread::sleep_for(std::chrono::milliseconds(1));
                             }),
                std::runtime_error);
   EXPECT_LT(started.load(), 1000) << "no new items after the failure";
