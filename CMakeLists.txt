@@ -14,6 +14,12 @@ option(EMOTUNE_BUILD_GUI "Build emotune-studio (Qt6)" ON)
 option(EMOTUNE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(EMOTUNE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+# Compiled-in paths (__FILE__ in OpenCV's assertion messages, debug info) name files relative
+# to the tree, so nothing built or installed carries the path of the machine it was built on.
+# The build directory's own map comes last: GCC and clang try the last one given first.
+add_compile_options("-ffile-prefix-map=${PROJECT_SOURCE_DIR}/="
+                    "-ffile-prefix-map=${PROJECT_BINARY_DIR}/=")
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EmotuneSanitizers)
 include(EmotuneDependencies)
