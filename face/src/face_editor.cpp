@@ -21,6 +21,11 @@ namespace {
 // shows no teeth worth keeping, and an anchor there would sit on the lips.
 constexpr double kTeethOpening = 0.10;
 
+// A less happy change of 3 or more lifts this much of the smile folds' depth, a smaller
+// one in proportion (relax_smile_folds): at D = -3 the sample photo's folds, which the
+// narrowed mouth bent into kinks, then read as a relaxed face's instead of a grimace's.
+constexpr double kFoldRelaxation = 0.8;
+
 void add_teeth_anchors(const Landmarks& detected, const Landmarks& moved, FaceWarp& warp) {
   const double eye_distance = face_frame(detected).scale;
   std::vector<cv::Point2f> middles, motions;
@@ -119,6 +124,7 @@ void FaceEditor::add_texture(cv::Mat& image, int face, const Landmarks& moved, d
   if (contrast <= 0 || delta == 0.0 || texture_weight_ <= 0) return;
   try {
     model_->texture.apply(image, moved, texture_weight_ * delta, contrast, region);
+    if (delta < 0) relax_smile_folds(image, moved, kFoldRelaxation * std::min(1.0, -delta / 3), region);
   } catch (const InvalidArgument&) {
     // the moved landmarks give no crop (degenerate): leave the warp as it is
   }

@@ -9,6 +9,7 @@
 #include <opencv2/shape/shape_transformer.hpp>
 
 #include "emotune/core/parallel.h"
+#include "emotune/face/face_features.h"
 #include "emotune/face/ibug68.h"
 #include "emotune/face/mouth_appearance.h"
 
@@ -91,7 +92,84 @@ cv::Mat feather_window(int width) {
     }
   return w;
 }
+
+// Where a smile fold runs, in eye distances: from just outside its nose wing, past its mouth
+// corner this far out, to this far out and down; the band is this wide and feathered so, and
+// a line in it at most this radius wide (chosen on the sample photo at D = -3, whose folds
+// are 2-4 px wide at 47 px between the eyes, and LFW smiles).
+constexpr double kFoldWingOut = 0.05, kFoldCornerOut = 0.15, kFoldEndOut = 0.2, kFoldEndDown = 0.3;
+constexpr double kFoldBandWidth = 0.25, kFoldFeather = 0.08, kFoldLineRadius = 0.06;
 }  // namespace
+
+void relax_smile_folds(cv::Mat& image, const Landmarks& landmarks, double amount, const cv::Rect& region) {
+  if (!(amount > 0) || image.empty()) return;
+  amount = std::min(amount, 1.0);
+  const FaceFrame frame = face_frame(landmarks);
+  const double eye = frame.scale;
+  // Unit directions of the face: down it, and out of its right side (the image's left).
+  const cv::Point2d down = frame.to_image({0, 1}) / eye, out_of_right = frame.to_image({-1, 0}) / eye;
+  std::array<std::array<cv::Point2d, 3>, 2> folds;  // each a polyline
+  const std::array<std::pair<int, int>, 2> ends = {{{31, ibug68::kRightMouthCorner}, {35, ibug68::kLeftMouthCorner}}};
+  std::vector<cv::Point2f> ends_of_lines;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const cv::Point2d wing = landmarks[static_cast<std::size_t>(ends[k].first)];
+    const cv::Point2d corner = landmarks[static_cast<std::size_t>(ends[k].second)];
+    const cv::Point2d out = k == 0 ? out_of_right : -out_of_right;
+    folds[k] = {wing + kFoldWingOut * eye * out, corner + kFoldCornerOut * eye * out,
+                corner + eye * (kFoldEndOut * out + kFoldEndDown * down)};
+    for (const cv::Point2d& p : folds[k]) ends_of_lines.emplace_back(p);
+  }
+  const cv::Rect bounds = cv::boundingRect(ends_of_lines);
+  const int margin = cvCeil(eye * (kFoldBandWidth / 2 + 3 * kFoldFeather + kFoldLineRadius)) + 2;
+  const cv::Rect window = cv::Rect(bounds.x - margin, bounds.y - margin, bounds.width + 2 * margin,
+                                   bounds.height + 2 * margin) &
+                          region & cv::Rect(cv::Point(), image.size());
+  if (window.empty()) return;
+  const cv::Point2d origin(window.x, window.y);
+
+  cv::Mat band = cv::Mat::zeros(window.size(), CV_32F);
+  const int thickness = std::max(1, static_cast<int>(std::lround(kFoldBandWidth * eye)));
+  for (const auto& fold : folds)
+    for (std::size_t i = 0; i + 1 < fold.size(); ++i)
+      cv::line(band, fold[i] - origin, fold[i + 1] - origin, cv::Scalar(1.0), thickness, cv::LINE_AA);
+  cv::GaussianBlur(band, band, cv::Size(), kFoldFeather * eye);
+  // Never the lips: their edges are dark lines too.
+  cv::Mat lips = cv::Mat::zeros(window.size(), CV_32F);
+  std::vector<cv::Point> outer;
+  for (int i = ibug68::kOuterLips.first; i <= ibug68::kOuterLips.last; ++i)
+    outer.emplace_back(cv::Point2d(landmarks[static_cast<std::size_t>(i)]) - origin);
+  cv::fillPoly(lips, std::vector<std::vector<cv::Point>>{outer}, cv::Scalar(1.0), cv::LINE_AA);
+  cv::dilate(lips, lips, cv::Mat(), cv::Point(-1, -1), std::max(1, static_cast<int>(std::lround(0.03 * eye))));
+  cv::GaussianBlur(lips, lips, cv::Size(), std::max(0.5, kFoldFeather * eye / 2));
+  band = band.mul(1 - cv::min(lips, 1.0));
+
+  const double full = image.depth() == CV_16U ? 65535.0 : image.depth() == CV_32F ? 1.0 : 255.0;
+  const int colours = std::min(image.channels(), 3);
+  cv::Mat target = image(window), pixels;
+  target.convertTo(pixels, CV_MAKETYPE(CV_32F, image.channels()), 1.0 / full);
+  cv::Mat grey(window.size(), CV_32F);
+  const float luma[3] = {0.114f, 0.587f, 0.299f};  // B, G, R (BT.601, as the detector reads)
+  for (int y = 0; y < pixels.rows; ++y) {
+    const float* px = pixels.ptr<float>(y);
+    float* g = grey.ptr<float>(y);
+    for (int x = 0; x < pixels.cols; ++x, px += image.channels())
+      g[x] = colours < 3 ? px[0] : luma[0] * px[0] + luma[1] * px[1] + luma[2] * px[2];
+  }
+  const int radius = std::max(1, static_cast<int>(std::lround(kFoldLineRadius * eye)));
+  cv::Mat closed;
+  cv::morphologyEx(grey, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)));
+  const float a = static_cast<float>(amount);
+  for (int y = 0; y < pixels.rows; ++y) {
+    float* px = pixels.ptr<float>(y);
+    const float *g = grey.ptr<float>(y), *c = closed.ptr<float>(y), *w = band.ptr<float>(y);
+    for (int x = 0; x < pixels.cols; ++x, px += image.channels()) {
+      const float lift = a * w[x] * std::max(0.f, c[x] - g[x]);
+      for (int ch = 0; ch < colours; ++ch) px[ch] = std::min(1.f, px[ch] + lift);
+    }
+  }
+  pixels.convertTo(target, image.type(), full);
+}
 
 std::vector<cv::Point2f> texture_points(const Landmarks& landmarks) {
   const cv::Matx23d to_crop = mouth_crop_transform(landmarks);

@@ -13,6 +13,7 @@ emotune_add_test(emotune_face_edit_tests
     test_batch_editor.cpp
     test_faces_in_the_wild.cpp
     test_lab_colour.cpp
+    test_smile_folds.cpp
   # opencv_shape: the reference spline of test_flow_warp; libjpeg: the JPEG fixtures
   LIBS emotune_face opencv_shape PkgConfig::LIBJPEG)
 

@@ -57,6 +57,17 @@ struct MouthTexture {
              const cv::Rect& region) const;
 };
 
+// A less happy face's smile folds soften as its cheeks drop; a warp only moves them, and a
+// mouth it narrows drags them into dark kinks beside the corners. Lifts the thin dark lines
+// (a grey closing of radius 0.06 eye distances minus the grey) by `amount` (0..1) of their
+// depth in a band from each nose wing (31, 35) to beyond and below its mouth corner (48, 54)
+// of `landmarks` (where the edit put them), feathered, never on the lips; broad shading and
+// anything lighter than its surroundings stay. Every colour channel is lifted by the grey
+// lift (the chroma stays); any depth (8U, 16U, 32F in 0..1), a 4th (alpha) channel is not
+// touched. Only pixels inside `region` change; amount <= 0 changes nothing. Throws
+// InvalidArgument as face_frame.
+void relax_smile_folds(cv::Mat& image, const Landmarks& landmarks, double amount, const cv::Rect& region);
+
 // `patch` (mouth_patch of a face with `landmarks`) warped to `mean_shape` (CV_32F crop).
 // Throws InvalidArgument for a patch that is not a 48 x 32 CV_8UC1 crop, and as
 // mouth_crop_transform.
