@@ -71,10 +71,10 @@ bool ClosedLoopCalibration::redetects(double node) const {
 }
 
 std::optional<double> ClosedLoopCalibration::calibrated_change(int face, double delta) const {
-  if (!active() || redetects(delta)) return std::nullopt;
+  if (!active()) return std::nullopt;
   std::lock_guard<std::mutex> lock(mutex_);
   const auto& nodes = nodes_.at(static_cast<std::size_t>(face));
-  if (const auto it = nodes.find(delta); it != nodes.end()) return it->second.change;
+  if (const auto it = nodes.find(delta); it != nodes.end()) return it->second.box_change;
   return std::nullopt;
 }
 
@@ -108,7 +108,9 @@ ClosedLoopCalibration::Calibrated ClosedLoopCalibration::calibrate_with(int face
                                                                        EditedCrop* kept) const {
   const double max_gain = delta < 0 ? settings_.max_gain_less_happy : settings_.max_gain;
   double g = std::clamp(settings_.first_gain, 0.25, max_gain);
-  Calibrated best{g, 0.0};
+  // What the box re-fit measured is known for the gain kept (0 when none re-fitted).
+  const auto box_change = [&](double change) { return redetect ? std::nullopt : std::optional<double>(change); };
+  Calibrated best{g, 0.0, box_change(0.0)};
   double best_error = std::numeric_limits<double>::infinity();
   bool best_acceptable = false;
   // Tries the gain g; false when the edit or its re-fit came out degenerate (no eyes apart,
@@ -126,7 +128,7 @@ ClosedLoopCalibration::Calibrated ClosedLoopCalibration::calibrate_with(int face
     const double error = std::abs(a - target);
     const bool acceptable = a * target > 0 && std::abs(a) < ceiling;
     if (acceptable > best_acceptable || (acceptable == best_acceptable && error < best_error)) {
-      best_error = error, best = {g, a}, best_acceptable = acceptable;
+      best_error = error, best = {g, a, box_change(a)}, best_acceptable = acceptable;
       if (kept) *kept = std::move(edited);
     }
     return true;

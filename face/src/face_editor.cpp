@@ -215,8 +215,8 @@ std::optional<double> FaceEditor::reached_strength(int face, double delta, bool 
     const auto& strengths = reached_->strengths[static_cast<std::size_t>(face)];
     if (const auto it = strengths.find(key); it != strengths.end()) return it->second;
   }
-  // A calibrated node's own check, when it fitted in the face's box (re-detection there
-  // recalibrates only when the box moved, so a node that re-detects is measured again).
+  // A calibrated node's own check, when it fitted in the face's box (a node whose HOG
+  // re-detection moved the box was calibrated in the box found, so it is measured again).
   if (!redetect)
     if (const std::optional<double> change = loop_->calibrated_change(face, delta)) return before + *change;
   const double g = calibrate(face, delta);  // outside the lock: it may calibrate

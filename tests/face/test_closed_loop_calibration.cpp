@@ -33,7 +33,9 @@ ClosedLoopCalibration::Face astronaut_face(const cv::Mat& image) {
 // is (the calibration needs pixels to re-fit, not a particular edit).
 class RecordedEdits {
  public:
-  explicit RecordedEdits(cv::Mat image) : image_(std::move(image)) {}
+  // `shift`: each edit is the neighbourhood moved by that many pixels (a face the HOG
+  // detector then finds in another box).
+  explicit RecordedEdits(cv::Mat image, cv::Point shift = {}) : image_(std::move(image)), shift_(shift) {}
   ClosedLoopCalibration::EditAtGain edit() {
     return [this](int, double delta, double gain) {
       {
@@ -42,7 +44,7 @@ class RecordedEdits {
       }
       EditedCrop edited;
       edited.crop = fit_neighbourhood(kAstronautBox) & cv::Rect(0, 0, image_.cols, image_.rows);
-      edited.pixels = image_(edited.crop).clone();
+      edited.pixels = image_(edited.crop - shift_).clone();
       return edited;
     };
   }
@@ -55,6 +57,7 @@ class RecordedEdits {
 
  private:
   cv::Mat image_;
+  cv::Point shift_;
   std::mutex mutex_;
   std::vector<std::pair<double, double>> calls_;
 };
@@ -87,9 +90,12 @@ TEST(ClosedLoopCalibration, ANodeIsCalibratedOnceThenReadFromTheCache) {
   loop.calibrate(0, 1.1, edits.edit());
   EXPECT_EQ(edits.count(), second);
   EXPECT_FALSE(loop.calibrated_change(0, 0.5).has_value());  // never visited
-  // Node 2 re-detects (redetect_from): its box re-fit's change is no answer for it.
-  loop.calibrate(0, 2.0, edits.edit());
-  EXPECT_FALSE(loop.calibrated_change(0, 2.0).has_value());
+  // Node 2 re-detects (redetect_from); the HOG box found on these edits is the face's own,
+  // so its box re-fit is known: the change the predictor finds in the face's box.
+  const double g2 = loop.calibrate(0, 2.0, edits.edit());
+  const std::optional<double> at_node_two = loop.calibrated_change(0, 2.0);
+  ASSERT_TRUE(at_node_two.has_value());
+  EXPECT_EQ(*at_node_two, loop.verified_change(0, edits.edit()(0, 2.0, g2), false));
 
   // Forgotten: calibrated again, to the same gain.
   const std::size_t at_two = edits.count_of(2.0);
@@ -102,6 +108,20 @@ TEST(ClosedLoopCalibration, ANodeIsCalibratedOnceThenReadFromTheCache) {
   fewer_steps.max_steps = 1;
   loop.set_settings(fewer_steps);
   EXPECT_FALSE(loop.calibrated_change(0, 1.0).has_value());
+}
+
+// A node whose re-detection moved the box is calibrated in the box found: what the
+// predictor sees in the face's own box at its gain was never measured.
+TEST(ClosedLoopCalibration, ANodeWhoseBoxMovedHasNoBoxChange) {
+  EMOTUNE_REQUIRE_LANDMARK_MODEL();
+  const cv::Mat image = astronaut_image();
+  ClosedLoopCalibration loop(image, smile_model(), LandmarkDetector());
+  loop.set_faces({astronaut_face(image)});
+  RecordedEdits shifted(image, cv::Point(12, 9));
+  loop.calibrate(0, 2.0, shifted.edit());
+  EXPECT_FALSE(loop.calibrated_change(0, 2.0).has_value());
+  loop.calibrate(0, 1.0, shifted.edit());  // no re-detection: the box re-fit is the node's check
+  EXPECT_TRUE(loop.calibrated_change(0, 1.0).has_value());
 }
 
 TEST(ClosedLoopCalibration, SettingsKeepTheirNodesSortedAndNonZero) {

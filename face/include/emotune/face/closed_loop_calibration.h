@@ -120,7 +120,8 @@ class ClosedLoopCalibration {
 
   // The verified change a calibration measured for node `delta` of face `face` with the
   // predictor in the face's box: nullopt unless active(), the node is calibrated and its
-  // calibration fitted in the face's box alone (!redetects(delta)).
+  // gain kept was so measured (always without the HOG re-detection; with it, when the HOG
+  // box found on the kept edit was the face's own).
   std::optional<double> calibrated_change(int face, double delta) const;
 
   // The strength change the verifier finds on `edited` (face `face`): the shape predictor
@@ -135,6 +136,7 @@ class ClosedLoopCalibration {
   struct Calibrated {
     double gain = 1.0;    // the factor kept for a node
     double change = 0.0;  // its verified change
+    std::optional<double> box_change;  // its change with the predictor in the face's box, if measured
   };
   // The whole photo in grey with `edited` in place.
   cv::Mat edited_grey(const EditedCrop& edited) const;
