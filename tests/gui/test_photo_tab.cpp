@@ -67,6 +67,7 @@ class PhotoTabTest : public QObject {
   void dragging_shows_the_newest_value();
   void undo_redo_and_save();
   void label_shows_the_happiness_reached();
+  void less_happy_end_is_the_library_render();
   void arrow_keys_step_a_tenth();
   void original_is_labelled_while_space_is_held();
   void unsaved_edit_is_marked_in_the_title();
@@ -222,6 +223,33 @@ void PhotoTabTest::label_shows_the_happiness_reached() {
   tab_->undo_stack()->undo();
   wait_idle();
   tab_->undo_stack()->setClean();
+}
+
+// At -3 the preview is the library's own render, the smile folds softened (relax_smile_folds,
+// tests/face/test_smile_folds.cpp), not a cheaper stand-in for it.
+void PhotoTabTest::less_happy_end_is_the_library_render() {
+  const double before = tab_->deltas().front();
+  tab_->strength_control()->slider()->setValue(-300);
+  wait_idle();
+  QCOMPARE(tab_->deltas().front(), -3.0);
+  emotune::LandmarkDetector detector = *window_->models()->landmark_detector();
+  const emotune::FaceEditor editor =
+      emotune::FaceEditor::open(test::sample_photo().toStdString(), window_->models()->face_model(), detector);
+  const cv::Mat expected = editor.render(-3.0);
+  QCOMPARE(expected.type(), CV_8UC3);
+  const QImage shown = tab_->view()->edited().convertToFormat(QImage::Format_RGB888);
+  QCOMPARE(shown.size(), QSize(expected.cols, expected.rows));
+  int differing = 0;
+  for (int y = 0; y < expected.rows; ++y) {
+    const uchar* rgb = shown.constScanLine(y);
+    const cv::Vec3b* bgr = expected.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < expected.cols; ++x)
+      differing += rgb[3 * x] != bgr[x][2] || rgb[3 * x + 1] != bgr[x][1] || rgb[3 * x + 2] != bgr[x][0];
+  }
+  QCOMPARE(differing, 0);
+  tab_->undo_stack()->undo();
+  wait_idle();
+  QCOMPARE(tab_->deltas().front(), before);
 }
 
 void PhotoTabTest::arrow_keys_step_a_tenth() {
