@@ -502,9 +502,8 @@ int run_eval_detect(const EvalDetectOptions& o) {
   for (std::size_t w = 0; w < o.settings.face_widths.size(); ++w)
     widths.push_back({{"face_width", o.settings.face_widths[w]}, {"found", rate(e.found_at_width[w])}});
   nlohmann::json covered = nlohmann::json::array();
-  const char* names[2] = {"patch", "microphone"};
-  for (int k = 0; k < 2; ++k)
-    covered.push_back({{"cover", names[k]},
+  for (int k = 0; k < kOccluderCount; ++k)
+    covered.push_back({{"cover", to_string(static_cast<Occluder>(k))},
                        {"still_detected", rate(e.covered[k])},
                        {"left_alone_of_detected", e.covered[k] ? rounded(static_cast<double>(e.covered_skipped[k]) / e.covered[k], 4) : 0.0}});
   const nlohmann::json summary = {

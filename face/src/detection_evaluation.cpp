@@ -17,13 +17,79 @@
 
 namespace emotune {
 
+const char* to_string(Occluder occluder) {
+  switch (occluder) {
+    case Occluder::kPatch: return "patch";
+    case Occluder::kMicrophone: return "microphone";
+    case Occluder::kHand: return "hand";
+  }
+  return "patch";
+}
+
+namespace {
+
+// Fingers of the face's own skin over the mouth corner on the image's left: the median
+// colour under both eyes, 5 % darker, lit from above (15 % darker at the bottom), with
+// a fine texture and a shadow along the edge towards the mouth, blended in over 1.5 px.
+void lay_hand_over_corner(cv::Mat& image, const Landmarks& l, float eyes) {
+  std::vector<cv::Vec3b> skin;
+  for (const ibug68::Range lid : {ibug68::kRightLowerLid, ibug68::kLeftLowerLid}) {
+    const cv::Point2f below = 0.5f * (l[static_cast<std::size_t>(lid.first)] + l[static_cast<std::size_t>(lid.last)]) +
+                              cv::Point2f(0, 0.22f * eyes);
+    const int half = std::max(1, cvRound(0.07 * eyes));
+    const cv::Rect square = cv::Rect(cvRound(below.x) - half, cvRound(below.y) - half, 2 * half, 2 * half) &
+                            cv::Rect(0, 0, image.cols, image.rows);
+    for (int y = square.y; y < square.br().y; ++y)
+      for (int x = square.x; x < square.br().x; ++x) skin.push_back(image.at<cv::Vec3b>(y, x));
+  }
+  if (skin.empty()) return;
+  cv::Vec3f colour;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<int> v;
+    for (const cv::Vec3b& p : skin) v.push_back(p[c]);
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    colour[c] = 0.95f * static_cast<float>(v[v.size() / 2]);
+  }
+  const cv::Point2f corner = l[ibug68::kRightMouthCorner], other = l[ibug68::kLeftMouthCorner];
+  const cv::Point2f along = (other - corner) * (1.0f / static_cast<float>(cv::norm(other - corner)));
+  // The fingertips reach a third of the way along the lips; the hand comes from outside.
+  const cv::Point2f tip = corner + along * (0.34f * static_cast<float>(cv::norm(other - corner)));
+  constexpr float kLength = 0.7f, kWidth = 0.3f;  // semi-axes, eye distances
+  const cv::Point2f centre = tip - along * (kLength * eyes);
+  const double angle = std::atan2(along.y, along.x) * 180.0 / CV_PI;
+  cv::Mat mask = cv::Mat::zeros(image.size(), CV_32F);
+  const cv::RotatedRect fingers(centre, cv::Size2f(2 * kLength * eyes, 2 * kWidth * eyes), static_cast<float>(angle));
+  cv::ellipse(mask, fingers, cv::Scalar(1.0), cv::FILLED, cv::LINE_AA);
+  cv::Mat edge = cv::Mat::zeros(image.size(), CV_32F);
+  cv::ellipse(edge, fingers, cv::Scalar(1.0), std::max(1, cvRound(0.04 * eyes)), cv::LINE_AA);
+  cv::GaussianBlur(mask, mask, cv::Size(), 1.5);
+  cv::GaussianBlur(edge, edge, cv::Size(), 1.0);
+  cv::RNG texture(0x68616e64);
+  const cv::Rect around = cv::boundingRect(cv::Mat(mask > 0.01f)) & cv::Rect(0, 0, image.cols, image.rows);
+  const float top = centre.y - kWidth * eyes, height = 2 * kWidth * eyes;
+  for (int y = around.y; y < around.br().y; ++y)
+    for (int x = around.x; x < around.br().x; ++x) {
+      const float m = mask.at<float>(y, x);
+      if (m <= 0.f) continue;
+      const float shade = (1.f - 0.15f * std::clamp((static_cast<float>(y) - top) / height, 0.f, 1.f)) *
+                          (1.f - 0.3f * edge.at<float>(y, x)) * (1.f + 0.03f * static_cast<float>(texture.gaussian(1.0)));
+      cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c)
+        px[c] = cv::saturate_cast<uchar>((1.f - m) * static_cast<float>(px[c]) + m * colour[c] * shade);
+    }
+}
+
+}  // namespace
+
 cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& l, Occluder occluder) {
   cv::Mat covered = photo.clone();
   const float eyes = static_cast<float>(face_frame(l).scale);
   cv::Point2f mouth(0, 0);
   constexpr ibug68::Range kLips = ibug68::kOuterLips;
   for (int i = kLips.first; i <= kLips.last; ++i) mouth += l[static_cast<std::size_t>(i)] * (1.0f / kLips.size());
-  if (occluder == Occluder::kMicrophone) {
+  if (occluder == Occluder::kHand) {
+    lay_hand_over_corner(covered, l, eyes);
+  } else if (occluder == Occluder::kMicrophone) {
     cv::circle(covered, mouth + cv::Point2f(0, 0.15f * eyes), cvRound(0.4 * eyes), cv::Scalar(50, 50, 55), cv::FILLED);
   } else {
     const cv::Point2f half(0.8f * eyes, 0.4f * eyes);
@@ -69,7 +135,7 @@ cv::Rect scaled(const cv::Rect& r, double s, cv::Point offset = {0, 0}) {
 struct PhotoOutcome {
   bool measured = false;
   std::vector<bool> found_at_width;
-  bool crop_found = false, skipped = false, covered[2] = {false, false}, covered_skipped[2] = {false, false};
+  bool crop_found = false, skipped = false, covered[kOccluderCount] = {}, covered_skipped[kOccluderCount] = {};
   double sharpness = -1;  // < 0: not edited
 };
 
@@ -107,7 +173,7 @@ PhotoOutcome evaluate_photo(const cv::Mat& photo, LandmarkDetector& detector, co
       overlapping_face(detector.detect(avatar), scaled(box - crop.tl(), static_cast<double>(shown) / crop.width)) != nullptr;
   // Skipped as it is, and covered.
   out.skipped = !edit_obstacle(photo, *face).empty();
-  for (Occluder o : {Occluder::kPatch, Occluder::kMicrophone}) {
+  for (Occluder o : {Occluder::kPatch, Occluder::kMicrophone, Occluder::kHand}) {
     const cv::Mat covered = cover_mouth(photo, face->landmarks, o);
     const std::vector<DetectedFace> again = detector.detect(covered);
     const DetectedFace* f = overlapping_face(again, box);
@@ -165,7 +231,7 @@ DetectionEvaluation evaluate_detection(const std::string& images, const std::vec
     for (std::size_t w = 0; w < o.found_at_width.size(); ++w) e.found_at_width[w] += o.found_at_width[w];
     e.crops_found += o.crop_found;
     e.skipped_unoccluded += o.skipped;
-    for (int k = 0; k < 2; ++k) e.covered[k] += o.covered[k], e.covered_skipped[k] += o.covered_skipped[k];
+    for (int k = 0; k < kOccluderCount; ++k) e.covered[k] += o.covered[k], e.covered_skipped[k] += o.covered_skipped[k];
     if (o.sharpness >= 0) sharpness.push_back(o.sharpness);
   }
   e.sharpness_median = quantile(sharpness, 0.5);

@@ -12,6 +12,7 @@
 #include "emotune/face/detection_evaluation.h"
 #include "emotune/face/edit_obstacle.h"
 #include "emotune/face/face_editor.h"
+#include "emotune/face/ibug68.h"
 #include "face_edit_support.h"
 
 namespace emotune {
@@ -187,6 +188,39 @@ TEST_F(FacesInTheWild, ACoveredMouthIsLeftAloneUnlessForced) {
   }
   EXPECT_GE(covered_found, 8);
   EXPECT_LE(missed, 1);
+}
+
+// eval-detect's hand: the face's own skin colour over the mouth corner on the image's left
+// and the third of the lips beside it, nothing on the other corner; the photo is a copy.
+TEST_F(FacesInTheWild, AHandOverAMouthCornerIsTheSkinsColourAndLeavesTheOtherCorner) {
+  LandmarkDetector detector;
+  EXPECT_STREQ(to_string(Occluder::kHand), "hand");
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat photo = lfw_photo(i), kept = photo.clone();
+    const std::vector<DetectedFace> faces = detector.detect(photo);
+    ASSERT_FALSE(faces.empty()) << kFaces[i];
+    const Landmarks& l = faces[0].landmarks;
+    const cv::Mat covered = cover_mouth(photo, l, Occluder::kHand);
+    EXPECT_EQ(cv::norm(photo, kept, cv::NORM_INF), 0) << kFaces[i];
+    cv::Mat changed;
+    cv::compare(covered.reshape(1), photo.reshape(1), changed, cv::CMP_NE);
+    changed = changed.reshape(3);
+    cv::Mat any;
+    cv::transform(changed, any, cv::Matx13f(1, 1, 1));
+    const cv::Point corner = l[ibug68::kRightMouthCorner], other = l[ibug68::kLeftMouthCorner];
+    EXPECT_NE(any.at<uchar>(corner), 0) << kFaces[i] << ": the corner is not covered";
+    EXPECT_EQ(any.at<uchar>(other), 0) << kFaces[i] << ": the other corner is covered";
+    const cv::Point tip = l[ibug68::kRightMouthCorner] + 0.34f * (l[ibug68::kLeftMouthCorner] - l[ibug68::kRightMouthCorner]);
+    EXPECT_LE(cv::boundingRect(any).br().x, tip.x + 4) << kFaces[i] << ": covers beyond a third of the lips";
+    // Its colour: the skin's under the eyes, in Lab a*b* within 12 (lips are redder).
+    cv::Mat lab_photo, lab_covered;
+    cv::cvtColor(photo, lab_photo, cv::COLOR_BGR2Lab);
+    cv::cvtColor(covered, lab_covered, cv::COLOR_BGR2Lab);
+    const cv::Point2f below_eyes = 0.5f * (l[41] + l[46]) + cv::Point2f(0, 0.22f * static_cast<float>(face_frame(l).scale));
+    const cv::Scalar skin = cv::mean(lab_photo(cv::Rect(cv::Point(below_eyes) - cv::Point(2, 2), cv::Size(5, 5))));
+    const cv::Scalar hand = cv::mean(lab_covered, any);
+    EXPECT_LT(std::hypot(hand[1] - skin[1], hand[2] - skin[2]), 12.0) << kFaces[i];
+  }
 }
 
 TEST(EditObstacle, ABeardAroundVisibleLipsIsNoCover) {

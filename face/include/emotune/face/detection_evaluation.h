@@ -19,11 +19,16 @@
 
 namespace emotune {
 
-enum class Occluder { kPatch, kMicrophone };
+enum class Occluder { kPatch, kMicrophone, kHand };
+constexpr int kOccluderCount = 3;
+const char* to_string(Occluder occluder);  // "patch", "microphone", "hand"
 
 // `photo` with its mouth covered by `occluder` (landmarks: the face's): kPatch, a flat blue-grey
 // rectangle 1.6 x 0.8 eye distances (a mask's front, a sticker); kMicrophone, a dark disc
-// 0.8 eye distances wide over the lower lip. `photo` is not changed (the result is a copy).
+// 0.8 eye distances wide over the lower lip; kHand, the face's own skin colour (sampled
+// under the eyes), shaded and with a soft shadowed edge, over the corner of the mouth on
+// the image's left and the third of the lips beside it (fingers laid on the mouth from the
+// side: a cover with no foreign colour). `photo` is not changed (the result is a copy).
 // Throws InvalidArgument (face_frame) when the eyes coincide or a landmark is not finite.
 cv::Mat cover_mouth(const cv::Mat& photo, const Landmarks& landmarks, Occluder occluder);
 
@@ -51,8 +56,8 @@ struct DetectionEvaluation {
   std::vector<int> found_at_width;  // per face_widths: faces found again on the canvas
   int crops_found = 0;              // tight crops whose face is found
   int skipped_unoccluded = 0;       // of `photos`: faces the editor would leave alone as they are
-  int covered[2] = {0, 0};          // per Occluder: covered faces still detected
-  int covered_skipped[2] = {0, 0};  // ... and left alone
+  int covered[kOccluderCount] = {};          // per Occluder: covered faces still detected
+  int covered_skipped[kOccluderCount] = {};  // ... and left alone
   // The edit by `delta` of each photo's face: Laplacian variance of its mouth_region
   // after / before, over the faces the editor edits (median and 5th percentile).
   double sharpness_median = 0.0, sharpness_p5 = 0.0;
