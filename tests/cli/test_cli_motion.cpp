@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <string>
 #include <unistd.h>
 
@@ -345,4 +346,48 @@ TEST(CliMotion, SynthReadsOnlyTheModelAskedFor) {
   EXPECT_NE(cut.output.find("energy_limp.yml"), std::string::npos) << cut.output;
   EXPECT_FALSE(fs::exists(folder / "limp.bvh"));
   fs::remove_all(folder);
+}
+
+// train-motion on a folder the project ships no tuning for: bandai2-energy without one
+// action (the walk, whose 8 s takes cost the most to train). Every model it writes must
+// meet the ±15 % expressiveness goal on its own held-out takes (the half it did not learn
+// from, as train-motion measures and warns), each quantity monotone from 0 to 1.
+TEST(CliMotionFullData, TrainMotionLeavingOneActionOutMeetsTheExpressivenessGoal) {
+  EMOTUNE_REQUIRE_SHARED_DATA("mocap/bandai2-energy");
+  const fs::path dir = scratch_dir("leave_one_action_out");
+  fs::create_directories(dir / "data");
+  int linked = 0;
+  for (const auto& entry : fs::directory_iterator(emotune::test::shared_data_dir() / "mocap/bandai2-energy")) {
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() != ".bvh" || name.find("_walk_") != std::string::npos) continue;
+    fs::create_symlink(fs::absolute(entry.path()), dir / "data" / name);  // the data stay as they are
+    ++linked;
+  }
+  ASSERT_EQ(linked, 180);
+  const CliRun train =
+      run_emotune("train-motion --json --data " + emotune::test::quoted(dir / "data") + " -o " +
+                      emotune::test::quoted(dir / "models"),
+                  emotune::test::CliStderr::ToTestLog);
+  ASSERT_EQ(train.exit_code, 0) << train.output.substr(0, 2000);
+  const auto r = nlohmann::json::parse(train.output);
+  ASSERT_EQ(r["models"].size(), 3u);
+  std::set<std::string> actions;
+  for (const auto& model : r["models"]) {
+    const std::string action = model["action"].get<std::string>();
+    actions.insert(action);
+    EXPECT_TRUE(fs::exists(model["file"].get<std::string>())) << action;
+    ASSERT_TRUE(model.contains("heldout_expressiveness")) << action << ": no held-out measurement";
+    const auto& heldout = model["heldout_expressiveness"];
+    ASSERT_EQ(heldout["at"].size(), 2u) << action;
+    for (const auto& at : heldout["at"])
+      for (const char* quantity : {"hands", "feet", "head", "root", "duration", "hand cycles"})
+        EXPECT_TRUE(at[quantity]["within_goal"].get<bool>())
+            << action << " " << quantity << " at " << at["strength"] << ": " << at[quantity]["ratio"]
+            << " of the held-out class mean";
+    for (const auto& [quantity, monotone] : heldout["monotone"].items())
+      EXPECT_TRUE(monotone.get<bool>()) << action << " " << quantity << " not monotone";
+  }
+  EXPECT_EQ(actions, (std::set<std::string>{"raise-up-both-hands", "run", "wave-both-hands"}));
+  EXPECT_FALSE(r.contains("warnings") && !r["warnings"].empty()) << r["warnings"].dump();
+  fs::remove_all(dir);
 }
