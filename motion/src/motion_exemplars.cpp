@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <string>
 
 #include "emotune/core/parallel.h"
@@ -11,22 +12,42 @@
 
 namespace emotune::motion {
 
-std::size_t metric_medoid(const std::vector<MotionMetrics>& metrics) {
-  if (metrics.empty()) throw InvalidArgument("metric_medoid: no motion");
-  const MotionMetrics mean = mean_metrics(metrics);
+namespace {
+// Per quantity whether it is positive in every motion (the others are left out of distances).
+std::vector<bool> usable_quantities(const std::vector<MotionMetrics>& metrics) {
   std::vector<bool> usable(kExpressivenessQuantities, true);
   for (const MotionMetrics& m : metrics)
     for (int q = 0; q < kExpressivenessQuantities; ++q)
       if (!(expressiveness_quantity(m, q) > 0)) usable[q] = false;
+  return usable;
+}
+
+// The sum over the usable quantities of the squared log ratio of `m`'s to `mean`'s.
+double metric_distance(const MotionMetrics& m, const MotionMetrics& mean, const std::vector<bool>& usable) {
+  double distance = 0.0;
+  for (int q = 0; q < kExpressivenessQuantities; ++q)
+    if (usable[q]) distance += std::pow(std::log(expressiveness_quantity(m, q) / expressiveness_quantity(mean, q)), 2);
+  return distance;
+}
+
+// The largest |log ratio| of a usable quantity of `m` to `mean`'s.
+double worst_log_ratio(const MotionMetrics& m, const MotionMetrics& mean, const std::vector<bool>& usable) {
+  double worst = 0.0;
+  for (int q = 0; q < kExpressivenessQuantities; ++q)
+    if (usable[q]) worst = std::max(worst, std::abs(std::log(expressiveness_quantity(m, q) / expressiveness_quantity(mean, q))));
+  return worst;
+}
+}  // namespace
+
+std::size_t metric_medoid(const std::vector<MotionMetrics>& metrics) {
+  if (metrics.empty()) throw InvalidArgument("metric_medoid: no motion");
+  const MotionMetrics mean = mean_metrics(metrics);
+  const std::vector<bool> usable = usable_quantities(metrics);
   std::size_t best = 0;
   double best_distance = INFINITY;
-  for (std::size_t i = 0; i < metrics.size(); ++i) {
-    double distance = 0.0;
-    for (int q = 0; q < kExpressivenessQuantities; ++q)
-      if (usable[q])
-        distance += std::pow(std::log(expressiveness_quantity(metrics[i], q) / expressiveness_quantity(mean, q)), 2);
-    if (distance < best_distance) best = i, best_distance = distance;
-  }
+  for (std::size_t i = 0; i < metrics.size(); ++i)
+    if (const double distance = metric_distance(metrics[i], mean, usable); distance < best_distance)
+      best = i, best_distance = distance;
   return best;
 }
 
@@ -72,7 +93,8 @@ Matrix with_class_drift(const Motion& medoid, const std::vector<const Motion*>& 
 }  // namespace
 
 MotionExemplars motion_exemplars(const std::vector<Take>& takes, const std::vector<int>& selected,
-                                 const Vector& strengths, const std::vector<int>& levels, int root) {
+                                 const Vector& strengths, const std::vector<int>& levels, int root,
+                                 const std::function<void(Matrix&)>& finish) {
   if (selected.empty() || strengths.size() != static_cast<Eigen::Index>(selected.size()) ||
       levels.size() != selected.size())
     throw InvalidArgument("motion_exemplars: " + std::to_string(selected.size()) + " takes, " +
@@ -83,17 +105,40 @@ MotionExemplars motion_exemplars(const std::vector<Take>& takes, const std::vect
   MotionExemplars out;
   for (const auto& [level, members] : by_level) {
     std::vector<MotionMetrics> metrics;
+    std::vector<const Motion*> members_motion;
     double strength = 0.0;
     for (std::size_t k : members) {
-      metrics.push_back(motion_metrics(takes[selected[k]].motion));
+      members_motion.push_back(&takes[selected[k]].motion);
+      metrics.push_back(motion_metrics(*members_motion.back()));
       strength += strengths[static_cast<Eigen::Index>(k)] / static_cast<double>(members.size());
     }
-    const Motion& medoid = takes[selected[members[metric_medoid(metrics)]]].motion;
+    const MotionMetrics mean = mean_metrics(metrics);
+    const std::vector<bool> usable = usable_quantities(metrics);
+    // The candidates nearest the means as they are, tried in that order as they will play.
+    std::vector<std::size_t> order(members.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return metric_distance(metrics[a], mean, usable) < metric_distance(metrics[b], mean, usable);
+    });
+    order.resize(std::min(order.size(), kExemplarCandidates));
+    Matrix kept;
+    double kept_off = INFINITY;
+    for (std::size_t c : order) {
+      const Motion& take = *members_motion[c];
+      Matrix drifted = with_class_drift(take, members_motion, root);
+      Motion played;
+      played.skeleton = take.skeleton;
+      played.frame_rate = take.frame_rate;
+      played.metres_per_unit = 1.0;
+      played.positions = drifted;
+      if (finish) finish(played.positions);
+      const double off = worst_log_ratio(motion_metrics(played), mean, usable);
+      if (off < kept_off) kept = std::move(drifted), kept_off = off;
+      if (kept_off <= std::log1p(kExemplarTolerance)) break;
+    }
     Exemplar e;
     e.strength = strength;
-    std::vector<const Motion*> members_motion;
-    for (std::size_t k : members) members_motion.push_back(&takes[selected[k]].motion);
-    e.positions = (with_class_drift(medoid, members_motion, root) * 1e6).array().round() / 1e6;
+    e.positions = (kept * 1e6).array().round() / 1e6;
     out.takes.push_back(std::move(e));
   }
   std::stable_sort(out.takes.begin(), out.takes.end(),

@@ -11,8 +11,10 @@
 
 #include "emotune/core/parallel.h"
 #include "emotune/motion/dynamic_time_warping.h"
+#include "emotune/motion/floor_contact.h"
 #include "emotune/motion/keyframe_registration.h"
 #include "emotune/motion/motion_decoder.h"
+#include "emotune/motion/motion_detail.h"
 #include "emotune/motion/motion_features.h"
 #include "emotune/motion/motion_exemplars.h"
 #include "emotune/motion/motion_metrics.h"
@@ -252,7 +254,13 @@ MotionExemplars fit_exemplars(const MotionModel& model, const std::vector<Take>&
   for (int level : levels) ++per_level[level];
   for (const auto& [level, count] : per_level)
     if (count < kMinTakesPerExemplarClass) return {};
-  MotionExemplars exemplars = motion_exemplars(takes, selected, strengths, levels, model.root_joint);
+  // A take's drift replaced by its class's and its bones restored can move a standing
+  // foot by a fifth more: the exemplar is chosen as synthesis will play it.
+  const auto as_played = [&model](Matrix& positions) {
+    restore_bone_lengths(positions, model.skeleton, model.bone_lengths, model.rigid);
+    if (model.floor) keep_feet_above_floor(positions, find_legs(model.skeleton), model.floor->height);
+  };
+  MotionExemplars exemplars = motion_exemplars(takes, selected, strengths, levels, model.root_joint, as_played);
   for (Exemplar& e : exemplars.takes) {
     restore_bone_lengths(e.positions, model.skeleton, model.bone_lengths, model.rigid);
     e.positions = (e.positions * 1e6).array().round() / 1e6;

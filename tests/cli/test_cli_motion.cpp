@@ -348,10 +348,11 @@ TEST(CliMotion, SynthReadsOnlyTheModelAskedFor) {
   fs::remove_all(folder);
 }
 
-// train-motion on a folder the project ships no tuning for: bandai2-energy without one
-// action (the walk, whose 8 s takes cost the most to train). Every model it writes must
-// meet the ±15 % expressiveness goal on its own held-out takes (the half it did not learn
-// from, as train-motion measures and warns), each quantity monotone from 0 to 1.
+// train-motion on a folder that is not the shipped set: bandai2-energy without one action
+// (the walk, whose 8 s takes cost the most to train; about 20 s on 2 cores). Every model
+// it writes must meet the ±15 % expressiveness goal on its own held-out takes (the half
+// it did not learn from, as train-motion measures and warns), each quantity monotone
+// from 0 to 1. With --synthesis keyframes raise-up, run and wave all miss it.
 TEST(CliMotionFullData, TrainMotionLeavingOneActionOutMeetsTheExpressivenessGoal) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap/bandai2-energy");
   const fs::path dir = scratch_dir("leave_one_action_out");

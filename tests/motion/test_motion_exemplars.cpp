@@ -87,6 +87,43 @@ TEST(MotionExemplars, OneTakePerClassIsItsOwnExemplar) {
   }
 }
 
+// The exemplar is chosen as it will play: where `finish` makes the class's medoid move
+// three times as fast, another of the candidates nearest the means is kept instead, and
+// kept as it is (unfinished).
+TEST(MotionExemplars, TheExemplarIsChosenAsItWillPlay) {
+  const std::vector<Take> takes = walks(4);
+  std::vector<int> active;
+  std::vector<MotionMetrics> metrics;
+  for (std::size_t i = 0; i < takes.size(); ++i)
+    if (takes[i].style == "active") active.push_back(static_cast<int>(i)), metrics.push_back(motion_metrics(takes[i].motion));
+  const Eigen::Index medoid_frames = takes[active[metric_medoid(metrics)]].motion.positions.rows();
+  EXPECT_EQ(exemplars_of(takes).takes[2].positions.rows(), medoid_frames);
+  std::vector<int> all(takes.size()), levels;
+  Vector strengths(static_cast<Eigen::Index>(takes.size()));
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    all[i] = static_cast<int>(i);
+    levels.push_back(find_emotion_scale("energy")->level(takes[i].style));
+    strengths[static_cast<Eigen::Index>(i)] = levels.back() - 1.0;
+  }
+  const auto faster_medoid = [&](Matrix& positions) {
+    if (positions.rows() != medoid_frames) return;
+    for (Eigen::Index f = positions.rows() - 1; f > 0; --f)
+      positions.row(f) = positions.row(0) + 3.0 * (positions.row(f) - positions.row(0));
+  };
+  const MotionExemplars e =
+      motion_exemplars(takes, all, strengths, levels, moving_root(takes[0].motion), faster_medoid);
+  const Matrix& kept = e.takes[2].positions;
+  EXPECT_NE(kept.rows(), medoid_frames);
+  bool found = false;
+  for (int i : active)
+    if (takes[i].motion.positions.rows() == kept.rows()) {
+      found = true;
+      EXPECT_NEAR(hand_speed(kept, takes[i].motion.skeleton), hand_speed(takes[i].motion.positions, takes[i].motion.skeleton),
+                  0.05 * hand_speed(takes[i].motion.positions, takes[i].motion.skeleton));
+    }
+  EXPECT_TRUE(found);
+}
+
 TEST(MotionExemplars, BlendsAreTheTakesAtTheirStrengthsAndMoveMonotonicallyBetween) {
   const std::vector<Take> takes = walks(4);
   const Skeleton& skeleton = takes[0].motion.skeleton;

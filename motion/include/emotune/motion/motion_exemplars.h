@@ -4,7 +4,9 @@
 // arm swing and an in-place action's sway away (docs/design/expressive-synthesis.md); a
 // take keeps them. Each class keeps its metric medoid: the training take whose
 // expressiveness metrics (joint-group speeds, duration, hand cycles; motion_metrics.h) are
-// nearest the class's means. Neighbouring classes' takes are registered in time by dynamic
+// nearest the class's means, or, where that take as it plays (its drift replaced and its
+// bones restored can move a standing foot a fifth faster) is off a mean by more than 10 %,
+// another of the takes nearest them. Neighbouring classes' takes are registered in time by dynamic
 // time warping of their root-relative poses, and a blend between two class strengths moves
 // both the pose of each registered pair of frames and its time linearly with the strength:
 // at a class's strength the motion is its take, between two its speeds, duration and
@@ -13,6 +15,7 @@
 // Thread safety: MotionExemplars is a value; the free functions read their arguments only
 // and may run on many threads at once.
 #include <cstddef>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -42,14 +45,23 @@ struct MotionExemplars {
 // when empty.
 std::size_t metric_medoid(const std::vector<MotionMetrics>& metrics);
 
+// A class's exemplar is its metric medoid as it will play (its drift replaced, then
+// `finish`ed) unless a quantity is then off the class mean by more than
+// kExemplarTolerance; then the next of its kExemplarCandidates takes nearest the means
+// that is not, else the one whose worst quantity is off the least.
+inline constexpr std::size_t kExemplarCandidates = 3;
+inline constexpr double kExemplarTolerance = 0.10;
+
 // The exemplars of `selected` takes (normalized, metres) with their strengths and class
-// levels (both per selected take): per level its metric medoid at the level's mean
+// levels (both per selected take): per level the take chosen as above, at the level's mean
 // strength, its drift (the average over a second about each frame) replaced by that of
-// the class's takes registered to it, ordered by strength, neighbours registered (DTW of
-// root_relative_poses about `root`). Throws InvalidArgument when the sizes differ or
-// nothing is selected.
+// the class's takes registered to it (not finished: `finish` is what synthesis does to the
+// frames, e.g. bones restored and feet above the floor; none when empty); ordered by
+// strength, neighbours registered (DTW of root_relative_poses about `root`). Throws
+// InvalidArgument when the sizes differ or nothing is selected.
 MotionExemplars motion_exemplars(const std::vector<Take>& takes, const std::vector<int>& selected,
-                                 const Vector& strengths, const std::vector<int>& levels, int root);
+                                 const Vector& strengths, const std::vector<int>& levels, int root,
+                                 const std::function<void(Matrix&)>& finish = {});
 
 // The frames (metres) at `strength`: between two exemplars' strengths their blend along
 // the registration (duration and poses interpolated, the takes' frame-to-frame jitter
