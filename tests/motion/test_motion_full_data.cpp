@@ -76,7 +76,7 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
 
 // Held-out synthesis on split 1 against the mean motion of the take's class (no detail),
 // decoded through the keyframes (docs/EVALUATION.md, Motion: model / class mean 2.16 /
-// 2.13, 22.85 / 22.73, 24.43 / 25.76, 3.61 / 4.03 cm). The exemplars play real takes,
+// 2.13, 22.85 / 22.73, 24.43 / 25.76, 3.64 / 4.03 cm). The exemplars play real takes,
 // which a blurred class mean matches about as well where a motion is one slow gesture
 // (raise-up) or a short run: there the model stays within 2 % of it; the walk and the
 // wave, whose cycles DTW aligns, beat it (the wave also the class mean with the keyframe
