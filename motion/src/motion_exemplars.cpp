@@ -114,7 +114,7 @@ MotionExemplars motion_exemplars(const std::vector<Take>& takes, const std::vect
     }
     const MotionMetrics mean = mean_metrics(metrics);
     const std::vector<bool> usable = usable_quantities(metrics);
-    // The candidates nearest the means as they are, tried in that order as they will play.
+    // The candidates nearest the means as they are, each judged as it will play.
     std::vector<std::size_t> order(members.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -122,19 +122,25 @@ MotionExemplars motion_exemplars(const std::vector<Take>& takes, const std::vect
     });
     order.resize(std::min(order.size(), kExemplarCandidates));
     Matrix kept;
-    double kept_off = INFINITY;
+    double kept_off = INFINITY, kept_error = INFINITY;
     for (std::size_t c : order) {
       const Motion& take = *members_motion[c];
       Matrix drifted = with_class_drift(take, members_motion, root);
-      Motion played;
-      played.skeleton = take.skeleton;
-      played.frame_rate = take.frame_rate;
-      played.metres_per_unit = 1.0;
-      played.positions = drifted;
-      if (finish) finish(played.positions);
-      const double off = worst_log_ratio(motion_metrics(played), mean, usable);
-      if (off < kept_off) kept = std::move(drifted), kept_off = off;
-      if (kept_off <= std::log1p(kExemplarTolerance)) break;
+      Matrix played = drifted;
+      if (finish) finish(played);
+      Motion as_played = take;
+      as_played.metres_per_unit = 1.0;
+      as_played.positions = played;
+      // Within the tolerance all are alike: then the nearest the class's takes wins.
+      const double off =
+          std::max(worst_log_ratio(motion_metrics(as_played), mean, usable), std::log1p(kExemplarTolerance));
+      std::vector<double> errors(members_motion.size());
+      emotune::parallel_for(members_motion.size(), 0, [&](std::size_t k) {
+        errors[k] = dtw_mean_joint_error(played, members_motion[k]->positions * members_motion[k]->metres_per_unit);
+      });
+      const double error = std::accumulate(errors.begin(), errors.end(), 0.0);
+      if (off < kept_off || (off == kept_off && error < kept_error))
+        kept = std::move(drifted), kept_off = off, kept_error = error;
     }
     Exemplar e;
     e.strength = strength;

@@ -75,12 +75,12 @@ TEST(MotionFullData, EnergyModelsRankHeldOutTakesAndSynthesizeSanely) {
 }
 
 // Held-out synthesis on split 1 against the mean motion of the take's class (no detail),
-// decoded through the keyframes (docs/EVALUATION.md, Motion: model / class mean 2.16 /
-// 2.13, 22.85 / 22.73, 24.43 / 25.76, 3.64 / 4.03 cm). The exemplars play real takes,
+// decoded through the keyframes (docs/EVALUATION.md, Motion: model / class mean 2.14 /
+// 2.13, 22.20 / 22.73, 24.33 / 25.76, 3.64 / 4.03 cm). The exemplars play real takes,
 // which a blurred class mean matches about as well where a motion is one slow gesture
-// (raise-up) or a short run: there the model stays within 2 % of it; the walk and the
-// wave, whose cycles DTW aligns, beat it (the wave also the class mean with the keyframe
-// detail, 3.75).
+// (raise-up): there the model stays within 2 % of it; the run, the walk and the wave,
+// whose steps and cycles DTW aligns, beat it (the wave also the class mean with the
+// keyframe detail, 3.75).
 TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanWhereItCycles) {
   EMOTUNE_REQUIRE_SHARED_DATA("mocap");
   const std::vector<Take> takes = energy_takes();
@@ -90,8 +90,7 @@ TEST(MotionFullData, HeldOutSynthesisBeatsTheClassMeanWhereItCycles) {
   ASSERT_EQ(errors.size(), 4u);
   for (const auto& e : errors) {
     EXPECT_EQ(e.takes, 30) << e.action;
-    const bool cycles = e.action == "walk" || e.action == "wave-both-hands";
-    EXPECT_LT(e.model, (cycles ? 1.0 : 1.02) * e.class_mean)
+    EXPECT_LT(e.model, (e.action == "raise-up-both-hands" ? 1.02 : 1.0) * e.class_mean)
         << e.action << ": model " << 100 * e.model << " cm, class mean " << 100 * e.class_mean << " cm";
     if (e.action == "wave-both-hands") {
       EXPECT_LT(e.model, e.class_mean_detail);

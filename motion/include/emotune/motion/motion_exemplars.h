@@ -2,12 +2,12 @@
 // MotionExemplars: real takes as the synthesis, one per class of the training takes. A
 // spline through 13 keyframes of a blended motion vector averages a wave's cycles, a walk's
 // arm swing and an in-place action's sway away (docs/design/expressive-synthesis.md); a
-// take keeps them. Each class keeps its metric medoid: the training take whose
-// expressiveness metrics (joint-group speeds, duration, hand cycles; motion_metrics.h) are
-// nearest the class's means, or, where that take as it plays (its drift replaced and its
-// bones restored can move a standing foot a fifth faster) is off a mean by more than 10 %,
-// another of the takes nearest them. Neighbouring classes' takes are registered in time by dynamic
-// time warping of their root-relative poses, and a blend between two class strengths moves
+// take keeps them. Each class keeps one training take whose expressiveness metrics
+// (joint-group speeds, duration, hand cycles; motion_metrics.h) are near the class's means
+// as it plays (its drift replaced and its bones restored can move a standing foot a fifth
+// faster) and, of those within 10 % of them, the one nearest the class's takes in
+// time-warped poses. Neighbouring classes' takes are registered in time by dynamic time
+// warping of their root-relative poses, and a blend between two class strengths moves
 // both the pose of each registered pair of frames and its time linearly with the strength:
 // at a class's strength the motion is its take, between two its speeds, duration and
 // cycles go from one take's to the other's, and no joint moves faster than in either take.
@@ -45,10 +45,11 @@ struct MotionExemplars {
 // when empty.
 std::size_t metric_medoid(const std::vector<MotionMetrics>& metrics);
 
-// A class's exemplar is its metric medoid as it will play (its drift replaced, then
-// `finish`ed) unless a quantity is then off the class mean by more than
-// kExemplarTolerance; then the next of its kExemplarCandidates takes nearest the means
-// that is not, else the one whose worst quantity is off the least.
+// A class's exemplar is one of its kExemplarCandidates takes nearest its metric means,
+// each judged as it will play (its drift replaced, then `finish`ed): of those within
+// kExemplarTolerance of every mean, the one nearest the class's takes (least mean joint
+// error after DTW, summed over them); when none is, the one whose worst quantity is off
+// the least.
 inline constexpr std::size_t kExemplarCandidates = 3;
 inline constexpr double kExemplarTolerance = 0.10;
 
