@@ -81,6 +81,13 @@ float smoothstep(const float (&edges)[2], float v) {
   return t * t * (3 - 2 * t);
 }
 
+// BT.601 luma weights (B, G, R order): what the detector's grey conversion reads.
+constexpr float kLuma[3] = {0.114f, 0.587f, 0.299f};
+// The grey of a pixel with `colours` channels (1: the value itself, 3 or more: its luma).
+float grey_of(const float* px, int colours) {
+  return colours < 3 ? px[0] : kLuma[0] * px[0] + kLuma[1] * px[1] + kLuma[2] * px[2];
+}
+
 // 0 on the crop's outermost pixels, rising as a raised cosine to 1 at `width` pixels in.
 cv::Mat feather_window(int width) {
   cv::Mat w(kCrop, CV_32F);
@@ -148,12 +155,10 @@ void relax_smile_folds(cv::Mat& image, const Landmarks& landmarks, double amount
   cv::Mat target = image(window), pixels;
   target.convertTo(pixels, CV_MAKETYPE(CV_32F, image.channels()), 1.0 / full);
   cv::Mat grey(window.size(), CV_32F);
-  const float luma[3] = {0.114f, 0.587f, 0.299f};  // B, G, R (BT.601, as the detector reads)
   for (int y = 0; y < pixels.rows; ++y) {
     const float* px = pixels.ptr<float>(y);
     float* g = grey.ptr<float>(y);
-    for (int x = 0; x < pixels.cols; ++x, px += image.channels())
-      g[x] = colours < 3 ? px[0] : luma[0] * px[0] + luma[1] * px[1] + luma[2] * px[2];
+    for (int x = 0; x < pixels.cols; ++x, px += image.channels()) g[x] = grey_of(px, colours);
   }
   const int radius = std::max(1, static_cast<int>(std::lround(kFoldLineRadius * eye)));
   cv::Mat closed;
@@ -241,10 +246,7 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
   // channels moved so would change it, and every channel changes by that same amount: the
   // chroma stays, so red lips become lighter or darker red instead of grey (moving each
   // channel on its own moved the darker channels most, which greyed them).
-  const float luma[3] = {0.114f, 0.587f, 0.299f};  // B, G, R
-  const auto grey = [&](const float* px) {
-    return colours < 3 ? px[0] : luma[0] * px[0] + luma[1] * px[1] + luma[2] * px[2];
-  };
+  const auto grey = [&](const float* px) { return grey_of(px, colours); };
   const cv::Scalar window_mean = cv::mean(pixels);
   const float mean_colour[3] = {static_cast<float>(window_mean[0]), static_cast<float>(window_mean[1]),
                                 static_cast<float>(window_mean[2])};
@@ -283,7 +285,7 @@ void MouthTexture::apply(cv::Mat& image, const Landmarks& landmarks, double stre
         std::copy(moved, moved + colours, px);
         continue;
       }
-      const float shift = luma[0] * (moved[0] - u[0]) + luma[1] * (moved[1] - u[1]) + luma[2] * (moved[2] - u[2]);
+      const float shift = kLuma[0] * (moved[0] - u[0]) + kLuma[1] * (moved[1] - u[1]) + kLuma[2] * (moved[2] - u[2]);
       for (int c = 0; c < 3; ++c) px[c] = std::clamp(u[c] + shift, 0.f, 1.f);
     }
   }
