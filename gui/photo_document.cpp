@@ -123,10 +123,10 @@ QVector<FaceOverlay> PhotoDocument::faces() const {
   return out;
 }
 
-QImage PhotoDocument::render(const std::vector<double>& deltas) const {
+QImage PhotoDocument::render(const std::vector<double>& deltas, bool draft) const {
   Impl& d = *impl_;
   if (!can_edit()) return d.original;
-  d.editor->render_into(d.to_editor(deltas), d.buffer);
+  d.editor->render_into(d.to_editor(deltas), d.buffer, draft);
   QImage& preview = d.previews[d.next_preview];
   d.next_preview ^= 1;
   for (const cv::Rect& region : d.regions) convert_region(d.buffer, region, preview);

@@ -52,7 +52,8 @@ class PhotoDocument {
   // Reuses the previous render's buffers and converts only the face regions, so a slider
   // step costs the warp, not a copy of the photo. One render at a time (Studio runs them in
   // turn on one worker); the other const members may be called meanwhile.
-  QImage render(const std::vector<double>& deltas) const;
+  // `draft`: FaceEditor::render_into's draft (while the slider is dragged).
+  QImage render(const std::vector<double>& deltas, bool draft = false) const;
   // Renders at the photo's full depth and writes `file` with the original metadata,
   // atomically (replacing an existing `file`). Throws std::exception naming the file.
   void save(const QString& file, const std::vector<double>& deltas) const;

@@ -233,7 +233,7 @@ void PhotoTab::on_strength_changed(double delta) {
   if (face_ >= int(deltas_.size())) return;
   deltas_[face_] = delta;
   show_strength();
-  preview(deltas_);
+  preview(deltas_, strength_->dragging());
 }
 
 void PhotoTab::show_strength() {
@@ -284,11 +284,12 @@ void PhotoTab::measure_reach() {
   });
 }
 
-void PhotoTab::preview(const std::vector<double>& deltas) {
+void PhotoTab::preview(const std::vector<double>& deltas, bool draft) {
   if (!document_ || !document_->can_edit()) return;
+  draft_requested_ = draft;
   std::shared_ptr<const PhotoDocument> document = document_;
-  renderer_->request([this, document, deltas]() -> std::function<void()> {
-    QImage image = document->render(deltas);
+  renderer_->request([this, document, deltas, draft]() -> std::function<void()> {
+    QImage image = document->render(deltas, draft);
     return [this, document, image = std::move(image)] {
       if (document != document_) return;  // a photo opened since
       // Shown even when newer requests are pending: it is closer than what is on screen.
@@ -299,6 +300,7 @@ void PhotoTab::preview(const std::vector<double>& deltas) {
 }
 
 void PhotoTab::commit() {
+  if (draft_requested_) preview(deltas_);  // the slider let go: the photo as it will be saved
   if (deltas_ == committed_) return;
   undo_->push(new EditCommand(tr("Happiness of face %1 to %2").arg(face_ + 1).arg(deltas_[face_], 0, 'f', 2), committed_,
                               deltas_, [this](const std::vector<double>& d) { apply(d); }));

@@ -95,7 +95,8 @@ class PhotoTab : public QWidget {
  private:
   void start_open(const QString& file);
   void show_document(std::shared_ptr<PhotoDocument> document);
-  void preview(const std::vector<double>& deltas);
+  // Renders `deltas` on the worker; `draft` (the slider being dragged) resamples bilinearly.
+  void preview(const std::vector<double>& deltas, bool draft = false);
   void measure_reach();  // the selected face's reached happiness, then show_strength()
   void on_strength_changed(double delta);
   void show_strength();
@@ -126,6 +127,7 @@ class PhotoTab : public QWidget {
   std::shared_ptr<PhotoDocument> document_;
   std::vector<double> deltas_, committed_;
   int face_ = 0;
+  bool draft_requested_ = false;  // the last render asked for was a drag's draft
 };
 
 }  // namespace emotune::studio

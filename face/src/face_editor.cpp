@@ -289,12 +289,14 @@ cv::Mat FaceEditor::render_landmarks(const std::vector<Landmarks>& moved) const 
   return warp_faces(photo_.pixels, face_warps(faces_, moved, photo_.pixels.size()), warp_settings_);
 }
 
-void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output) const {
+void FaceEditor::render_into(const std::vector<double>& deltas, cv::Mat& output, bool draft) const {
   const std::vector<Landmarks> moved = all_moved_landmarks(deltas);
   const std::vector<FaceWarp> warps = face_warps(faces_, moved, photo_.pixels.size());
   if (output.size() != photo_.pixels.size() || output.type() != photo_.pixels.type() || output.data == photo_.pixels.data)
     output = photo_.pixels.clone();
-  warp_faces_into(photo_.pixels, warps, warp_settings_, output);
+  FlowWarpSettings settings = warp_settings_;
+  if (draft) settings.interpolation = cv::INTER_LINEAR;
+  warp_faces_into(photo_.pixels, warps, settings, output);
   for (std::size_t i = 0; i < warps.size(); ++i)
     if (deltas[i] != 0.0 && edits(static_cast<int>(i)))
       add_texture(output, static_cast<int>(i), moved[i], texture_change(deltas[i], calibrate(static_cast<int>(i), deltas[i])),

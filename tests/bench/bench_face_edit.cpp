@@ -62,23 +62,26 @@ FaceEditor sample_editor(ScaledSample s) {
 }
 
 // A slider update once the gains of its nodes are calibrated (the first visit to a node
-// costs BM_CalibrateNode once).
-void BM_SliderUpdate(benchmark::State& state) {
+// costs BM_CalibrateNode once); `draft`: while the slider is dragged (bilinear resampling).
+void slider_updates(benchmark::State& state, bool draft) {
   cv::setNumThreads(1);
   const FaceEditor editor = sample_editor(scaled_sample(static_cast<double>(state.range(0))));
   double delta = 0.5;
   cv::Mat preview;  // reused between updates, as a GUI keeps its preview buffer
-  editor.render_into({1.0}, preview);
-  editor.render_into({delta}, preview);
+  editor.render_into({1.0}, preview, draft);
+  editor.render_into({delta}, preview, draft);
   for (auto _ : state) {
     delta = delta == 0.5 ? 1.0 : 0.5;  // a slider moving between two values
-    editor.render_into({delta}, preview);
+    editor.render_into({delta}, preview, draft);
     benchmark::DoNotOptimize(preview.data);
   }
   state.SetLabel(std::to_string(editor.photo().pixels.cols) + "x" + std::to_string(editor.photo().pixels.rows) +
                  (editor.can_verify() ? ", closed loop" : ", open loop (no landmark model)"));
 }
+void BM_SliderUpdate(benchmark::State& state) { slider_updates(state, false); }
+void BM_SliderDrag(benchmark::State& state) { slider_updates(state, true); }
 BENCHMARK(BM_SliderUpdate)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SliderDrag)->Arg(1)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Calibrating one node of a face's gain curve (a fresh editor each time; its
 // construction is not timed): the node 1 (args 1, 12: megapixels) or, with a second arg

@@ -86,6 +86,10 @@ class PhotoTabTest : public QObject {
 
  private:
   void wait_idle();
+  // The library's own render of the sample photo at `delta` (`draft`: the drag's draft),
+  // and how many pixels the Photo tab's preview differs from it in.
+  cv::Mat library_render(double delta, bool draft = false) const;
+  int pixels_unlike_preview(const cv::Mat& bgr) const;
   std::unique_ptr<MainWindow> window_;
   PhotoTab* tab_ = nullptr;
   QTemporaryDir dir_;
@@ -110,6 +114,28 @@ void PhotoTabTest::initTestCase() {
 }
 
 void PhotoTabTest::wait_idle() { QTRY_VERIFY_WITH_TIMEOUT(!tab_->preview_busy(), kTimeoutMs); }
+
+cv::Mat PhotoTabTest::library_render(double delta, bool draft) const {
+  emotune::LandmarkDetector detector = *window_->models()->landmark_detector();
+  const emotune::FaceEditor editor =
+      emotune::FaceEditor::open(test::sample_photo().toStdString(), window_->models()->face_model(), detector);
+  cv::Mat out;
+  editor.render_into({delta}, out, draft);
+  return out;
+}
+
+int PhotoTabTest::pixels_unlike_preview(const cv::Mat& bgr) const {
+  const QImage shown = tab_->view()->edited().convertToFormat(QImage::Format_RGB888);
+  if (bgr.type() != CV_8UC3 || shown.size() != QSize(bgr.cols, bgr.rows)) return bgr.cols * bgr.rows + 1;
+  int differing = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uchar* rgb = shown.constScanLine(y);
+    const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x)
+      differing += rgb[3 * x] != p[x][2] || rgb[3 * x + 1] != p[x][1] || rgb[3 * x + 2] != p[x][0];
+  }
+  return differing;
+}
 
 void PhotoTabTest::slider_changes_only_the_face() {
   const QImage original = tab_->view()->original().convertToFormat(QImage::Format_RGB888);
@@ -154,8 +180,14 @@ void PhotoTabTest::dragging_shows_the_newest_value() {
   const int undo_steps = tab_->undo_stack()->count();
   slider->setSliderDown(true);
   for (int v = 150; v >= -100; v -= 10) slider->setValue(v);  // 26 values while "dragging"
+  wait_idle();
+  // While dragged the preview is the bilinear draft; let go, the photo as it will be saved.
+  const cv::Mat draft = library_render(-1.0, true), full = library_render(-1.0);
+  QVERIFY(cv::norm(draft, full, cv::NORM_INF) > 0);
+  QCOMPARE(pixels_unlike_preview(draft), 0);
   slider->setSliderDown(false);  // release: one undo step for the whole drag
   wait_idle();
+  QCOMPARE(pixels_unlike_preview(full), 0);
   qInfo("26 slider values while dragging gave %lld renders", static_cast<long long>(updated.count()));
   QVERIFY(updated.count() >= 1);
   QVERIFY2(updated.count() < 26, "stale requests should be dropped while a render runs");
@@ -232,21 +264,7 @@ void PhotoTabTest::less_happy_end_is_the_library_render() {
   tab_->strength_control()->slider()->setValue(-300);
   wait_idle();
   QCOMPARE(tab_->deltas().front(), -3.0);
-  emotune::LandmarkDetector detector = *window_->models()->landmark_detector();
-  const emotune::FaceEditor editor =
-      emotune::FaceEditor::open(test::sample_photo().toStdString(), window_->models()->face_model(), detector);
-  const cv::Mat expected = editor.render(-3.0);
-  QCOMPARE(expected.type(), CV_8UC3);
-  const QImage shown = tab_->view()->edited().convertToFormat(QImage::Format_RGB888);
-  QCOMPARE(shown.size(), QSize(expected.cols, expected.rows));
-  int differing = 0;
-  for (int y = 0; y < expected.rows; ++y) {
-    const uchar* rgb = shown.constScanLine(y);
-    const cv::Vec3b* bgr = expected.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < expected.cols; ++x)
-      differing += rgb[3 * x] != bgr[x][2] || rgb[3 * x + 1] != bgr[x][1] || rgb[3 * x + 2] != bgr[x][0];
-  }
-  QCOMPARE(differing, 0);
+  QCOMPARE(pixels_unlike_preview(library_render(-3.0)), 0);
   tab_->undo_stack()->undo();
   wait_idle();
   QCOMPARE(tab_->deltas().front(), before);

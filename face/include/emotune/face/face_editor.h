@@ -140,7 +140,10 @@ class FaceEditor {
   // photo's size and type, only the face regions are rewritten, so everything else must
   // still hold the photo's pixels (as a previous render_into left it). Otherwise `output`
   // becomes a copy of the photo first. The fast path for a live slider on large photos.
-  void render_into(const std::vector<double>& deltas, cv::Mat& output) const;
+  // `draft`: the warp resamples bilinearly instead of with warp_settings()' interpolation
+  // (about twice as fast on a large face, a little softer): what a slider shows while it
+  // is dragged, before the render the photo is saved with.
+  void render_into(const std::vector<double>& deltas, cv::Mat& output, bool draft = false) const;
   // render(deltas) with the rest of photo() (metadata, orientation, JPEG source), ready for
   // write_photo.
   Photo edited_photo(const std::vector<double>& deltas) const;
