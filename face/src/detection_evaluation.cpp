@@ -57,22 +57,28 @@ void lay_hand_over_corner(cv::Mat& image, const Landmarks& l, float eyes) {
   constexpr float kLength = 0.7f, kWidth = 0.3f;  // semi-axes, eye distances
   const cv::Point2f centre = tip - along * (kLength * eyes);
   const double angle = std::atan2(along.y, along.x) * 180.0 / CV_PI;
-  cv::Mat mask = cv::Mat::zeros(image.size(), CV_32F);
+  // Drawn and blurred in a window around the fingers only, wider than the blurs reach.
   const cv::RotatedRect fingers(centre, cv::Size2f(2 * kLength * eyes, 2 * kWidth * eyes), static_cast<float>(angle));
-  cv::ellipse(mask, fingers, cv::Scalar(1.0), cv::FILLED, cv::LINE_AA);
-  cv::Mat edge = cv::Mat::zeros(image.size(), CV_32F);
-  cv::ellipse(edge, fingers, cv::Scalar(1.0), std::max(1, cvRound(0.04 * eyes)), cv::LINE_AA);
+  constexpr int kBlurReach = 8;
+  const cv::Rect window = (fingers.boundingRect() + cv::Size(2 * kBlurReach, 2 * kBlurReach) -
+                           cv::Point(kBlurReach, kBlurReach)) & cv::Rect(0, 0, image.cols, image.rows);
+  if (window.empty()) return;
+  const cv::RotatedRect in_window(centre - cv::Point2f(window.tl()), fingers.size, fingers.angle);
+  cv::Mat mask = cv::Mat::zeros(window.size(), CV_32F), edge = cv::Mat::zeros(window.size(), CV_32F);
+  cv::ellipse(mask, in_window, cv::Scalar(1.0), cv::FILLED, cv::LINE_AA);
+  cv::ellipse(edge, in_window, cv::Scalar(1.0), std::max(1, cvRound(0.04 * eyes)), cv::LINE_AA);
   cv::GaussianBlur(mask, mask, cv::Size(), 1.5);
   cv::GaussianBlur(edge, edge, cv::Size(), 1.0);
   cv::RNG texture(0x68616e64);
-  const cv::Rect around = cv::boundingRect(cv::Mat(mask > 0.01f)) & cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect around = cv::boundingRect(cv::Mat(mask > 0.01f)) + window.tl();
   const float top = centre.y - kWidth * eyes, height = 2 * kWidth * eyes;
   for (int y = around.y; y < around.br().y; ++y)
     for (int x = around.x; x < around.br().x; ++x) {
-      const float m = mask.at<float>(y, x);
+      const float m = mask.at<float>(y - window.y, x - window.x);
       if (m <= 0.f) continue;
       const float shade = (1.f - 0.15f * std::clamp((static_cast<float>(y) - top) / height, 0.f, 1.f)) *
-                          (1.f - 0.3f * edge.at<float>(y, x)) * (1.f + 0.03f * static_cast<float>(texture.gaussian(1.0)));
+                          (1.f - 0.3f * edge.at<float>(y - window.y, x - window.x)) *
+                          (1.f + 0.03f * static_cast<float>(texture.gaussian(1.0)));
       cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
       for (int c = 0; c < 3; ++c)
         px[c] = cv::saturate_cast<uchar>((1.f - m) * static_cast<float>(px[c]) + m * colour[c] * shade);
@@ -173,11 +179,11 @@ PhotoOutcome evaluate_photo(const cv::Mat& photo, LandmarkDetector& detector, co
       overlapping_face(detector.detect(avatar), scaled(box - crop.tl(), static_cast<double>(shown) / crop.width)) != nullptr;
   // Skipped as it is, and covered.
   out.skipped = !edit_obstacle(photo, *face).empty();
-  for (Occluder o : {Occluder::kPatch, Occluder::kMicrophone, Occluder::kHand}) {
+  for (int k = 0; k < kOccluderCount; ++k) {
+    const Occluder o = static_cast<Occluder>(k);
     const cv::Mat covered = cover_mouth(photo, face->landmarks, o);
     const std::vector<DetectedFace> again = detector.detect(covered);
     const DetectedFace* f = overlapping_face(again, box);
-    const int k = static_cast<int>(o);
     out.covered[k] = f != nullptr;
     out.covered_skipped[k] = f && !edit_obstacle(covered, *f).empty();
   }
