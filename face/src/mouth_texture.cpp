@@ -103,7 +103,7 @@ cv::Mat feather_window(int width) {
 // Where a smile fold runs, in eye distances: from just outside its nose wing, past its mouth
 // corner this far out, to this far out and down; the band is this wide and feathered so, and
 // a line in it at most this radius wide (chosen on the sample photo at D = -3, whose folds
-// are 2-4 px wide at 47 px between the eyes, and LFW smiles).
+// are 2-4 px wide at 47 px between the eyes; looked at on LFW smiles).
 constexpr double kFoldWingOut = 0.05, kFoldCornerOut = 0.15, kFoldEndOut = 0.2, kFoldEndDown = 0.3;
 constexpr double kFoldBandWidth = 0.25, kFoldFeather = 0.08, kFoldLineRadius = 0.06;
 }  // namespace
@@ -116,17 +116,19 @@ void relax_smile_folds(cv::Mat& image, const Landmarks& landmarks, double amount
   // Unit directions of the face: down it, and out of its right side (the image's left).
   const cv::Point2d down = frame.to_image({0, 1}) / eye, out_of_right = frame.to_image({-1, 0}) / eye;
   std::array<std::array<cv::Point2d, 3>, 2> folds;  // each a polyline
-  const std::array<std::pair<int, int>, 2> ends = {{{31, ibug68::kRightMouthCorner}, {35, ibug68::kLeftMouthCorner}}};
-  std::vector<cv::Point2f> ends_of_lines;
+  // Each fold from the nostril's outer end (iBUG 31, 35) past its mouth corner.
+  const std::array<std::pair<int, int>, 2> ends = {{{ibug68::kNostrils.first, ibug68::kRightMouthCorner},
+                                                    {ibug68::kNostrils.last, ibug68::kLeftMouthCorner}}};
+  std::vector<cv::Point2f> vertices;
   for (std::size_t k = 0; k < 2; ++k) {
     const cv::Point2d wing = landmarks[static_cast<std::size_t>(ends[k].first)];
     const cv::Point2d corner = landmarks[static_cast<std::size_t>(ends[k].second)];
     const cv::Point2d out = k == 0 ? out_of_right : -out_of_right;
     folds[k] = {wing + kFoldWingOut * eye * out, corner + kFoldCornerOut * eye * out,
                 corner + eye * (kFoldEndOut * out + kFoldEndDown * down)};
-    for (const cv::Point2d& p : folds[k]) ends_of_lines.emplace_back(p);
+    for (const cv::Point2d& p : folds[k]) vertices.emplace_back(p);
   }
-  const cv::Rect bounds = cv::boundingRect(ends_of_lines);
+  const cv::Rect bounds = cv::boundingRect(vertices);
   const int margin = cvCeil(eye * (kFoldBandWidth / 2 + 3 * kFoldFeather + kFoldLineRadius)) + 2;
   const cv::Rect window = cv::Rect(bounds.x - margin, bounds.y - margin, bounds.width + 2 * margin,
                                    bounds.height + 2 * margin) &
